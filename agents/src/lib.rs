@@ -1,0 +1,2 @@
+//! MOGT decision makers: pre-grasp statistics and selection (PPG, AGP, CPPG, BEPG, MCPG),
+//! end-grasp clustering and synergies; later the tactile estimators and learned policies.

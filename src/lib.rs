@@ -1,0 +1,6 @@
+//! mogt: multi-object grasping and transferring. Facade over the member crates, the paper
+//! pipeline and the `mogt` command-line interface.
+
+pub use mogt_mdp as mdp;
+
+pub mod cli;
