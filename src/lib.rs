@@ -1,6 +1,8 @@
 //! mogt: multi-object grasping and transferring. Facade over the member crates, the paper
 //! pipeline and the `mogt` command-line interface.
 
+pub use mogt_agents as agents;
+pub use mogt_envs as envs;
 pub use mogt_mdp as mdp;
 
 pub mod cli;
