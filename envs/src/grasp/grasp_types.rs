@@ -1,0 +1,262 @@
+//! The `grasps.json` schema: the selected grasp types (CPPG for 1, 2, 3 objects, BEPG, MCPG),
+//! each a pre-grasp, an end-grasp (the synergy's target) and its measured outcome distribution.
+//!
+//! Angles in the file are degrees (it is read by people); [`GraspType::pre_grasp`] and
+//! [`GraspType::end_grasp`] convert to radians. `mogt select` writes the file; environments load
+//! it with [`GraspTypes::load`] or fall back to [`GraspTypes::default`] (documented there).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::{GraspError, JointVector, PreGrasp, Result, Synergy, SynergyConfig, invalid, to_radians};
+
+/// Version of the schema written by this code.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// What a grasp type was selected for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum GraspRole {
+    /// Clustered-probability-based pre-grasp for exactly `target` objects (paper III-B-1).
+    Cppg {
+        /// The object count it maximises the probability of.
+        target: u32,
+    },
+    /// Best-expectation pre-grasp: the highest mean count (paper III-B-2).
+    Bepg,
+    /// Maximum-capability pre-grasp: the largest in-grasp volume (paper III-B-3).
+    Mcpg,
+}
+
+/// A measured outcome distribution: how many objects were held after the lift.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct GraspOutcome {
+    /// Number of trials measured (0 for an unmeasured default).
+    pub trials: u32,
+    /// `counts[i]` = trials that held `i` objects.
+    pub counts: Vec<u32>,
+    /// `probs[i]` = `counts[i] / trials` (the PPG of the paper's eq. 2).
+    pub probs: Vec<f64>,
+    /// Mean count held (the AGP of eq. 4).
+    pub mean: f64,
+}
+
+impl GraspOutcome {
+    /// The distribution of `counts` (index = objects held).
+    #[must_use]
+    pub fn from_counts(counts: Vec<u32>) -> Self {
+        let trials: u32 = counts.iter().sum();
+        let t = f64::from(trials.max(1));
+        let probs: Vec<f64> = counts.iter().map(|&c| f64::from(c) / t).collect();
+        let mean = probs.iter().enumerate().map(|(i, p)| i as f64 * p).sum();
+        Self { trials, counts, probs, mean }
+    }
+}
+
+/// A pre-grasp in degrees, as written in `grasps.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PreGraspDeg {
+    /// Spread, degrees.
+    pub spread_deg: f64,
+    /// F1 = F2 base angle, degrees.
+    pub f12_deg: f64,
+    /// F3 base angle, degrees.
+    pub f3_deg: f64,
+}
+
+/// One selected grasp type.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspType {
+    /// Unique name: `cppg1`, `cppg2`, `cppg3`, `bepg`, `mcpg` from `mogt select`.
+    pub name: String,
+    /// What it was selected for.
+    pub role: GraspRole,
+    /// The pre-grasp.
+    pub pre_grasp: PreGraspDeg,
+    /// The end-grasp (synergy target): 7 joint values in degrees, in [`JointVector`] order.
+    pub end_grasp_deg: JointVector,
+    /// How the synergy walks from pre-grasp to end-grasp.
+    #[serde(default)]
+    pub synergy: SynergyConfig,
+    /// Outcome of the SFR from this pre-grasp (the re-evaluation trials).
+    #[serde(default)]
+    pub sfr_outcome: GraspOutcome,
+    /// Volume of the in-grasp convex hull at the pre-grasp, m^3 (0 if not computed).
+    #[serde(default)]
+    pub volume_m3: f64,
+}
+
+impl GraspType {
+    /// The pre-grasp in radians (id 0: grasp types are not tied to a grid).
+    #[must_use]
+    pub fn pre_grasp(&self) -> PreGrasp {
+        PreGrasp::from_degrees(self.pre_grasp.spread_deg, self.pre_grasp.f12_deg, self.pre_grasp.f3_deg)
+    }
+
+    /// The end-grasp in radians.
+    #[must_use]
+    pub fn end_grasp(&self) -> JointVector {
+        to_radians(&self.end_grasp_deg)
+    }
+
+    /// The synergy routine for this grasp type.
+    ///
+    /// # Errors
+    /// An invalid synergy config or non-finite joints.
+    pub fn synergy(&self) -> Result<Synergy> {
+        Synergy::new(self.synergy, &self.pre_grasp().joints(), &self.end_grasp())
+    }
+}
+
+/// The contents of `grasps.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GraspTypes {
+    /// Schema version (1).
+    pub version: u32,
+    /// Where the data came from (a sweep directory, or `builtin`).
+    pub source: String,
+    /// Objects in the pile the data was measured on. Default 30.
+    pub objects: u32,
+    /// The grasp types.
+    pub grasps: Vec<GraspType>,
+}
+
+fn builtin(name: &str, role: GraspRole, pre: [f64; 3], end: JointVector) -> GraspType {
+    GraspType {
+        name: name.to_string(),
+        role,
+        pre_grasp: PreGraspDeg { spread_deg: pre[0], f12_deg: pre[1], f3_deg: pre[2] },
+        end_grasp_deg: end,
+        synergy: SynergyConfig::default(),
+        sfr_outcome: GraspOutcome::default(),
+        volume_m3: 0.0,
+    }
+}
+
+impl Default for GraspTypes {
+    /// The built-in grasp types, used when no `grasps.json` is given: hand-picked Barrett
+    /// pre-grasps (spread, F1=F2, F3 in degrees) with end-grasps that close each finger by
+    /// 40-60 deg; they carry no measured outcomes (`trials` = 0). Run `mogt sweep` and
+    /// `mogt select` for measured ones (see docs/selection.md).
+    fn default() -> Self {
+        let role = |t| GraspRole::Cppg { target: t };
+        let end = |s: f64, a: f64, b: f64| [s, a, a, b, a / 3.0 + 10.0, a / 3.0 + 10.0, b / 3.0 + 10.0];
+        Self {
+            version: SCHEMA_VERSION,
+            source: "builtin".to_string(),
+            objects: 30,
+            grasps: vec![
+                builtin("cppg1", role(1), [0.0, 60.0, 60.0], end(0.0, 100.0, 100.0)),
+                builtin("cppg2", role(2), [60.0, 45.0, 45.0], end(60.0, 95.0, 95.0)),
+                builtin("cppg3", role(3), [60.0, 36.0, 36.0], end(60.0, 90.0, 90.0)),
+                builtin("bepg", GraspRole::Bepg, [60.0, 36.0, 24.0], end(60.0, 90.0, 84.0)),
+                builtin("mcpg", GraspRole::Mcpg, [180.0, 30.0, 0.0], end(180.0, 90.0, 60.0)),
+            ],
+        }
+    }
+}
+
+impl GraspTypes {
+    /// Checks names are unique and non-empty and every angle is finite.
+    ///
+    /// # Errors
+    /// The first problem found, naming the grasp.
+    pub fn validate(&self) -> Result<()> {
+        let mut seen = std::collections::HashSet::new();
+        for g in &self.grasps {
+            if g.name.is_empty() || !seen.insert(g.name.as_str()) {
+                return Err(invalid("grasps.name", format!("empty or duplicate name {:?}", g.name)));
+            }
+            let p = &g.pre_grasp;
+            if ![p.spread_deg, p.f12_deg, p.f3_deg].iter().chain(&g.end_grasp_deg).all(|v| v.is_finite()) {
+                return Err(invalid(&format!("grasps[{}]", g.name), "angles must be finite"));
+            }
+            g.synergy.validate()?;
+        }
+        Ok(())
+    }
+
+    /// The grasp type called `name`.
+    #[must_use]
+    pub fn get(&self, name: &str) -> Option<&GraspType> {
+        self.grasps.iter().find(|g| g.name == name)
+    }
+
+    /// The first grasp type with this role.
+    #[must_use]
+    pub fn by_role(&self, role: GraspRole) -> Option<&GraspType> {
+        self.grasps.iter().find(|g| g.role == role)
+    }
+
+    /// Reads and validates a `grasps.json`.
+    ///
+    /// # Errors
+    /// I/O, JSON or validation errors naming the file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let p = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| GraspError::Io { path: p.clone(), source })?;
+        let g: Self = serde_json::from_str(&text).map_err(|source| GraspError::Json { path: p, source })?;
+        g.validate()?;
+        Ok(g)
+    }
+
+    /// Writes the file (to a temp file in the same directory, then renamed).
+    ///
+    /// # Errors
+    /// I/O errors naming the file.
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let p = path.display().to_string();
+        let text = serde_json::to_string_pretty(self).map_err(|source| GraspError::Json { path: p.clone(), source })?;
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, text + "\n").map_err(|source| GraspError::Io { path: p.clone(), source })?;
+        std::fs::rename(&tmp, path).map_err(|source| GraspError::Io { path: p, source })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid_and_has_the_five_roles() {
+        let g = GraspTypes::default();
+        g.validate().unwrap();
+        for t in 1..=3 {
+            assert!(g.by_role(GraspRole::Cppg { target: t }).is_some());
+        }
+        assert!(g.by_role(GraspRole::Bepg).is_some() && g.by_role(GraspRole::Mcpg).is_some());
+        assert!(g.get("bepg").unwrap().synergy().is_ok());
+    }
+
+    #[test]
+    fn json_round_trip_and_unknown_fields_rejected() {
+        let g = GraspTypes::default();
+        let s = serde_json::to_string(&g).unwrap();
+        assert!(s.contains("\"kind\":\"cppg\",\"target\":1"));
+        let back: GraspTypes = serde_json::from_str(&s).unwrap();
+        assert_eq!(back, g);
+        let bad = s.replacen("\"objects\"", "\"objectz\"", 1);
+        assert!(serde_json::from_str::<GraspTypes>(&bad).is_err());
+    }
+
+    #[test]
+    fn save_then_load() {
+        let dir = std::env::temp_dir().join(format!("mogt-grasp-types-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("grasps.json");
+        let mut g = GraspTypes::default();
+        g.grasps[0].sfr_outcome = GraspOutcome::from_counts(vec![1, 3]);
+        g.save(&path).unwrap();
+        let back = GraspTypes::load(&path).unwrap();
+        assert_eq!(back, g);
+        assert!((back.grasps[0].sfr_outcome.mean - 0.75).abs() < 1e-12);
+        g.grasps[1].name = g.grasps[0].name.clone();
+        assert!(g.validate().is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
