@@ -1,4 +1,32 @@
 //! MDP-MOGT: the multi-object grasp-and-transfer Markov decision process (paper section III),
 //! general sparse tabular MDPs, solvers, exact policy statistics and baseline policies.
+//!
+//! Start with [`MogtMdp::from_json_str`], then [`solve`] / [`solve_json`], [`policy_stats`],
+//! [`simulate`], and the [`Policy`] implementations. See docs/mdp.md.
 
+pub mod error;
+mod json;
+pub mod model;
+pub mod montecarlo;
+pub mod policy;
+pub mod report;
 pub mod seed;
+pub mod solve;
+pub mod stats;
+pub mod tabular;
+pub mod view;
+
+pub use error::{MdpError, Result};
+pub use model::{GraspAction, MogtMdp, MogtModelSpec, Outcome, OvershootReward, Semantics};
+pub use montecarlo::{Estimate, MonteCarloStats, simulate};
+pub use policy::{
+    NaivePolicy, Policy, PolicyChoice, SinglePolicy, TablePolicy, TransferState, make_policy,
+    tabulate,
+};
+pub use report::{
+    EvaluateOptions, EvaluationReport, SolutionReport, evaluate, evaluate_json, solve_json,
+};
+pub use solve::{Solution, SolveOptions, SolverKind, solve};
+pub use stats::{PolicyStats, policy_stats, policy_values};
+pub use tabular::{TabularMdp, Transition};
+pub use view::{MdpView, RowSummary, StateKind};

@@ -1,0 +1,765 @@
+//! The MOGT model of the paper (section III): states 0..=n objects in the receiving bin, grasp
+//! actions with outcome pmfs, eq. 1 rewards, an overshoot rule and a discount.
+
+use crate::error::{MdpError, Result};
+use crate::json;
+use crate::view::{MdpView, RowSummary, StateKind};
+use serde::{Deserialize, Serialize};
+
+/// Tolerance on the sum of a pmf.
+pub const PMF_TOLERANCE: f64 = 1e-6;
+/// Largest accepted target quantity (values are stored per state).
+pub const MAX_N: u32 = 100_000_000;
+/// Largest accepted number of outcomes per pmf (q + 1).
+pub const MAX_OUTCOMES: usize = 1024;
+
+/// What happens when a lift would put more than n objects in the receiving bin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Semantics {
+    /// Algorithm 1: the objects go back to the source bin and the state stays s.
+    #[default]
+    Return,
+    /// The episode ends in an absorbing failure state.
+    Terminal,
+}
+
+/// The reward of an overshooting lift from state s.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum OvershootReward {
+    /// `overshoot_penalty` (eq. 1: -1000).
+    #[default]
+    #[serde(rename = "penalty")]
+    Penalty,
+    /// -(n - s), as if nothing had been lifted.
+    #[serde(rename = "state")]
+    State,
+    /// -(n - s) + `overshoot_penalty`.
+    #[serde(rename = "state+penalty")]
+    StatePenalty,
+}
+
+impl Semantics {
+    /// The JSON spelling.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Return => "return",
+            Self::Terminal => "terminal",
+        }
+    }
+}
+
+impl OvershootReward {
+    /// The JSON spelling.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Penalty => "penalty",
+            Self::State => "state",
+            Self::StatePenalty => "state+penalty",
+        }
+    }
+    /// Whether the reward includes `overshoot_penalty`.
+    #[must_use]
+    pub fn has_penalty(self) -> bool {
+        !matches!(self, Self::State)
+    }
+}
+
+/// One grasp action (a pre-grasp with its routine) and its outcome pmf.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspAction {
+    /// Unique name, e.g. `BEPG` or `CPPG1`.
+    pub name: String,
+    /// `probs[k]` = P(k objects lifted), k = 0..=q.
+    pub probs: Vec<f64>,
+    /// Time cost of one use, in reward units subtracted from every lift (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub cost: f64,
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+impl GraspAction {
+    /// An action without time cost.
+    #[must_use]
+    pub fn new(name: impl Into<String>, probs: Vec<f64>) -> Self {
+        Self {
+            name: name.into(),
+            probs,
+            cost: 0.0,
+        }
+    }
+    /// q: the largest quantity lifted with non-zero probability.
+    #[must_use]
+    pub fn capacity(&self) -> u32 {
+        let q = self.probs.iter().rposition(|&p| p > 0.0).unwrap_or(0);
+        u32::try_from(q).unwrap_or(u32::MAX)
+    }
+    /// Expected quantity lifted (the paper's AGP).
+    #[must_use]
+    pub fn expectation(&self) -> f64 {
+        self.probs
+            .iter()
+            .enumerate()
+            .map(|(k, p)| k as f64 * p)
+            .sum()
+    }
+    /// P(k objects lifted).
+    #[must_use]
+    pub fn prob(&self, k: u32) -> f64 {
+        self.probs.get(k as usize).copied().unwrap_or(0.0)
+    }
+}
+
+/// The MODEL.json document (the CLI contract); see [`MogtMdp::from_json_str`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MogtModelSpec {
+    /// Target quantity n >= 1 (objects).
+    pub n: u32,
+    /// Grasp actions (non-empty, unique names).
+    pub actions: Vec<GraspAction>,
+    /// Overshoot rule (default `return`).
+    #[serde(default)]
+    pub semantics: Semantics,
+    /// Reward of an overshooting lift (default `penalty`).
+    #[serde(default)]
+    pub overshoot_reward: OvershootReward,
+    /// Discount in (0, 1] (default 0.95).
+    #[serde(default = "default_discount")]
+    pub discount: f64,
+    /// Reward of reaching the goal (default 100000).
+    #[serde(default = "default_goal_reward")]
+    pub goal_reward: f64,
+    /// Overshoot penalty (default -1000).
+    #[serde(default = "default_overshoot_penalty")]
+    pub overshoot_penalty: f64,
+}
+
+fn default_discount() -> f64 {
+    0.95
+}
+fn default_goal_reward() -> f64 {
+    100_000.0
+}
+fn default_overshoot_penalty() -> f64 {
+    -1000.0
+}
+
+/// The outcome of applying a lift of k objects in state s (see [`MogtMdp::apply`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome {
+    /// Objects in the receiving bin afterwards.
+    pub next: u32,
+    /// Reward of the step (eq. 1, overshoot rule, minus the action's cost).
+    pub reward: f64,
+    /// Objects put into the receiving bin by this lift (0 on overshoot).
+    pub transferred: u32,
+    /// Whether the lift overshot (s + k > n).
+    pub overshoot: bool,
+    /// Whether the episode ended (goal reached, or overshoot with `terminal` semantics).
+    pub done: bool,
+    /// Whether the goal was reached.
+    pub success: bool,
+}
+
+/// A validated MOGT model. States 0..n-1 are transient, n is the goal; the solvers see one
+/// extra absorbing failure state n+1 (used by `terminal` semantics only).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MogtMdp {
+    spec: MogtModelSpec,
+    /// Per action: total mass and sum k p_k, for the fast path of interior states.
+    mass: Vec<f64>,
+    mean: Vec<f64>,
+    /// The largest outcome index over all actions.
+    q_max: usize,
+}
+
+impl MogtMdp {
+    /// Parses and validates MODEL.json. Errors name the offending field (e.g.
+    /// `actions[0].probs[2]`); unknown fields, malformed JSON and invalid values are rejected.
+    pub fn from_json_str(text: &str) -> Result<Self> {
+        let map = json::parse_object(text, "model")?;
+        json::deny_unknown(
+            &map,
+            "",
+            &[
+                "n",
+                "actions",
+                "semantics",
+                "overshoot_reward",
+                "discount",
+                "goal_reward",
+                "overshoot_penalty",
+            ],
+        )?;
+        let n = json::as_u32(
+            map.get("n")
+                .ok_or_else(|| MdpError::invalid("n", "missing field"))?,
+            "n",
+        )?;
+        let actions_v = json::as_array(
+            map.get("actions")
+                .ok_or_else(|| MdpError::invalid("actions", "missing field"))?,
+            "actions",
+        )?;
+        let mut actions = Vec::with_capacity(actions_v.len());
+        for (i, a) in actions_v.iter().enumerate() {
+            actions.push(parse_action(a, &format!("actions[{i}]"))?);
+        }
+        let semantics = match map.get("semantics") {
+            None => Semantics::default(),
+            Some(v) => match json::as_str(v, "semantics")? {
+                "return" => Semantics::Return,
+                "terminal" => Semantics::Terminal,
+                other => {
+                    return Err(MdpError::invalid(
+                        "semantics",
+                        format!("`{other}` is not one of: return, terminal"),
+                    ));
+                }
+            },
+        };
+        let overshoot_reward = match map.get("overshoot_reward") {
+            None => OvershootReward::default(),
+            Some(v) => match json::as_str(v, "overshoot_reward")? {
+                "penalty" => OvershootReward::Penalty,
+                "state" => OvershootReward::State,
+                "state+penalty" => OvershootReward::StatePenalty,
+                other => {
+                    return Err(MdpError::invalid(
+                        "overshoot_reward",
+                        format!("`{other}` is not one of: penalty, state, state+penalty"),
+                    ));
+                }
+            },
+        };
+        let num = |key: &str, default: f64| -> Result<f64> {
+            map.get(key).map_or(Ok(default), |v| json::as_f64(v, key))
+        };
+        let spec = MogtModelSpec {
+            n,
+            actions,
+            semantics,
+            overshoot_reward,
+            discount: num("discount", default_discount())?,
+            goal_reward: num("goal_reward", default_goal_reward())?,
+            overshoot_penalty: num("overshoot_penalty", default_overshoot_penalty())?,
+        };
+        Self::new(spec)
+    }
+
+    /// Validates a model document.
+    pub fn new(spec: MogtModelSpec) -> Result<Self> {
+        validate(&spec)?;
+        let mass = spec.actions.iter().map(|a| a.probs.iter().sum()).collect();
+        let mean = spec.actions.iter().map(GraspAction::expectation).collect();
+        let q_max = spec
+            .actions
+            .iter()
+            .map(|a| a.probs.len().saturating_sub(1))
+            .max()
+            .unwrap_or(0);
+        Ok(Self {
+            spec,
+            mass,
+            mean,
+            q_max,
+        })
+    }
+
+    /// The model document (serialises back to MODEL.json).
+    #[must_use]
+    pub fn spec(&self) -> &MogtModelSpec {
+        &self.spec
+    }
+    /// MODEL.json text of this model.
+    #[must_use]
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string_pretty(&self.spec).unwrap_or_default()
+    }
+    /// Target quantity n.
+    #[must_use]
+    pub fn n(&self) -> u32 {
+        self.spec.n
+    }
+    /// The grasp actions.
+    #[must_use]
+    pub fn actions(&self) -> &[GraspAction] {
+        &self.spec.actions
+    }
+    /// Index of the action called `name`.
+    #[must_use]
+    pub fn action_index(&self, name: &str) -> Option<usize> {
+        self.spec.actions.iter().position(|a| a.name == name)
+    }
+    /// The overshoot rule.
+    #[must_use]
+    pub fn semantics(&self) -> Semantics {
+        self.spec.semantics
+    }
+    /// The overshoot reward rule.
+    #[must_use]
+    pub fn overshoot_reward(&self) -> OvershootReward {
+        self.spec.overshoot_reward
+    }
+    /// Discount in (0, 1].
+    #[must_use]
+    pub fn discount(&self) -> f64 {
+        self.spec.discount
+    }
+    /// Goal reward.
+    #[must_use]
+    pub fn goal_reward(&self) -> f64 {
+        self.spec.goal_reward
+    }
+    /// Overshoot penalty.
+    #[must_use]
+    pub fn overshoot_penalty(&self) -> f64 {
+        self.spec.overshoot_penalty
+    }
+    /// Index of the absorbing goal state (= n).
+    #[must_use]
+    pub fn goal_state(&self) -> usize {
+        self.spec.n as usize
+    }
+    /// Index of the absorbing failure state (= n + 1; reachable with `terminal` only).
+    #[must_use]
+    pub fn failure_state(&self) -> usize {
+        self.spec.n as usize + 1
+    }
+
+    /// Reward of going from s to `s_next` = s + k objects (eq. 1): -(n - s') below the goal,
+    /// the goal reward at n, and the overshoot reward when `s_next` > n. Action costs excluded.
+    #[must_use]
+    pub fn reward(&self, s: u32, s_next: u64) -> f64 {
+        let n = u64::from(self.spec.n);
+        if s_next < n {
+            -((n - s_next) as f64)
+        } else if s_next == n {
+            self.spec.goal_reward
+        } else {
+            self.overshoot_value(s)
+        }
+    }
+
+    /// Reward of an overshooting lift from state s.
+    #[must_use]
+    pub fn overshoot_value(&self, s: u32) -> f64 {
+        let dist = f64::from(self.spec.n.saturating_sub(s));
+        match self.spec.overshoot_reward {
+            OvershootReward::Penalty => self.spec.overshoot_penalty,
+            OvershootReward::State => -dist,
+            OvershootReward::StatePenalty => -dist + self.spec.overshoot_penalty,
+        }
+    }
+
+    /// Applies a lift of `k` objects with action `a` in state `s` (Algorithm 1's transfer rule).
+    pub fn apply(&self, s: u32, a: usize, k: u32) -> Result<Outcome> {
+        let n = self.spec.n;
+        if s >= n {
+            return Err(MdpError::StateOutOfRange(format!(
+                "state {s} is not transient (n = {n})"
+            )));
+        }
+        let action = self
+            .spec
+            .actions
+            .get(a)
+            .ok_or_else(|| MdpError::UnknownAction(format!("index {a}")))?;
+        let target = u64::from(s) + u64::from(k);
+        let reward = self.reward(s, target) - action.cost;
+        Ok(if target <= u64::from(n) {
+            Outcome {
+                next: s + k,
+                reward,
+                transferred: k,
+                overshoot: false,
+                done: s + k == n,
+                success: s + k == n,
+            }
+        } else {
+            Outcome {
+                next: s,
+                reward,
+                transferred: 0,
+                overshoot: true,
+                done: self.spec.semantics == Semantics::Terminal,
+                success: false,
+            }
+        })
+    }
+
+    /// Samples the number of objects lifted by action `a` (inverse-CDF on one uniform draw).
+    pub fn sample_lift<R: rand::Rng + ?Sized>(&self, a: usize, rng: &mut R) -> Result<u32> {
+        let action = self
+            .spec
+            .actions
+            .get(a)
+            .ok_or_else(|| MdpError::UnknownAction(format!("index {a}")))?;
+        let u: f64 = rng.random::<f64>() * self.mass[a];
+        let mut acc = 0.0;
+        for (k, &p) in action.probs.iter().enumerate() {
+            acc += p;
+            if u < acc {
+                return Ok(u32::try_from(k).unwrap_or(u32::MAX));
+            }
+        }
+        Ok(action.capacity())
+    }
+
+    /// The same model as a stored sparse [`crate::TabularMdp`].
+    pub fn to_tabular(&self) -> Result<crate::TabularMdp> {
+        crate::TabularMdp::from_view(self)
+    }
+}
+
+fn parse_action(v: &serde_json::Value, path: &str) -> Result<GraspAction> {
+    let obj = json::as_object(v, path)?;
+    json::deny_unknown(obj, path, &["name", "probs", "cost"])?;
+    let name_path = json::join(path, "name");
+    let probs_path = json::join(path, "probs");
+    let name = json::as_str(
+        obj.get("name")
+            .ok_or_else(|| MdpError::invalid(&name_path, "missing field"))?,
+        &name_path,
+    )?
+    .to_string();
+    let probs = json::as_f64_vec(
+        obj.get("probs")
+            .ok_or_else(|| MdpError::invalid(&probs_path, "missing field"))?,
+        &probs_path,
+    )?;
+    let cost = match obj.get("cost") {
+        None => 0.0,
+        Some(c) => json::as_f64(c, &json::join(path, "cost"))?,
+    };
+    Ok(GraspAction { name, probs, cost })
+}
+
+/// Checks one pmf: non-empty, finite, non-negative, summing to 1 within [`PMF_TOLERANCE`].
+pub(crate) fn validate_pmf(probs: &[f64], field: &str) -> Result<()> {
+    if probs.is_empty() {
+        return Err(MdpError::invalid(
+            field,
+            "empty pmf (need P(0 objects) at least)",
+        ));
+    }
+    if probs.len() > MAX_OUTCOMES {
+        return Err(MdpError::invalid(
+            field,
+            format!("{} outcomes; at most {MAX_OUTCOMES}", probs.len()),
+        ));
+    }
+    for (k, &p) in probs.iter().enumerate() {
+        if !p.is_finite() {
+            return Err(MdpError::invalid(
+                format!("{field}[{k}]"),
+                format!("{p} is not finite"),
+            ));
+        }
+        if p < 0.0 {
+            return Err(MdpError::invalid(
+                format!("{field}[{k}]"),
+                format!("{p} is negative"),
+            ));
+        }
+    }
+    let sum: f64 = probs.iter().sum();
+    if (sum - 1.0).abs() > PMF_TOLERANCE {
+        return Err(MdpError::invalid(
+            field,
+            format!("probabilities sum to {sum}, not 1 (tolerance {PMF_TOLERANCE})"),
+        ));
+    }
+    Ok(())
+}
+
+fn validate(spec: &MogtModelSpec) -> Result<()> {
+    if spec.n == 0 {
+        return Err(MdpError::invalid("n", "must be at least 1"));
+    }
+    if spec.n > MAX_N {
+        return Err(MdpError::invalid(
+            "n",
+            format!("{} exceeds {MAX_N}", spec.n),
+        ));
+    }
+    if spec.actions.is_empty() {
+        return Err(MdpError::invalid(
+            "actions",
+            "at least one action is needed",
+        ));
+    }
+    for (i, a) in spec.actions.iter().enumerate() {
+        if a.name.is_empty() {
+            return Err(MdpError::invalid(
+                format!("actions[{i}].name"),
+                "empty name",
+            ));
+        }
+        if let Some(j) = spec.actions[..i].iter().position(|b| b.name == a.name) {
+            return Err(MdpError::invalid(
+                format!("actions[{i}].name"),
+                format!("duplicate name `{}` (also actions[{j}])", a.name),
+            ));
+        }
+        validate_pmf(&a.probs, &format!("actions[{i}].probs"))?;
+        if !a.cost.is_finite() || a.cost < 0.0 {
+            return Err(MdpError::invalid(
+                format!("actions[{i}].cost"),
+                format!("{} must be finite and >= 0", a.cost),
+            ));
+        }
+    }
+    let d = spec.discount;
+    if !(d.is_finite() && d > 0.0 && d <= 1.0) {
+        return Err(MdpError::invalid(
+            "discount",
+            format!("{d} is not in (0, 1]"),
+        ));
+    }
+    if !spec.goal_reward.is_finite() {
+        return Err(MdpError::invalid("goal_reward", "must be finite"));
+    }
+    if !spec.overshoot_penalty.is_finite() {
+        return Err(MdpError::invalid("overshoot_penalty", "must be finite"));
+    }
+    if d == 1.0 {
+        if spec.semantics == Semantics::Return && spec.overshoot_reward.has_penalty() {
+            return Err(MdpError::invalid(
+                "discount",
+                format!(
+                    "discount 1 with semantics `return` and overshoot_reward `{}` is rejected: an \
+                     overshoot returns the objects and costs the penalty again and again without \
+                     ending the episode, so values diverge (no contraction); use a discount < 1, \
+                     overshoot_reward `state`, or semantics `terminal`",
+                    spec.overshoot_reward.as_str()
+                ),
+            ));
+        }
+        // Undiscounted values are finite only if every state has an action that leaves it.
+        let leaves = |s: u32| {
+            spec.actions.iter().any(|a| {
+                a.probs.iter().enumerate().any(|(k, &p)| {
+                    p > 0.0
+                        && k > 0
+                        && (spec.semantics == Semantics::Terminal
+                            || u64::from(s) + k as u64 <= u64::from(spec.n))
+                })
+            })
+        };
+        // With `return`, s = n - 1 is the hardest state (only k = 1 leaves it).
+        if !leaves(spec.n - 1) {
+            return Err(MdpError::invalid(
+                "actions",
+                "with discount 1 every state needs an action that can leave it (for `return`, some \
+                 action must lift exactly 1 object with non-zero probability); otherwise values \
+                 are -infinity",
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl MdpView for MogtMdp {
+    fn num_states(&self) -> usize {
+        self.spec.n as usize + 2
+    }
+    fn num_actions(&self) -> usize {
+        self.spec.actions.len()
+    }
+    fn discount(&self) -> f64 {
+        self.spec.discount
+    }
+    fn kind(&self, s: usize) -> StateKind {
+        let n = self.spec.n as usize;
+        if s < n {
+            StateKind::Transient
+        } else if s == n {
+            StateKind::Goal
+        } else {
+            StateKind::Failure
+        }
+    }
+    fn start(&self) -> usize {
+        0
+    }
+    fn is_monotone(&self) -> bool {
+        true
+    }
+    fn action_name(&self, a: usize) -> &str {
+        self.spec.actions.get(a).map_or("", |x| x.name.as_str())
+    }
+
+    #[inline]
+    fn row<F: FnMut(usize, f64, bool)>(&self, s: usize, a: usize, mut f: F) -> RowSummary {
+        let action = &self.spec.actions[a];
+        let probs = action.probs.as_slice();
+        let n = self.spec.n as usize;
+        let dist = (n - s) as f64;
+        if s + self.q_max < n {
+            // Interior: every outcome stays below the goal; reward = sum_k p_k (-(n - s - k)).
+            let p0 = probs[0];
+            for (k, &p) in probs.iter().enumerate().skip(1) {
+                f(s + k, p, true);
+            }
+            return RowSummary {
+                p_self: p0,
+                reward: -dist * self.mass[a] + self.mean[a] - action.cost * self.mass[a],
+                transfer_prob: self.mass[a] - p0,
+                mass: self.mass[a],
+            };
+        }
+        let mut sum = RowSummary {
+            p_self: probs[0],
+            reward: -dist * probs[0],
+            transfer_prob: 0.0,
+            mass: self.mass[a],
+        };
+        let over = self.overshoot_value(u32::try_from(s).unwrap_or(u32::MAX));
+        for (k, &p) in probs.iter().enumerate().skip(1) {
+            let t = s + k;
+            if t < n {
+                sum.reward += -((n - t) as f64) * p;
+                sum.transfer_prob += p;
+                f(t, p, true);
+            } else if t == n {
+                sum.reward += self.spec.goal_reward * p;
+                sum.transfer_prob += p;
+                f(t, p, true);
+            } else {
+                sum.reward += over * p;
+                match self.spec.semantics {
+                    Semantics::Return => sum.p_self += p,
+                    Semantics::Terminal => f(n + 1, p, false),
+                }
+            }
+        }
+        sum.reward -= action.cost * self.mass[a];
+        sum
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"{"n": 10, "actions": [{"name": "BEPG", "probs": [0.06, 0.16, 0.16, 0.42, 0.20]},
+        {"name": "CPPG1", "probs": [0.1, 0.8, 0.1]}], "semantics": "return",
+        "overshoot_reward": "penalty", "discount": 0.95, "goal_reward": 100000,
+        "overshoot_penalty": -1000}"#;
+
+    fn err(text: &str) -> String {
+        MogtMdp::from_json_str(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn parses_the_contract_example() {
+        let m = MogtMdp::from_json_str(GOOD).unwrap();
+        assert_eq!(m.n(), 10);
+        assert_eq!(m.actions().len(), 2);
+        assert_eq!(m.actions()[0].capacity(), 4);
+        assert!((m.actions()[0].expectation() - 2.54).abs() < 1e-12);
+        let round = MogtMdp::from_json_str(&m.to_json_string()).unwrap();
+        assert_eq!(round, m);
+    }
+
+    #[test]
+    fn defaults_apply() {
+        let m =
+            MogtMdp::from_json_str(r#"{"n": 3, "actions": [{"name": "a", "probs": [0.5, 0.5]}]}"#)
+                .unwrap();
+        assert_eq!(m.discount(), 0.95);
+        assert_eq!(m.goal_reward(), 100_000.0);
+        assert_eq!(m.overshoot_penalty(), -1000.0);
+        assert_eq!(m.semantics(), Semantics::Return);
+        assert_eq!(m.overshoot_reward(), OvershootReward::Penalty);
+    }
+
+    #[test]
+    fn bad_models_name_the_field() {
+        let a = r#""actions": [{"name": "a", "probs": [0.5, 0.5]}]"#;
+        assert!(err(r#"{"n": 0, "actions": [{"name": "a", "probs": [1.0]}]}"#).contains("`n`"));
+        assert!(
+            err(r#"{"n": 2, "actions": [{"name": "a", "probs": [0.5, 0.4]}]}"#)
+                .contains("actions[0].probs")
+        );
+        assert!(
+            err(r#"{"n": 2, "actions": [{"name": "a", "probs": [1.5, -0.5]}]}"#)
+                .contains("actions[0].probs[1]")
+        );
+        assert!(
+            err(r#"{"n": 2, "actions": [{"name": "a", "probs": [NaN, 1.0]}]}"#)
+                .contains("actions[0].probs[0]")
+        );
+        assert!(err(&format!(r#"{{"n": 2, {a}, "colour": 1}}"#)).contains("colour"));
+        assert!(err(&format!(r#"{{"n": 2, {a}, "discount": 1.0}}"#)).contains("discount"));
+        assert!(err(&format!(r#"{{"n": 2, {a}, "discount": 0}}"#)).contains("discount"));
+        assert!(err(&format!(r#"{{"n": 2, {a}, "semantics": "bounce"}}"#)).contains("semantics"));
+        assert!(err(r#"{"n": 2, "actions": [{"name": "a", "probs": [1.0]}, {"name": "a", "probs": [1.0]}]}"#)
+            .contains("actions[1].name"));
+        assert!(
+            err(r#"{"n": 2, "actions": [{"name": "a", "probs": [1.0], "x": 2}]}"#)
+                .contains("actions[0].x")
+        );
+        assert!(err(r#"{"n": -2, "actions": []}"#).contains("`n`"));
+        assert!(err(r#"{"n": 2, "actions": []}"#).contains("actions"));
+        assert!(err(r#"{"n": 2, "actions": [{"name": "a", "probs": [1.0]"#).contains("malformed"));
+    }
+
+    #[test]
+    fn discount_one_is_fine_with_state_reward_or_terminal() {
+        let a = r#""actions": [{"name": "a", "probs": [0.5, 0.5]}]"#;
+        for extra in [
+            r#""overshoot_reward": "state""#,
+            r#""semantics": "terminal""#,
+        ] {
+            MogtMdp::from_json_str(&format!(r#"{{"n": 3, {a}, "discount": 1, {extra}}}"#)).unwrap();
+        }
+        // No action lifts exactly one: s = n - 1 can never be left under `return`.
+        let e = err(
+            r#"{"n": 3, "actions": [{"name": "a", "probs": [0.5, 0, 0.5]}], "discount": 1, "overshoot_reward": "state"}"#,
+        );
+        assert!(e.contains("actions"), "{e}");
+    }
+
+    #[test]
+    fn apply_follows_algorithm_1() {
+        let m = MogtMdp::from_json_str(GOOD).unwrap();
+        let o = m.apply(8, 0, 3).unwrap();
+        assert!(o.overshoot && !o.done && o.next == 8 && o.reward == -1000.0);
+        let o = m.apply(8, 0, 2).unwrap();
+        assert!(o.success && o.done && o.next == 10 && o.reward == 100_000.0);
+        let o = m.apply(2, 0, 3).unwrap();
+        assert_eq!((o.next, o.reward, o.transferred), (5, -5.0, 3));
+        assert!(m.apply(10, 0, 1).is_err());
+        assert!(m.apply(0, 7, 1).is_err());
+    }
+
+    #[test]
+    fn rows_match_apply() {
+        for sem in ["return", "terminal"] {
+            let text = GOOD.replace("\"return\"", &format!("\"{sem}\""));
+            let m = MogtMdp::from_json_str(&text).unwrap();
+            for s in 0..10u32 {
+                for a in 0..2 {
+                    let mut other = 0.0;
+                    let sum = m.row(s as usize, a, |_, p, _| other += p);
+                    let mut reward = 0.0;
+                    for (k, p) in m.actions()[a].probs.iter().enumerate() {
+                        reward += p * m.apply(s, a, k as u32).unwrap().reward;
+                    }
+                    assert!((sum.reward - reward).abs() < 1e-9, "{sem} s={s} a={a}");
+                    assert!((sum.p_self + other - 1.0).abs() < 1e-12);
+                }
+            }
+        }
+    }
+}
