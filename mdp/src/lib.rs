@@ -8,6 +8,7 @@ pub mod error;
 mod json;
 pub mod model;
 pub mod montecarlo;
+pub mod pile;
 pub mod policy;
 pub mod report;
 pub mod seed;
@@ -19,6 +20,7 @@ pub mod view;
 pub use error::{MdpError, Result};
 pub use model::{GraspAction, MogtMdp, MogtModelSpec, Outcome, OvershootReward, Semantics};
 pub use montecarlo::{Estimate, MonteCarloStats, simulate};
+pub use pile::{PileAction, PileMdp, PileModelSpec, PileSolutionReport, PileTable};
 pub use policy::{
     NaivePolicy, Policy, PolicyChoice, SinglePolicy, TablePolicy, TransferState, make_policy,
     tabulate,
