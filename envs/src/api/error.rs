@@ -1,0 +1,35 @@
+//! Error helpers of the environment API. The errors themselves are variants of the crate's one
+//! error enum ([`crate::Error`]); `EnvError` / `EnvResult` are aliases so API code reads well.
+
+/// The crate error, as the env API names it.
+pub type EnvError = crate::Error;
+
+/// Result alias of the environment API.
+pub type EnvResult<T> = crate::Result<T>;
+
+impl crate::Error {
+    /// An [`crate::Error::InvalidAction`] with the given reason.
+    pub fn invalid_action(reason: impl Into<String>) -> Self {
+        Self::InvalidAction {
+            reason: reason.into(),
+        }
+    }
+
+    /// Wraps `self` as the error of sub-environment `index`.
+    #[must_use]
+    pub fn in_env(self, index: usize) -> Self {
+        Self::InEnv {
+            index,
+            source: Box::new(self),
+        }
+    }
+
+    /// The innermost error (unwraps [`crate::Error::InEnv`]).
+    #[must_use]
+    pub fn root(&self) -> &Self {
+        match self {
+            Self::InEnv { source, .. } => source.root(),
+            other => other,
+        }
+    }
+}

@@ -1,0 +1,13 @@
+//! The registered environments (see `docs/env-api.md` for observation, action, reward,
+//! termination and truncation of each).
+
+mod alias;
+mod model_tables;
+pub mod transfer_model;
+
+pub use transfer_model::{TransferModelConfig, TransferModelEnv, transfer_state_of};
+
+use crate::api::registry::{EnvSpec, spec_of};
+
+/// Every registered env, in a fixed order.
+pub static REGISTRY: &[EnvSpec] = &[spec_of::<TransferModelEnv>()];

@@ -1,0 +1,421 @@
+//! `VecEnv<E>`: N independent envs stepped in one call into contiguous struct-of-arrays buffers,
+//! serially or on rayon, with Gymnasium's autoreset modes.
+//!
+//! Determinism: every env owns its RNG and is stepped exactly as it would be alone, so results
+//! are bit-identical for any rayon pool size and equal N sequential envs with the same seeds.
+//! Serial or parallel stepping is chosen per call from the env's measured step cost
+//! (`EnvMetadata::step_cost_ns`): rayon costs ~9 us per call on this machine, so only batches
+//! worth more than `VecEnvConfig::parallel_threshold_ns` of work are split.
+
+mod batch;
+mod dyn_vec;
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+pub use batch::{ActionBatch, BatchMut, FinalMut, InfoMut, SeedSpec, VecBuffers};
+pub use dyn_vec::{DynVecEnv, make_vec_from_envs};
+
+use crate::api::{Env, EnvError, EnvResult};
+use batch::RowMut;
+
+/// What happens to a sub-env whose episode ended.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AutoresetMode {
+    /// Gymnasium's default: the step after the end resets the env (its action is ignored,
+    /// reward 0, flags false) and returns the reset observation.
+    #[default]
+    NextStep,
+    /// The env is reset in the same step; the returned observation is the reset one and the
+    /// final observation / info go to the `final_obs` buffers.
+    SameStep,
+    /// No autoreset: stepping an ended env is `NeedsReset`; reset it with a mask.
+    Disabled,
+}
+
+/// Serial or parallel stepping.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Parallelism {
+    /// Parallel when the estimated work of a call exceeds `parallel_threshold_ns` and the
+    /// current rayon pool has more than one thread.
+    #[default]
+    Auto,
+    /// Always one thread (the calling one).
+    Serial,
+    /// Always split over the rayon pool (chunks of at least `grain_ns` work).
+    Parallel,
+}
+
+/// Vector-env settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VecEnvConfig {
+    /// Autoreset mode. Default: `next_step`.
+    pub autoreset: AutoresetMode,
+    /// Serial / parallel choice. Default: `auto`.
+    pub parallelism: Parallelism,
+    /// Estimated work per call (ns) above which `auto` goes parallel. Default: 40000 (rayon costs
+    /// ~9 us per call here; break-even measured near 4,096 envs of ~10 ns).
+    pub parallel_threshold_ns: u64,
+    /// Smallest estimated work (ns) of one parallel chunk. Default: 20000.
+    pub grain_ns: u64,
+    /// Threads of a private rayon pool; 0 uses the caller's current pool. Default: 0.
+    pub num_threads: usize,
+}
+
+impl Default for VecEnvConfig {
+    fn default() -> Self {
+        Self {
+            autoreset: AutoresetMode::NextStep,
+            parallelism: Parallelism::Auto,
+            parallel_threshold_ns: 40_000,
+            grain_ns: 20_000,
+            num_threads: 0,
+        }
+    }
+}
+
+/// One sub-env and its autoreset flag.
+#[derive(Debug)]
+struct Slot<E> {
+    env: E,
+    /// The last step ended the episode (NextStep mode resets on the next call).
+    pending_reset: bool,
+}
+
+/// N envs of one type stepped together into struct-of-arrays buffers.
+pub struct VecEnv<E: Env> {
+    slots: Vec<Slot<E>>,
+    cfg: VecEnvConfig,
+    obs_dim: usize,
+    info_keys: &'static [&'static str],
+    step_cost_ns: u64,
+    bufs: VecBuffers,
+    scratch: Vec<E::Action>,
+    seeded: bool,
+    pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+impl<E: Env> std::fmt::Debug for VecEnv<E> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VecEnv")
+            .field("num_envs", &self.slots.len())
+            .field("obs_dim", &self.obs_dim)
+            .field("cfg", &self.cfg)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Runs `f(global_index, slot, row)` for every env, serially or split over rayon.
+fn run_rows<E, F>(
+    slots: &mut [Slot<E>],
+    base: usize,
+    mut out: BatchMut<'_>,
+    d: usize,
+    k: usize,
+    grain: Option<usize>,
+    f: &F,
+) -> EnvResult<()>
+where
+    E: Env,
+    F: Fn(usize, &mut Slot<E>, RowMut<'_>) -> EnvResult<()> + Sync,
+{
+    match grain {
+        Some(g) if slots.len() > g.max(1) => {
+            let mid = slots.len() / 2;
+            let (s1, s2) = slots.split_at_mut(mid);
+            let (o1, o2) = out.split_at(mid, d, k);
+            let (r1, r2) = rayon::join(
+                || run_rows(s1, base, o1, d, k, grain, f),
+                || run_rows(s2, base + mid, o2, d, k, grain, f),
+            );
+            // The leftmost error wins, whatever the scheduling.
+            r1.and(r2)
+        }
+        _ => {
+            for (i, slot) in slots.iter_mut().enumerate() {
+                f(base + i, slot, out.row(i, d, k)).map_err(|e| e.in_env(base + i))?;
+            }
+            Ok(())
+        }
+    }
+}
+
+impl<E: Env> VecEnv<E> {
+    /// A vector env over `envs` (at least one; all with the same observation size and info keys).
+    pub fn new(envs: Vec<E>, cfg: VecEnvConfig) -> EnvResult<Self> {
+        let first = envs
+            .first()
+            .ok_or_else(|| EnvError::config("num_envs", "a vector env needs at least one env"))?;
+        let obs_dim = first.observation_space().flat_dim();
+        let info_keys = first.info_keys();
+        let step_cost_ns = first.metadata().step_cost_ns.max(1);
+        for (i, e) in envs.iter().enumerate() {
+            if e.observation_space().flat_dim() != obs_dim || e.info_keys() != info_keys {
+                return Err(EnvError::config(
+                    "envs",
+                    format!("env {i} has a different observation size or info keys than env 0"),
+                ));
+            }
+        }
+        let pool = if cfg.num_threads > 0 {
+            Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(cfg.num_threads)
+                    .build()
+                    .map_err(|e| EnvError::config("num_threads", e.to_string()))?,
+            ))
+        } else {
+            None
+        };
+        let n = envs.len();
+        Ok(Self {
+            slots: envs
+                .into_iter()
+                .map(|env| Slot {
+                    env,
+                    pending_reset: false,
+                })
+                .collect(),
+            bufs: VecBuffers::new(n, obs_dim, info_keys.len()),
+            scratch: Vec::with_capacity(n),
+            cfg,
+            obs_dim,
+            info_keys,
+            step_cost_ns,
+            seeded: false,
+            pool,
+        })
+    }
+
+    /// A vector env of `n` envs built by `make(i)`.
+    pub fn from_fn(
+        n: usize,
+        cfg: VecEnvConfig,
+        mut make: impl FnMut(usize) -> EnvResult<E>,
+    ) -> EnvResult<Self> {
+        let envs = (0..n).map(&mut make).collect::<EnvResult<Vec<_>>>()?;
+        Self::new(envs, cfg)
+    }
+
+    /// Number of envs N.
+    #[must_use]
+    pub fn num_envs(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Flat observation length D.
+    #[must_use]
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// The info schema (K keys).
+    #[must_use]
+    pub fn info_keys(&self) -> &'static [&'static str] {
+        self.info_keys
+    }
+
+    /// The settings.
+    #[must_use]
+    pub fn config(&self) -> &VecEnvConfig {
+        &self.cfg
+    }
+
+    /// Sub-env `i`.
+    #[must_use]
+    pub fn env(&self, i: usize) -> Option<&E> {
+        self.slots.get(i).map(|s| &s.env)
+    }
+
+    /// Sub-env `i`, mutably (e.g. to render it).
+    pub fn env_mut(&mut self, i: usize) -> Option<&mut E> {
+        self.slots.get_mut(i).map(|s| &mut s.env)
+    }
+
+    /// The owned output buffers (filled by `reset` / `step`).
+    #[must_use]
+    pub fn buffers(&self) -> &VecBuffers {
+        &self.bufs
+    }
+
+    /// Uses `pool` for parallel steps (`None`: the caller's current pool).
+    pub fn set_thread_pool(&mut self, pool: Option<Arc<rayon::ThreadPool>>) {
+        self.pool = pool;
+    }
+
+    /// `Some(chunk)` when this call should run in parallel.
+    fn grain(&self) -> Option<usize> {
+        let n = self.slots.len() as u64;
+        let threads = match &self.pool {
+            Some(p) => p.current_num_threads(),
+            None => rayon::current_num_threads(),
+        };
+        let parallel = match self.cfg.parallelism {
+            Parallelism::Serial => false,
+            Parallelism::Parallel => true,
+            Parallelism::Auto => {
+                threads > 1 && n.saturating_mul(self.step_cost_ns) >= self.cfg.parallel_threshold_ns
+            }
+        };
+        parallel.then(|| (self.cfg.grain_ns.div_ceil(self.step_cost_ns)).max(1) as usize)
+    }
+
+    fn in_pool<R: Send>(pool: Option<&Arc<rayon::ThreadPool>>, f: impl FnOnce() -> R + Send) -> R {
+        match pool {
+            Some(p) => p.install(f),
+            None => f(),
+        }
+    }
+
+    /// Resets the envs selected by `mask` (all if `None`) into the owned buffers.
+    pub fn reset(
+        &mut self,
+        seeds: SeedSpec<'_>,
+        mask: Option<&[bool]>,
+        options: Option<&serde_json::Value>,
+    ) -> EnvResult<()> {
+        let mut bufs = std::mem::take(&mut self.bufs);
+        let r = self.reset_into(seeds, mask, options, bufs.as_batch_mut());
+        self.bufs = bufs;
+        r
+    }
+
+    /// Resets the envs selected by `mask` (all if `None`), writing their rows of `out`;
+    /// other rows are left untouched.
+    pub fn reset_into(
+        &mut self,
+        seeds: SeedSpec<'_>,
+        mask: Option<&[bool]>,
+        options: Option<&serde_json::Value>,
+        out: BatchMut<'_>,
+    ) -> EnvResult<()> {
+        let n = self.slots.len();
+        out.check(n, self.obs_dim, self.info_keys.len())?;
+        if let Some(m) = mask {
+            if m.len() != n {
+                return Err(EnvError::BufferSize {
+                    name: "reset_mask",
+                    expected: n,
+                    got: m.len(),
+                });
+            }
+        }
+        if let SeedSpec::PerEnv(s) = seeds {
+            if s.len() != n {
+                return Err(EnvError::BufferSize {
+                    name: "seeds",
+                    expected: n,
+                    got: s.len(),
+                });
+            }
+        }
+        let seeds = if seeds == SeedSpec::Continue && !self.seeded {
+            SeedSpec::Hash(0)
+        } else {
+            seeds
+        };
+        self.seeded = true;
+        let (d, k) = (self.obs_dim, self.info_keys.len());
+        let grain = self.grain();
+        let f = |i: usize, slot: &mut Slot<E>, mut row: RowMut<'_>| -> EnvResult<()> {
+            if mask.is_some_and(|m| !m[i]) {
+                return Ok(());
+            }
+            let (obs, info) = slot.env.reset(seeds.seed_of(i), options)?;
+            slot.pending_reset = false;
+            row.write(obs.as_ref(), 0.0, false, false, &info);
+            row.clear_final();
+            Ok(())
+        };
+        let slots = &mut self.slots;
+        Self::in_pool(self.pool.as_ref(), || {
+            run_rows(slots, 0, out, d, k, grain, &f)
+        })
+    }
+
+    /// Steps every env with `actions[i]` into the owned buffers.
+    pub fn step(&mut self, actions: &[E::Action]) -> EnvResult<()> {
+        let mut bufs = std::mem::take(&mut self.bufs);
+        let r = self.step_into(actions, bufs.as_batch_mut());
+        self.bufs = bufs;
+        r
+    }
+
+    /// Steps every env with `actions[i]`, writing all rows of `out`. All actions are checked
+    /// first: on an invalid action (or, with autoreset disabled, an ended env) no env moves.
+    pub fn step_into(&mut self, actions: &[E::Action], out: BatchMut<'_>) -> EnvResult<()> {
+        let n = self.slots.len();
+        if actions.len() != n {
+            return Err(EnvError::BufferSize {
+                name: "actions",
+                expected: n,
+                got: actions.len(),
+            });
+        }
+        out.check(n, self.obs_dim, self.info_keys.len())?;
+        let mode = self.cfg.autoreset;
+        for (i, (slot, a)) in self.slots.iter().zip(actions).enumerate() {
+            let resets = mode == AutoresetMode::NextStep && slot.pending_reset;
+            if !resets {
+                if slot.env.needs_reset() {
+                    return Err(EnvError::NeedsReset.in_env(i));
+                }
+                slot.env.check_action(a).map_err(|e| e.in_env(i))?;
+            }
+        }
+        let (d, k) = (self.obs_dim, self.info_keys.len());
+        let grain = self.grain();
+        let f = |i: usize, slot: &mut Slot<E>, mut row: RowMut<'_>| -> EnvResult<()> {
+            step_slot(mode, slot, &actions[i], &mut row)
+        };
+        let slots = &mut self.slots;
+        Self::in_pool(self.pool.as_ref(), || {
+            run_rows(slots, 0, out, d, k, grain, &f)
+        })
+    }
+}
+
+/// One env's part of a vector step.
+#[inline]
+fn step_slot<E: Env>(
+    mode: AutoresetMode,
+    slot: &mut Slot<E>,
+    action: &E::Action,
+    row: &mut RowMut<'_>,
+) -> EnvResult<()> {
+    match mode {
+        AutoresetMode::NextStep => {
+            if slot.pending_reset {
+                let (obs, info) = slot.env.reset(None, None)?;
+                slot.pending_reset = false;
+                row.write(obs.as_ref(), 0.0, false, false, &info);
+            } else {
+                let s = slot.env.step(action)?;
+                slot.pending_reset = s.terminated || s.truncated;
+                row.write(s.obs.as_ref(), s.reward, s.terminated, s.truncated, &s.info);
+            }
+            row.clear_final();
+        }
+        AutoresetMode::SameStep => {
+            let s = slot.env.step(action)?;
+            if s.terminated || s.truncated {
+                row.write_final(s.obs.as_ref(), &s.info);
+                let (obs, info) = slot.env.reset(None, None)?;
+                row.write(obs.as_ref(), s.reward, s.terminated, s.truncated, &info);
+            } else {
+                row.clear_final();
+                row.write(s.obs.as_ref(), s.reward, s.terminated, s.truncated, &s.info);
+            }
+        }
+        AutoresetMode::Disabled => {
+            let s = slot.env.step(action)?;
+            row.write(s.obs.as_ref(), s.reward, s.terminated, s.truncated, &s.info);
+            row.clear_final();
+        }
+    }
+    Ok(())
+}
