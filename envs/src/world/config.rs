@@ -1,0 +1,488 @@
+//! Serde configuration of the grasp world: physics, bins, pile, hand, wrist motion and domain.
+//!
+//! SI units everywhere (metres, kilograms, seconds, radians, newtons) except fields whose name
+//! ends in `_deg`, which are degrees because people type them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Everything needed to build a [`super::GraspWorld`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneConfig {
+    /// Physics integration settings.
+    pub physics: PhysicsParams,
+    /// Source and destination bins.
+    pub bins: BinSpec,
+    /// The pile of objects in the source bin.
+    pub pile: PileSpec,
+    /// Hand geometry, drive and sensors.
+    pub hand: HandSpec,
+    /// Wrist (arm) motion: approach, descent, lift, carry.
+    pub motion: MotionSpec,
+    /// Simulated or perturbed "real" domain. Default: `sim`.
+    pub domain: Domain,
+    /// Perturbations applied when `domain` is `real` (ignored for `sim`).
+    pub real: RealPerturbation,
+}
+
+/// Physics integration settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsParams {
+    /// Physics step rate, Hz. Default 120 (grasps held as well as at 240 Hz, see the notes).
+    pub rate_hz: f32,
+    /// Rapier `length_unit`, m. Default 0.1 (the scene's scale; halves the step cost vs 1.0).
+    pub length_unit: f32,
+    /// Physics steps per control tick. Default 4 (a 30 Hz control loop at 120 Hz).
+    pub steps_per_tick: u32,
+    /// Gravity along -z, m/s^2. Default 9.81.
+    pub gravity: f32,
+}
+
+impl Default for PhysicsParams {
+    fn default() -> Self {
+        Self {
+            rate_hz: 120.0,
+            length_unit: 0.1,
+            steps_per_tick: 4,
+            gravity: 9.81,
+        }
+    }
+}
+
+/// The two bins (open boxes standing on the floor at z = 0).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BinSpec {
+    /// Inner size of each bin [x, y, height], m. Default [0.30, 0.30, 0.15].
+    pub inner: [f32; 3],
+    /// Wall and floor thickness, m. Default 0.01.
+    pub wall: f32,
+    /// Centre of the destination bin relative to the source bin's (at the origin) [x, y], m.
+    /// Default [0.45, 0.0].
+    pub destination_offset: [f32; 2],
+    /// Friction coefficient of bin walls and floor. Default 0.5.
+    pub friction: f32,
+}
+
+impl Default for BinSpec {
+    fn default() -> Self {
+        Self {
+            inner: [0.30, 0.30, 0.15],
+            wall: 0.01,
+            destination_offset: [0.45, 0.0],
+            friction: 0.5,
+        }
+    }
+}
+
+/// Shape of the pile's objects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShapeKind {
+    /// A sphere of radius `size`.
+    Sphere,
+    /// A cube of half-edge `size`.
+    Cube,
+    /// An upright cylinder of radius `size` and half-height `cylinder_half_height`.
+    Cylinder,
+}
+
+/// The pile of objects in the source bin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PileSpec {
+    /// Number of objects N. Default 30.
+    pub count: usize,
+    /// Shapes, cycled over the objects (object i has `shapes[i % len]`). Default [sphere].
+    pub shapes: Vec<ShapeKind>,
+    /// Sphere/cylinder radius or cube half-edge, m. Default 0.02 (a ping-pong ball).
+    pub size: f32,
+    /// Cylinder half-height, m. Default 0.02.
+    pub cylinder_half_height: f32,
+    /// Mass of each object, kg. Default 0.0027 (a ping-pong ball).
+    pub mass: f32,
+    /// Friction coefficient of the objects. Default 0.5.
+    pub friction: f32,
+    /// Restitution of the objects. Default 0.3.
+    pub restitution: f32,
+    /// Angular damping, 1/s. Default 1.0 (rapier has no rolling resistance; a lone ball would
+    /// roll forever).
+    pub angular_damping: f32,
+    /// Linear damping, 1/s. Default 0.1.
+    pub linear_damping: f32,
+    /// Number of settled piles kept in the cache (built lazily); `reset(pile_seed)` uses pile
+    /// `pile_seed % cache_size`. Default 16.
+    pub cache_size: usize,
+    /// Maximum settle steps after the drop. Default 900.
+    pub max_settle_steps: u32,
+}
+
+impl Default for PileSpec {
+    fn default() -> Self {
+        Self {
+            count: 30,
+            shapes: vec![ShapeKind::Sphere],
+            size: 0.02,
+            cylinder_half_height: 0.02,
+            mass: 0.0027,
+            friction: 0.5,
+            restitution: 0.3,
+            angular_damping: 1.0,
+            linear_damping: 0.1,
+            cache_size: 16,
+            max_settle_steps: 900,
+        }
+    }
+}
+
+/// Barrett BH8-282 geometry, drive limits and sensors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HandSpec {
+    /// Palm half-extents [x, y, thickness/2], m. Default [0.045, 0.06, 0.012].
+    pub palm_half: [f32; 3],
+    /// Distance of the F1/F2 spread pivots from the palm centre (along x), m. Default 0.025.
+    pub pivot_offset: f32,
+    /// Distance of F3's proximal joint from the palm centre (along -y), m. Default 0.05.
+    pub f3_offset: f32,
+    /// Knuckle link A1 (spread pivot to proximal joint), m. Default 0.05.
+    pub a1: f32,
+    /// Proximal link A2, m. Default 0.07.
+    pub a2: f32,
+    /// Distal link A3 (tactile pad), m. Default 0.05.
+    pub a3: f32,
+    /// Finger link width, m. Default 0.025.
+    pub finger_width: f32,
+    /// Finger link thickness, m. Default 0.014.
+    pub finger_thickness: f32,
+    /// Fixed flexion of the distal link relative to the proximal at distal joint 0, degrees.
+    /// Default 42 (the BH8 fingertip's built-in bend).
+    pub distal_offset_deg: f32,
+    /// Proximal joint upper limit, degrees. Default 140.
+    pub proximal_max_deg: f32,
+    /// Distal joint upper limit, degrees. Default 48.
+    pub distal_max_deg: f32,
+    /// Spread upper limit, degrees. Default 180.
+    pub spread_max_deg: f32,
+    /// Maximum proximal joint speed, rad/s. Default 2.4 (about 1 s for a full close).
+    pub proximal_speed: f32,
+    /// Maximum distal joint speed when driven alone (after breakaway), rad/s. Default 1.6.
+    pub distal_speed: f32,
+    /// Maximum spread speed, rad/s. Default 2.0.
+    pub spread_speed: f32,
+    /// TorqueSwitch breakaway: normal contact force on a proximal link above which it stops
+    /// and the distal keeps closing, N. Default 1.5.
+    pub breakaway_force: f32,
+    /// Normal contact force on a distal link above which it stops closing, N. Default 1.5.
+    pub distal_stop_force: f32,
+    /// Friction coefficient of palm and finger links. Default 1.2 (friction is averaged with
+    /// the object's; 1.0+ is needed to hold ping-pong balls, see the notes).
+    pub friction: f32,
+    /// Upper clamp of one taxel's normal force reading, N. Default 10.
+    pub taxel_max_force: f32,
+    /// Clamp of the strain gauge torque readings, N*m. Default 1.0.
+    pub strain_max_torque: f32,
+}
+
+impl Default for HandSpec {
+    fn default() -> Self {
+        Self {
+            palm_half: [0.045, 0.06, 0.012],
+            pivot_offset: 0.025,
+            f3_offset: 0.05,
+            a1: 0.05,
+            a2: 0.07,
+            a3: 0.05,
+            finger_width: 0.025,
+            finger_thickness: 0.014,
+            distal_offset_deg: 42.0,
+            proximal_max_deg: 140.0,
+            distal_max_deg: 48.0,
+            spread_max_deg: 180.0,
+            proximal_speed: 2.4,
+            distal_speed: 1.6,
+            spread_speed: 2.0,
+            breakaway_force: 1.5,
+            distal_stop_force: 1.5,
+            friction: 1.2,
+            taxel_max_force: 10.0,
+            strain_max_torque: 1.0,
+        }
+    }
+}
+
+/// Wrist (UR5e arm abstracted as a kinematic palm pose) motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MotionSpec {
+    /// Descent speed into the pile, m/s. Default 0.5.
+    pub descend_speed: f32,
+    /// Palm normal contact force that ends the descent (the palm presses the pile top), N.
+    /// Default 0.4.
+    pub press_force: f32,
+    /// Lowest palm height above the bin floor during the descent, m. Default 0.03.
+    pub min_palm_height: f32,
+    /// Clearance kept between any finger link and the bin floor, m. Default 0.004.
+    pub floor_clearance: f32,
+    /// Lift height, m. Default 0.20.
+    pub lift_height: f32,
+    /// Lift and carry speed, m/s. Default 0.6.
+    pub lift_speed: f32,
+    /// Time held still after the lift before counting, s. Default 0.25.
+    pub hold_time: f32,
+    /// Time allowed for released objects to land after opening, s. Default 0.5.
+    pub release_time: f32,
+    /// Random offset of the approach point from the pile centre when no target is given, m
+    /// (uniform in +-jitter per axis). Default 0.04.
+    pub target_jitter: f32,
+    /// Random hand yaw range when approaching, degrees (uniform in +-yaw). Default 180.
+    pub yaw_jitter_deg: f32,
+    /// Control ticks without joint progress after which a close-to-stop ends. Default 3.
+    pub stall_ticks: u32,
+    /// Speed below which an object above the bin rim counts as held after the lift, m/s.
+    /// Default 0.3.
+    pub held_speed: f32,
+}
+
+impl Default for MotionSpec {
+    fn default() -> Self {
+        Self {
+            descend_speed: 0.5,
+            press_force: 0.4,
+            min_palm_height: 0.03,
+            floor_clearance: 0.004,
+            lift_height: 0.20,
+            lift_speed: 0.6,
+            hold_time: 0.25,
+            release_time: 0.5,
+            target_jitter: 0.04,
+            yaw_jitter_deg: 180.0,
+            stall_ticks: 3,
+            held_speed: 0.3,
+        }
+    }
+}
+
+/// Which system the world stands in for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Domain {
+    /// The nominal simulation.
+    #[default]
+    Sim,
+    /// A perturbed stand-in for the paper's real system (see [`RealPerturbation`]).
+    Real,
+}
+
+impl std::str::FromStr for Domain {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "sim" => Ok(Self::Sim),
+            "real" => Ok(Self::Real),
+            other => Err(Error::config(
+                "domain",
+                format!("expected `sim` or `real`, got `{other}`"),
+            )),
+        }
+    }
+}
+
+/// Perturbations of the `real` domain. All seeded: per trial (friction, mass, noise) from the
+/// pile seed, per world (dead taxels) from the world seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RealPerturbation {
+    /// Relative friction jitter of each object, uniform in +-value. Default 0.2.
+    pub friction_jitter: f32,
+    /// Relative mass jitter of each object, uniform in +-value. Default 0.1.
+    pub mass_jitter: f32,
+    /// Gaussian noise std of each taxel reading, N. Default 0.05.
+    pub taxel_noise: f32,
+    /// Probability that a taxel is dead (always reads 0), drawn once per world. Default 0.04.
+    pub dead_taxel_prob: f32,
+    /// Gaussian noise std of each joint encoder, rad. Default 0.004 (about 0.23 deg).
+    pub encoder_noise: f32,
+    /// Relative Gaussian noise std of each commanded joint increment. Default 0.1.
+    pub actuation_noise: f32,
+    /// Gaussian noise std of the approach point, m. Default 0.005.
+    pub approach_noise: f32,
+}
+
+impl Default for RealPerturbation {
+    fn default() -> Self {
+        Self {
+            friction_jitter: 0.2,
+            mass_jitter: 0.1,
+            taxel_noise: 0.05,
+            dead_taxel_prob: 0.04,
+            encoder_noise: 0.004,
+            actuation_noise: 0.1,
+            approach_noise: 0.005,
+        }
+    }
+}
+
+fn positive(field: &str, v: f32) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::config(
+            field,
+            format!("must be > 0 and finite, got {v}"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, v: f32) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::config(
+            field,
+            format!("must be >= 0 and finite, got {v}"),
+        ))
+    }
+}
+
+impl SceneConfig {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        let p = &self.physics;
+        positive("physics.rate_hz", p.rate_hz)?;
+        positive("physics.length_unit", p.length_unit)?;
+        non_negative("physics.gravity", p.gravity)?;
+        if p.steps_per_tick == 0 {
+            return Err(Error::config("physics.steps_per_tick", "must be >= 1"));
+        }
+        let b = &self.bins;
+        for (i, v) in b.inner.iter().enumerate() {
+            positive(&format!("bins.inner[{i}]"), *v)?;
+        }
+        positive("bins.wall", b.wall)?;
+        non_negative("bins.friction", b.friction)?;
+        let min_gap = b.inner[0] + 2.0 * b.wall;
+        if b.destination_offset[0]
+            .abs()
+            .max(b.destination_offset[1].abs())
+            < min_gap
+        {
+            return Err(Error::config(
+                "bins.destination_offset",
+                format!("bins overlap: offset must be at least {min_gap} m along x or y"),
+            ));
+        }
+        let o = &self.pile;
+        if o.count == 0 || o.count > 400 {
+            return Err(Error::config("pile.count", "must be in 1..=400"));
+        }
+        if o.shapes.is_empty() {
+            return Err(Error::config("pile.shapes", "must name at least one shape"));
+        }
+        positive("pile.size", o.size)?;
+        positive("pile.cylinder_half_height", o.cylinder_half_height)?;
+        positive("pile.mass", o.mass)?;
+        non_negative("pile.friction", o.friction)?;
+        non_negative("pile.restitution", o.restitution)?;
+        non_negative("pile.angular_damping", o.angular_damping)?;
+        non_negative("pile.linear_damping", o.linear_damping)?;
+        if o.cache_size == 0 {
+            return Err(Error::config("pile.cache_size", "must be >= 1"));
+        }
+        if o.size * 4.0 > b.inner[0].min(b.inner[1]) {
+            return Err(Error::config("pile.size", "objects too large for the bin"));
+        }
+        let h = &self.hand;
+        for (i, v) in h.palm_half.iter().enumerate() {
+            positive(&format!("hand.palm_half[{i}]"), *v)?;
+        }
+        for (name, v) in [
+            ("hand.a1", h.a1),
+            ("hand.a2", h.a2),
+            ("hand.a3", h.a3),
+            ("hand.finger_width", h.finger_width),
+            ("hand.finger_thickness", h.finger_thickness),
+            ("hand.proximal_max_deg", h.proximal_max_deg),
+            ("hand.distal_max_deg", h.distal_max_deg),
+            ("hand.spread_max_deg", h.spread_max_deg),
+            ("hand.proximal_speed", h.proximal_speed),
+            ("hand.distal_speed", h.distal_speed),
+            ("hand.spread_speed", h.spread_speed),
+            ("hand.breakaway_force", h.breakaway_force),
+            ("hand.distal_stop_force", h.distal_stop_force),
+            ("hand.taxel_max_force", h.taxel_max_force),
+            ("hand.strain_max_torque", h.strain_max_torque),
+        ] {
+            positive(name, v)?;
+        }
+        non_negative("hand.pivot_offset", h.pivot_offset)?;
+        non_negative("hand.f3_offset", h.f3_offset)?;
+        non_negative("hand.friction", h.friction)?;
+        if !h.distal_offset_deg.is_finite() {
+            return Err(Error::config("hand.distal_offset_deg", "must be finite"));
+        }
+        if h.proximal_max_deg > 180.0 || h.distal_max_deg > 180.0 || h.spread_max_deg > 360.0 {
+            return Err(Error::config("hand", "joint limits out of range"));
+        }
+        let m = &self.motion;
+        positive("motion.descend_speed", m.descend_speed)?;
+        positive("motion.press_force", m.press_force)?;
+        non_negative("motion.min_palm_height", m.min_palm_height)?;
+        non_negative("motion.floor_clearance", m.floor_clearance)?;
+        positive("motion.lift_height", m.lift_height)?;
+        positive("motion.lift_speed", m.lift_speed)?;
+        non_negative("motion.hold_time", m.hold_time)?;
+        non_negative("motion.release_time", m.release_time)?;
+        non_negative("motion.target_jitter", m.target_jitter)?;
+        non_negative("motion.yaw_jitter_deg", m.yaw_jitter_deg)?;
+        positive("motion.held_speed", m.held_speed)?;
+        if m.stall_ticks == 0 {
+            return Err(Error::config("motion.stall_ticks", "must be >= 1"));
+        }
+        let r = &self.real;
+        for (name, v) in [
+            ("real.friction_jitter", r.friction_jitter),
+            ("real.mass_jitter", r.mass_jitter),
+            ("real.taxel_noise", r.taxel_noise),
+            ("real.encoder_noise", r.encoder_noise),
+            ("real.actuation_noise", r.actuation_noise),
+            ("real.approach_noise", r.approach_noise),
+        ] {
+            non_negative(name, v)?;
+        }
+        if r.friction_jitter >= 1.0 || r.mass_jitter >= 1.0 {
+            return Err(Error::config("real", "friction/mass jitter must be < 1"));
+        }
+        if !(0.0..=1.0).contains(&r.dead_taxel_prob) {
+            return Err(Error::config("real.dead_taxel_prob", "must be in [0, 1]"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_config_is_valid_and_round_trips() {
+        let c = SceneConfig::default();
+        c.validate().expect("default valid");
+        let s = serde_json::to_string(&c).expect("ser");
+        let back: SceneConfig = serde_json::from_str(&s).expect("de");
+        assert_eq!(c, back);
+    }
+
+    #[test]
+    fn bad_field_is_named() {
+        let mut c = SceneConfig::default();
+        c.pile.count = 0;
+        let e = c.validate().expect_err("must fail").to_string();
+        assert!(e.contains("pile.count"), "{e}");
+        let bad = serde_json::from_str::<SceneConfig>(r#"{"pile":{"cont":3}}"#);
+        assert!(bad.is_err());
+    }
+}
