@@ -6,3 +6,4 @@ pub use mogt_envs as envs;
 pub use mogt_mdp as mdp;
 
 pub mod cli;
+pub mod report;

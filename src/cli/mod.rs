@@ -1,6 +1,9 @@
 //! Command-line interface: one module per subcommand, each with its clap `Args` and `run`.
 use clap::{Parser, Subcommand};
 
+pub mod evaluate;
+pub mod solve;
+
 /// The `mogt` command line.
 #[derive(Debug, Parser)]
 #[command(name = "mogt", version, about = "Multi-object grasping and transferring")]
@@ -12,9 +15,17 @@ pub struct Cli {
 
 /// All subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Solve a MOGT model (MODEL.json) and print or write SOLUTION.json.
+    Solve(solve::SolveArgs),
+    /// Evaluate a policy on a MOGT model: exact statistics and a Monte Carlo check (JSON).
+    Evaluate(evaluate::EvaluateArgs),
+}
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Solve(args) => solve::run(&args),
+        Command::Evaluate(args) => evaluate::run(&args),
+    }
 }
