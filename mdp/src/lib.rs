@@ -5,6 +5,7 @@
 //! [`simulate`], and the [`Policy`] implementations. See docs/mdp.md.
 
 pub mod error;
+pub mod estimate;
 mod json;
 pub mod model;
 pub mod montecarlo;
@@ -18,6 +19,7 @@ pub mod tabular;
 pub mod view;
 
 pub use error::{MdpError, Result};
+pub use estimate::EstimatedPmf;
 pub use model::{GraspAction, MogtMdp, MogtModelSpec, Outcome, OvershootReward, Semantics};
 pub use montecarlo::{Estimate, MonteCarloStats, simulate};
 pub use pile::{PileAction, PileMdp, PileModelSpec, PileSolutionReport, PileTable};

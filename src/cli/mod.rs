@@ -2,6 +2,7 @@
 use clap::{Parser, Subcommand};
 
 pub mod evaluate;
+pub mod run;
 pub mod solve;
 
 /// The `mogt` command line.
@@ -16,6 +17,8 @@ pub struct Cli {
 /// All subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The main job: solve the configured model and compare the policies (report + charts).
+    Run(run::RunArgs),
     /// Solve a MOGT model (MODEL.json) and print or write SOLUTION.json.
     Solve(solve::SolveArgs),
     /// Evaluate a policy on a MOGT model: exact statistics and a Monte Carlo check (JSON).
@@ -25,6 +28,7 @@ pub enum Command {
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Run(args) => run::run(&args),
         Command::Solve(args) => solve::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
     }

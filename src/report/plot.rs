@@ -56,7 +56,11 @@ impl BarChart {
         let mut max: f64 = 0.0;
         for s in &self.series {
             for (i, v) in s.values.iter().enumerate() {
-                let hi = s.errors.as_ref().and_then(|e| e.get(i)).map_or(*v, |e| e.1.max(*v));
+                let hi = s
+                    .errors
+                    .as_ref()
+                    .and_then(|e| e.get(i))
+                    .map_or(*v, |e| e.1.max(*v));
                 if hi.is_finite() {
                     max = max.max(hi);
                 }
@@ -64,7 +68,9 @@ impl BarChart {
         }
         let step = nice_step(if max > 0.0 { max } else { 1.0 } / 5.0);
         let top = (max / step).ceil().max(1.0) * step;
-        let ticks = (0..=((top / step).round() as usize)).map(|i| i as f64 * step).collect();
+        let ticks = (0..=((top / step).round() as usize))
+            .map(|i| i as f64 * step)
+            .collect();
         Layout { y_max: top, ticks }
     }
 
@@ -91,33 +97,89 @@ impl BarChart {
             s,
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/>"#
         );
-        let _ = write!(s, r#"<text x="{}" y="28" font-size="16" text-anchor="middle">{}</text>"#, W / 2, esc(&self.title));
+        let _ = write!(
+            s,
+            r#"<text x="{}" y="28" font-size="16" text-anchor="middle">{}</text>"#,
+            W / 2,
+            esc(&self.title)
+        );
         for t in &l.ticks {
             let y = self.y_px(&l, *t);
-            let _ = write!(s, r##"<line x1="{LEFT}" x2="{}" y1="{y:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##, f64::from(W) - RIGHT, LEFT - 6.0, y + 4.0, fmt_tick(*t));
+            let _ = write!(
+                s,
+                r##"<line x1="{LEFT}" x2="{}" y1="{y:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
+                f64::from(W) - RIGHT,
+                LEFT - 6.0,
+                y + 4.0,
+                fmt_tick(*t)
+            );
         }
-        let _ = write!(s, r#"<text transform="translate(16,{}) rotate(-90)" text-anchor="middle">{}</text>"#, H / 2, esc(&self.y_label));
+        let _ = write!(
+            s,
+            r#"<text transform="translate(16,{}) rotate(-90)" text-anchor="middle">{}</text>"#,
+            H / 2,
+            esc(&self.y_label)
+        );
         for (j, ser) in self.series.iter().enumerate() {
             let c = COLOURS[j % COLOURS.len()];
             for (i, v) in ser.values.iter().enumerate().take(self.categories.len()) {
                 let (x, bw) = self.bar_x(i, j);
                 let y = self.y_px(&l, *v);
-                let _ = write!(s, r#"<rect x="{x:.1}" y="{y:.1}" width="{bw:.1}" height="{:.1}" fill="rgb({},{},{})"/>"#, f64::from(H) - BOTTOM - y, c[0], c[1], c[2]);
-                let _ = write!(s, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="10">{}</text>"#, x + bw / 2.0, y - 3.0, fmt_tick(*v));
+                let _ = write!(
+                    s,
+                    r#"<rect x="{x:.1}" y="{y:.1}" width="{bw:.1}" height="{:.1}" fill="rgb({},{},{})"/>"#,
+                    f64::from(H) - BOTTOM - y,
+                    c[0],
+                    c[1],
+                    c[2]
+                );
+                let _ = write!(
+                    s,
+                    r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="10">{}</text>"#,
+                    x + bw / 2.0,
+                    y - 3.0,
+                    fmt_tick(*v)
+                );
                 if let Some((lo, hi)) = ser.errors.as_ref().and_then(|e| e.get(i)) {
                     let xm = x + bw / 2.0;
-                    let _ = write!(s, r#"<line x1="{xm:.1}" x2="{xm:.1}" y1="{:.1}" y2="{:.1}" stroke="black"/>"#, self.y_px(&l, *lo), self.y_px(&l, *hi));
+                    let _ = write!(
+                        s,
+                        r#"<line x1="{xm:.1}" x2="{xm:.1}" y1="{:.1}" y2="{:.1}" stroke="black"/>"#,
+                        self.y_px(&l, *lo),
+                        self.y_px(&l, *hi)
+                    );
                 }
             }
             let lx = LEFT + 10.0 + 130.0 * j as f64;
-            let _ = write!(s, r#"<rect x="{lx}" y="36" width="10" height="10" fill="rgb({},{},{})"/><text x="{}" y="45">{}</text>"#, c[0], c[1], c[2], lx + 14.0, esc(&ser.name));
+            let _ = write!(
+                s,
+                r#"<rect x="{lx}" y="36" width="10" height="10" fill="rgb({},{},{})"/><text x="{}" y="45">{}</text>"#,
+                c[0],
+                c[1],
+                c[2],
+                lx + 14.0,
+                esc(&ser.name)
+            );
         }
         for (i, cat) in self.categories.iter().enumerate() {
             let (x0, _) = self.bar_x(i, 0);
             let (x1, bw) = self.bar_x(i, self.series.len().saturating_sub(1));
-            let _ = write!(s, r#"<text x="{:.1}" y="{}" text-anchor="middle">{}</text>"#, (x0 + x1 + bw) / 2.0, H - 30, esc(cat));
+            let _ = write!(
+                s,
+                r#"<text x="{:.1}" y="{}" text-anchor="middle">{}</text>"#,
+                (x0 + x1 + bw) / 2.0,
+                H - 30,
+                esc(cat)
+            );
         }
-        let _ = write!(s, r#"<line x1="{LEFT}" x2="{LEFT}" y1="{TOP}" y2="{}" stroke="black"/><line x1="{LEFT}" x2="{}" y1="{}" y2="{}" stroke="black"/></svg>"#, f64::from(H) - BOTTOM, f64::from(W) - RIGHT, f64::from(H) - BOTTOM, f64::from(H) - BOTTOM);
+        let _ = write!(
+            s,
+            r#"<line x1="{LEFT}" x2="{LEFT}" y1="{TOP}" y2="{}" stroke="black"/><line x1="{LEFT}" x2="{}" y1="{}" y2="{}" stroke="black"/></svg>"#,
+            f64::from(H) - BOTTOM,
+            f64::from(W) - RIGHT,
+            f64::from(H) - BOTTOM,
+            f64::from(H) - BOTTOM
+        );
         s.push('\n');
         s
     }
@@ -130,7 +192,13 @@ impl BarChart {
         let grey = [221, 221, 221];
         let black = [0, 0, 0];
         let text_w = |t: &str, scale: u32| (t.chars().count() as u32 * 6 * scale) as f64;
-        c.text((f64::from(W) - text_w(&self.title, 2)) / 2.0, 14.0, &self.title, 2, black);
+        c.text(
+            (f64::from(W) - text_w(&self.title, 2)) / 2.0,
+            14.0,
+            &self.title,
+            2,
+            black,
+        );
         for t in &l.ticks {
             let y = self.y_px(&l, *t);
             c.fill_rect(LEFT, y, f64::from(W) - RIGHT - LEFT, 1.0, grey);
@@ -144,7 +212,13 @@ impl BarChart {
                 let y = self.y_px(&l, *v);
                 c.fill_rect(x, y, bw, f64::from(H) - BOTTOM - y, col);
                 let label = fmt_tick(*v);
-                c.text(x + (bw - text_w(&label, 1)) / 2.0, y - 10.0, &label, 1, black);
+                c.text(
+                    x + (bw - text_w(&label, 1)) / 2.0,
+                    y - 10.0,
+                    &label,
+                    1,
+                    black,
+                );
                 if let Some((lo, hi)) = ser.errors.as_ref().and_then(|e| e.get(i)) {
                     let (ylo, yhi) = (self.y_px(&l, *lo), self.y_px(&l, *hi));
                     c.fill_rect(x + bw / 2.0, yhi, 1.0, ylo - yhi, black);
@@ -157,10 +231,22 @@ impl BarChart {
         for (i, cat) in self.categories.iter().enumerate() {
             let (x0, _) = self.bar_x(i, 0);
             let (x1, bw) = self.bar_x(i, self.series.len().saturating_sub(1));
-            c.text((x0 + x1 + bw - text_w(cat, 1)) / 2.0, f64::from(H) - 40.0, cat, 1, black);
+            c.text(
+                (x0 + x1 + bw - text_w(cat, 1)) / 2.0,
+                f64::from(H) - 40.0,
+                cat,
+                1,
+                black,
+            );
         }
         c.fill_rect(LEFT, TOP, 1.0, f64::from(H) - BOTTOM - TOP, black);
-        c.fill_rect(LEFT, f64::from(H) - BOTTOM, f64::from(W) - RIGHT - LEFT, 1.0, black);
+        c.fill_rect(
+            LEFT,
+            f64::from(H) - BOTTOM,
+            f64::from(W) - RIGHT - LEFT,
+            1.0,
+            black,
+        );
         c
     }
 
@@ -187,7 +273,11 @@ impl Canvas {
     /// A white canvas.
     #[must_use]
     pub fn new(width: u32, height: u32) -> Self {
-        Self { width, height, rgb: vec![255; width as usize * height as usize * 3] }
+        Self {
+            width,
+            height,
+            rgb: vec![255; width as usize * height as usize * 3],
+        }
     }
     /// The colour at (x, y).
     #[must_use]
@@ -244,7 +334,15 @@ impl Canvas {
 fn nice_step(raw: f64) -> f64 {
     let mag = 10f64.powf(raw.log10().floor());
     let f = raw / mag;
-    let nice = if f <= 1.0 { 1.0 } else if f <= 2.0 { 2.0 } else if f <= 5.0 { 5.0 } else { 10.0 };
+    let nice = if f <= 1.0 {
+        1.0
+    } else if f <= 2.0 {
+        2.0
+    } else if f <= 5.0 {
+        5.0
+    } else {
+        10.0
+    };
     nice * mag
 }
 
@@ -261,7 +359,9 @@ fn fmt_tick(v: f64) -> String {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 #[cfg(test)]
@@ -274,8 +374,16 @@ mod tests {
             y_label: "count".into(),
             categories: vec!["optimal".into(), "naive".into()],
             series: vec![
-                Series { name: "lifts".into(), values: vec![4.0, 5.0], errors: Some(vec![(3.9, 4.1), (4.8, 5.2)]) },
-                Series { name: "transfers".into(), values: vec![3.5, 4.0], errors: None },
+                Series {
+                    name: "lifts".into(),
+                    values: vec![4.0, 5.0],
+                    errors: Some(vec![(3.9, 4.1), (4.8, 5.2)]),
+                },
+                Series {
+                    name: "transfers".into(),
+                    values: vec![3.5, 4.0],
+                    errors: None,
+                },
             ],
         }
     }
@@ -296,7 +404,10 @@ mod tests {
         let l = c.layout();
         let (x, bw) = c.bar_x(1, 0);
         let y = c.y_px(&l, 2.0);
-        assert_eq!(r.pixel((x + bw / 2.0 + 3.0) as u32, y as u32), Some(COLOURS[0]));
+        assert_eq!(
+            r.pixel((x + bw / 2.0 + 3.0) as u32, y as u32),
+            Some(COLOURS[0])
+        );
         let png = r.to_png().unwrap();
         assert_eq!(&png[1..4], b"PNG");
     }
