@@ -1,8 +1,29 @@
-//! Thin pyo3 binding of mogt: argument conversion only; all logic lives in the Rust crates.
+//! Thin pyo3 binding of mogt: argument conversion only; all logic lives in the Rust crates
+//! (`mogt-envs` for environments, `mogt-mdp` for the solver). The Python package `mogt`
+//! (python/py_src/mogt) builds the Gymnasium classes on top of this native module.
 use pyo3::prelude::*;
+
+mod actions;
+mod bench;
+mod env;
+mod errors;
+mod fork;
+mod mdp;
+mod spaces;
+mod vec;
 
 /// The native module `mogt._mogt`.
 #[pymodule]
-fn _mogt(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _mogt(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    fork::register(m)?;
+    m.add_class::<env::PyEnv>()?;
+    m.add_class::<vec::PyVecEnv>()?;
+    m.add_function(wrap_pyfunction!(env::env_ids, m)?)?;
+    m.add_function(wrap_pyfunction!(env::default_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(env::test_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(mdp::mdp_solve, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_rust_vec_step, m)?)?;
     Ok(())
 }

@@ -1,0 +1,49 @@
+"""mogt: Gymnasium environments for multi-object grasping and transferring (MOGT), backed by Rust.
+
+``import mogt`` registers every environment id of the Rust registry with Gymnasium, so
+``gymnasium.make("mogt/TransferModel-v0")`` and ``gymnasium.make_vec("mogt/TransferModel-v0",
+num_envs=64)`` work (the latter returns the native :class:`mogt.vector.MogtVectorEnv`).
+"""
+
+from __future__ import annotations
+
+import os
+
+from mogt import _mogt
+from mogt._mogt import (
+    InvalidAction,
+    InvalidConfig,
+    InvalidModel,
+    MogtError,
+    NeedsReset,
+    SolverError,
+    UnknownEnv,
+    __version__,
+)
+
+# rayon's worker threads do not survive fork(): a forked child steps its vector envs serially.
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_mogt._after_fork_in_child)
+
+from mogt import mdp  # noqa: E402
+from mogt.env import MogtEnv  # noqa: E402
+from mogt.registration import env_ids, register_envs  # noqa: E402
+from mogt.vector import MogtVectorEnv  # noqa: E402
+
+register_envs()
+
+__all__ = [
+    "InvalidAction",
+    "InvalidConfig",
+    "InvalidModel",
+    "MogtEnv",
+    "MogtError",
+    "MogtVectorEnv",
+    "NeedsReset",
+    "SolverError",
+    "UnknownEnv",
+    "__version__",
+    "env_ids",
+    "mdp",
+    "register_envs",
+]
