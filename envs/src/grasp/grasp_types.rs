@@ -51,7 +51,12 @@ impl GraspOutcome {
         let t = f64::from(trials.max(1));
         let probs: Vec<f64> = counts.iter().map(|&c| f64::from(c) / t).collect();
         let mean = probs.iter().enumerate().map(|(i, p)| i as f64 * p).sum();
-        Self { trials, counts, probs, mean }
+        Self {
+            trials,
+            counts,
+            probs,
+            mean,
+        }
     }
 }
 
@@ -94,7 +99,11 @@ impl GraspType {
     /// The pre-grasp in radians (id 0: grasp types are not tied to a grid).
     #[must_use]
     pub fn pre_grasp(&self) -> PreGrasp {
-        PreGrasp::from_degrees(self.pre_grasp.spread_deg, self.pre_grasp.f12_deg, self.pre_grasp.f3_deg)
+        PreGrasp::from_degrees(
+            self.pre_grasp.spread_deg,
+            self.pre_grasp.f12_deg,
+            self.pre_grasp.f3_deg,
+        )
     }
 
     /// The end-grasp in radians.
@@ -130,7 +139,11 @@ fn builtin(name: &str, role: GraspRole, pre: [f64; 3], end: JointVector) -> Gras
     GraspType {
         name: name.to_string(),
         role,
-        pre_grasp: PreGraspDeg { spread_deg: pre[0], f12_deg: pre[1], f3_deg: pre[2] },
+        pre_grasp: PreGraspDeg {
+            spread_deg: pre[0],
+            f12_deg: pre[1],
+            f3_deg: pre[2],
+        },
         end_grasp_deg: end,
         synergy: SynergyConfig::default(),
         sfr_outcome: GraspOutcome::default(),
@@ -155,7 +168,12 @@ impl Default for GraspTypes {
                 builtin("cppg2", role(2), [60.0, 45.0, 45.0], end(60.0, 95.0, 95.0)),
                 builtin("cppg3", role(3), [60.0, 36.0, 36.0], end(60.0, 90.0, 90.0)),
                 builtin("bepg", GraspRole::Bepg, [60.0, 36.0, 24.0], end(60.0, 90.0, 84.0)),
-                builtin("mcpg", GraspRole::Mcpg, [180.0, 30.0, 0.0], end(180.0, 90.0, 60.0)),
+                builtin(
+                    "mcpg",
+                    GraspRole::Mcpg,
+                    [180.0, 30.0, 0.0],
+                    end(180.0, 90.0, 60.0),
+                ),
             ],
         }
     }
@@ -170,10 +188,17 @@ impl GraspTypes {
         let mut seen = std::collections::HashSet::new();
         for g in &self.grasps {
             if g.name.is_empty() || !seen.insert(g.name.as_str()) {
-                return Err(invalid("grasps.name", format!("empty or duplicate name {:?}", g.name)));
+                return Err(invalid(
+                    "grasps.name",
+                    format!("empty or duplicate name {:?}", g.name),
+                ));
             }
             let p = &g.pre_grasp;
-            if ![p.spread_deg, p.f12_deg, p.f3_deg].iter().chain(&g.end_grasp_deg).all(|v| v.is_finite()) {
+            if ![p.spread_deg, p.f12_deg, p.f3_deg]
+                .iter()
+                .chain(&g.end_grasp_deg)
+                .all(|v| v.is_finite())
+            {
                 return Err(invalid(&format!("grasps[{}]", g.name), "angles must be finite"));
             }
             g.synergy.validate()?;
@@ -199,7 +224,10 @@ impl GraspTypes {
     /// I/O, JSON or validation errors naming the file.
     pub fn load(path: &Path) -> Result<Self> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| GraspError::Io { path: p.clone(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| GraspError::Io {
+            path: p.clone(),
+            source,
+        })?;
         let g: Self = serde_json::from_str(&text).map_err(|source| GraspError::Json { path: p, source })?;
         g.validate()?;
         Ok(g)
@@ -211,9 +239,15 @@ impl GraspTypes {
     /// I/O errors naming the file.
     pub fn save(&self, path: &Path) -> Result<()> {
         let p = path.display().to_string();
-        let text = serde_json::to_string_pretty(self).map_err(|source| GraspError::Json { path: p.clone(), source })?;
+        let text = serde_json::to_string_pretty(self).map_err(|source| GraspError::Json {
+            path: p.clone(),
+            source,
+        })?;
         let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text + "\n").map_err(|source| GraspError::Io { path: p.clone(), source })?;
+        std::fs::write(&tmp, text + "\n").map_err(|source| GraspError::Io {
+            path: p.clone(),
+            source,
+        })?;
         std::fs::rename(&tmp, path).map_err(|source| GraspError::Io { path: p, source })
     }
 }

@@ -10,11 +10,13 @@ pub mod grasp_types;
 pub mod pregrasp;
 pub mod sfr;
 pub mod synergy;
+pub mod trial;
 
 pub use grasp_types::{GraspOutcome, GraspRole, GraspType, GraspTypes};
 pub use pregrasp::{AngleRange, PreGrasp, PreGraspGrid, PreGraspSet};
 pub use sfr::{Sfr, SfrConfig};
 pub use synergy::{Synergy, SynergyConfig};
+pub use trial::{SfrTrial, StopReason, TrialSeeds, run_sfr_trial, run_synergy_trial};
 
 /// The 7 joint values of the hand in radians, in the order
 /// `[spread, proximal F1, proximal F2, proximal F3, distal F1, distal F2, distal F3]`.
@@ -36,11 +38,15 @@ pub const DISTAL_LIMIT_DEG: (f64, f64) = (0.0, 48.0);
 /// Distal-to-proximal coupling of the Barrett fingers before breakaway (1/3).
 pub const DISTAL_RATIO: f64 = 1.0 / 3.0;
 
-/// What a routine asks for on one control tick.
+/// What a routine asks for on one control step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RoutineStep {
-    /// Command these joint targets (radians) for the next control tick.
+    /// Command these joint targets (radians): `GraspWorld::command_joints`.
     Command(JointVector),
+    /// Drive each finger's coupled Barrett motor by this proximal increment (radians, positive
+    /// closes; the distal follows at 1/3 until breakaway, then closes alone):
+    /// `GraspWorld::command_flex`. The world clamps at the joint limits.
+    Flex([f64; 3]),
     /// The routine has finished; the caller lifts (or hands control back).
     Done,
 }
@@ -70,6 +76,9 @@ pub enum GraspError {
     /// A pre-grasp id that the set does not contain.
     #[error("unknown pre-grasp id {0}")]
     UnknownPreGrasp(u32),
+    /// The physics world failed during a trial.
+    #[error(transparent)]
+    World(#[from] crate::error::Error),
     /// Reading or writing a grasp file failed.
     #[error("{path}: {source}")]
     Io {
@@ -92,7 +101,10 @@ pub enum GraspError {
 pub type Result<T> = std::result::Result<T, GraspError>;
 
 pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> GraspError {
-    GraspError::InvalidConfig { field: field.to_string(), reason: reason.into() }
+    GraspError::InvalidConfig {
+        field: field.to_string(),
+        reason: reason.into(),
+    }
 }
 
 /// Clamps a joint vector to the Barrett joint limits.
@@ -117,4 +129,16 @@ pub fn to_degrees(q: &JointVector) -> JointVector {
 #[must_use]
 pub fn to_radians(q: &JointVector) -> JointVector {
     q.map(f64::to_radians)
+}
+
+/// The world's joint configuration type for a [`JointVector`] (f64 -> f32).
+#[must_use]
+pub fn to_hand_config(q: &JointVector) -> crate::world::HandConfig {
+    crate::world::HandConfig::from_array(q.map(|v| v as f32))
+}
+
+/// The [`JointVector`] of a world joint configuration (f32 -> f64).
+#[must_use]
+pub fn from_hand_config(q: &crate::world::HandConfig) -> JointVector {
+    q.to_array().map(f64::from)
 }

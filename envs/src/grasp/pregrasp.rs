@@ -26,7 +26,11 @@ impl AngleRange {
     /// A range from `start` to `stop` (inclusive) in steps of `step`, degrees.
     #[must_use]
     pub const fn new(start_deg: f64, stop_deg: f64, step_deg: f64) -> Self {
-        Self { start_deg, stop_deg, step_deg }
+        Self {
+            start_deg,
+            stop_deg,
+            step_deg,
+        }
     }
 
     /// The angles of the range in degrees.
@@ -38,7 +42,10 @@ impl AngleRange {
             return Err(invalid(field, "angles must be finite"));
         }
         if self.step_deg <= 0.0 {
-            return Err(invalid(field, format!("step_deg must be > 0, got {}", self.step_deg)));
+            return Err(invalid(
+                field,
+                format!("step_deg must be > 0, got {}", self.step_deg),
+            ));
         }
         if self.stop_deg < self.start_deg {
             return Err(invalid(field, "stop_deg must be >= start_deg"));
@@ -47,7 +54,9 @@ impl AngleRange {
         if n > 100_000 {
             return Err(invalid(field, format!("{n} values is too many")));
         }
-        Ok((0..n).map(|i| self.start_deg + i as f64 * self.step_deg).collect())
+        Ok((0..n)
+            .map(|i| self.start_deg + i as f64 * self.step_deg)
+            .collect())
     }
 }
 
@@ -120,14 +129,21 @@ impl PreGraspGrid {
                 }
             }
         }
-        Ok(PreGraspSet { grid: *self, spreads_deg: spreads, items })
+        Ok(PreGraspSet {
+            grid: *self,
+            spreads_deg: spreads,
+            items,
+        })
     }
 }
 
 fn check_limits(field: &str, v: &[f64], (lo, hi): (f64, f64)) -> Result<()> {
     for &x in v {
         if x < lo - 1e-9 || x > hi + 1e-9 {
-            return Err(invalid(field, format!("{x} deg outside the joint limits {lo}..={hi}")));
+            return Err(invalid(
+                field,
+                format!("{x} deg outside the joint limits {lo}..={hi}"),
+            ));
         }
     }
     Ok(())
@@ -151,7 +167,12 @@ impl PreGrasp {
     /// A pre-grasp (id 0) from angles in degrees.
     #[must_use]
     pub fn from_degrees(spread_deg: f64, f12_deg: f64, f3_deg: f64) -> Self {
-        Self { id: 0, spread: spread_deg.to_radians(), f12: f12_deg.to_radians(), f3: f3_deg.to_radians() }
+        Self {
+            id: 0,
+            spread: spread_deg.to_radians(),
+            f12: f12_deg.to_radians(),
+            f3: f3_deg.to_radians(),
+        }
     }
 
     /// The hand configuration: distal joints at 1/3 of their proximal (the Barrett coupling).
@@ -168,10 +189,24 @@ impl PreGrasp {
         ]
     }
 
+    /// The world's pre-grasp type (no id, f32).
+    #[must_use]
+    pub fn to_world(&self) -> crate::world::PreGrasp {
+        crate::world::PreGrasp {
+            spread: self.spread as f32,
+            f12: self.f12 as f32,
+            f3: self.f3 as f32,
+        }
+    }
+
     /// `(spread, f12, f3)` in degrees.
     #[must_use]
     pub fn degrees(&self) -> (f64, f64, f64) {
-        (self.spread.to_degrees(), self.f12.to_degrees(), self.f3.to_degrees())
+        (
+            self.spread.to_degrees(),
+            self.f12.to_degrees(),
+            self.f3.to_degrees(),
+        )
     }
 
     /// A key that depends only on the angles (rounded to millidegrees), used to derive the
@@ -222,7 +257,9 @@ impl PreGraspSet {
     /// # Errors
     /// [`super::GraspError::UnknownPreGrasp`].
     pub fn get(&self, id: u32) -> Result<&PreGrasp> {
-        self.items.get(id as usize).ok_or(super::GraspError::UnknownPreGrasp(id))
+        self.items
+            .get(id as usize)
+            .ok_or(super::GraspError::UnknownPreGrasp(id))
     }
 
     /// The spread values of the grid, degrees.
@@ -274,7 +311,10 @@ mod tests {
         let set = PreGraspGrid::paper().build().unwrap();
         let keys: std::collections::HashSet<u64> = set.items().iter().map(PreGrasp::key).collect();
         assert_eq!(keys.len(), set.len());
-        assert_eq!(PreGrasp::from_degrees(40.0, 33.0, 9.0).key(), set.items()[2 * 900 + 45 + 3].key());
+        assert_eq!(
+            PreGrasp::from_degrees(40.0, 33.0, 9.0).key(),
+            set.items()[2 * 900 + 45 + 3].key()
+        );
     }
 
     #[test]

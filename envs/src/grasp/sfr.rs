@@ -3,10 +3,11 @@
 //!
 //! Each control step, with the spread held at the pre-grasp value, every finger independently
 //! flexes with probability `flex_probability` or extends, by a uniform random
-//! `min_step_deg..max_step_deg` on its proximal joint (clamped to the joint limits); its distal
-//! target moves by `distal_ratio` of that (the world's breakaway rule then stops the proximal on
-//! contact while the distal keeps closing). The routine ends after `stall_steps` consecutive
-//! steps in which no finger progressed, or after `max_steps` steps; the caller then lifts.
+//! `min_step_deg..max_step_deg` on its proximal joint. The step is emitted as
+//! [`RoutineStep::Flex`], the Barrett coupled drive: the distal follows at 1/3 (a property of
+//! the hand, not of the routine) until the TorqueSwitch breaks away, after which a closing command moves the distal alone; the
+//! world clamps at the joint limits. The routine ends after `stall_steps` consecutive steps in
+//! which no finger progressed, or after `max_steps` steps; the caller then lifts.
 //!
 //! Random draws per step are in a fixed order (for F1, F2, F3: one flex draw then one step
 //! draw), so a trial is a pure function of its seed and the world's responses.
@@ -14,10 +15,7 @@
 use rand::Rng as _;
 use serde::{Deserialize, Serialize};
 
-use super::{
-    DISTAL, DISTAL_LIMIT_DEG, GraspRoutine, JointVector, PROXIMAL, PROXIMAL_LIMIT_DEG, Result,
-    RoutineStep, SPREAD, invalid,
-};
+use super::{GraspRoutine, JointVector, Result, RoutineStep, SPREAD, invalid};
 use mogt_mdp::seed::{Rng, rng_from_seed};
 
 /// Parameters of the SFR.
@@ -30,8 +28,6 @@ pub struct SfrConfig {
     pub min_step_deg: f64,
     /// Largest proximal step, degrees. Default 6.
     pub max_step_deg: f64,
-    /// Distal target step as a fraction of the proximal step. Default 1/3.
-    pub distal_ratio: f64,
     /// Consecutive steps with no finger progressing that end the routine. Default 3.
     pub stall_steps: usize,
     /// Most steps per trial. Default 60.
@@ -44,7 +40,6 @@ impl Default for SfrConfig {
             flex_probability: 0.7,
             min_step_deg: 1.0,
             max_step_deg: 6.0,
-            distal_ratio: super::DISTAL_RATIO,
             stall_steps: 3,
             max_steps: 60,
         }
@@ -66,9 +61,6 @@ impl SfrConfig {
         if !(self.max_step_deg.is_finite() && self.max_step_deg >= self.min_step_deg) {
             return Err(invalid("sfr.max_step_deg", "must be >= min_step_deg"));
         }
-        if !(self.distal_ratio.is_finite() && self.distal_ratio >= 0.0) {
-            return Err(invalid("sfr.distal_ratio", "must be >= 0"));
-        }
         if self.stall_steps == 0 {
             return Err(invalid("sfr.stall_steps", "must be >= 1"));
         }
@@ -87,7 +79,6 @@ pub struct Sfr {
     rng: Rng,
     steps: usize,
     stalled: usize,
-    limits: [(f64, f64); 2],
 }
 
 impl Sfr {
@@ -97,14 +88,12 @@ impl Sfr {
     /// An invalid `config`.
     pub fn new(config: SfrConfig, pregrasp: &JointVector, seed: u64) -> Result<Self> {
         config.validate()?;
-        let r = |(lo, hi): (f64, f64)| (f64::to_radians(lo), f64::to_radians(hi));
         Ok(Self {
             config,
             spread: pregrasp[SPREAD],
             rng: rng_from_seed(seed),
             steps: 0,
             stalled: 0,
-            limits: [r(PROXIMAL_LIMIT_DEG), r(DISTAL_LIMIT_DEG)],
         })
     }
 
@@ -115,8 +104,31 @@ impl Sfr {
     }
 }
 
+impl Sfr {
+    /// The signed proximal increments (radians) of the next step, drawn in the fixed order.
+    fn draw(&mut self) -> [f64; 3] {
+        let (lo, hi) = (
+            self.config.min_step_deg.to_radians(),
+            self.config.max_step_deg.to_radians(),
+        );
+        let mut d = [0.0; 3];
+        for v in &mut d {
+            let flex = self.rng.random::<f64>() < self.config.flex_probability;
+            let u = self.rng.random::<f64>();
+            *v = (lo + u * (hi - lo)) * if flex { 1.0 } else { -1.0 };
+        }
+        d
+    }
+
+    /// The spread the routine holds (the pre-grasp's), radians.
+    #[must_use]
+    pub fn spread(&self) -> f64 {
+        self.spread
+    }
+}
+
 impl GraspRoutine for Sfr {
-    fn next_step(&mut self, measured: &JointVector, progressed: [bool; 3]) -> RoutineStep {
+    fn next_step(&mut self, _measured: &JointVector, progressed: [bool; 3]) -> RoutineStep {
         if self.steps > 0 {
             if progressed.iter().any(|&p| p) {
                 self.stalled = 0;
@@ -127,20 +139,8 @@ impl GraspRoutine for Sfr {
         if self.stalled >= self.config.stall_steps || self.steps >= self.config.max_steps {
             return RoutineStep::Done;
         }
-        let mut target = *measured;
-        target[SPREAD] = self.spread;
-        let (lo, hi) = (self.config.min_step_deg.to_radians(), self.config.max_step_deg.to_radians());
-        for f in 0..3 {
-            let flex = self.rng.random::<f64>() < self.config.flex_probability;
-            let u = self.rng.random::<f64>();
-            let step = (lo + u * (hi - lo)) * if flex { 1.0 } else { -1.0 };
-            let (plo, phi) = self.limits[0];
-            let (dlo, dhi) = self.limits[1];
-            target[PROXIMAL + f] = (measured[PROXIMAL + f] + step).clamp(plo, phi);
-            target[DISTAL + f] = (measured[DISTAL + f] + step * self.config.distal_ratio).clamp(dlo, dhi);
-        }
         self.steps += 1;
-        RoutineStep::Command(target)
+        RoutineStep::Flex(self.draw())
     }
 
     fn steps(&self) -> usize {
@@ -153,75 +153,74 @@ mod tests {
     use super::*;
     use crate::grasp::PreGrasp;
 
-    fn drive(sfr: &mut Sfr, start: JointVector, progress: impl Fn(usize) -> [bool; 3]) -> Vec<JointVector> {
-        let mut q = start;
+    /// Runs the routine against a world stand-in that reports `progress(k)` after command `k`.
+    fn drive(sfr: &mut Sfr, progress: impl Fn(usize) -> [bool; 3]) -> Vec<[f64; 3]> {
+        let q = [0.0; 7];
         let mut out = Vec::new();
         let mut p = [true; 3];
-        while let RoutineStep::Command(t) = sfr.next_step(&q, p) {
-            out.push(t);
+        while let RoutineStep::Flex(d) = sfr.next_step(&q, p) {
+            out.push(d);
             p = progress(out.len());
-            if p.iter().any(|&x| x) {
-                q = t;
-            }
         }
         out
     }
 
     #[test]
-    fn free_fingers_run_max_steps_and_hold_the_spread() {
+    fn free_fingers_run_max_steps() {
         let pre = PreGrasp::from_degrees(40.0, 45.0, 30.0).joints();
         let mut sfr = Sfr::new(SfrConfig::default(), &pre, 1).unwrap();
-        let cmds = drive(&mut sfr, pre, |_| [true; 3]);
-        assert_eq!(cmds.len(), 60);
-        assert!(cmds.iter().all(|c| c[SPREAD] == pre[SPREAD]));
+        assert_eq!(drive(&mut sfr, |_| [true; 3]).len(), 60);
+        assert_eq!(sfr.steps(), 60);
+        assert_eq!(sfr.spread(), pre[SPREAD]);
     }
 
     #[test]
     fn steps_are_in_range_and_biased_to_flex() {
         let pre = PreGrasp::from_degrees(0.0, 60.0, 60.0).joints();
-        let mut sfr = Sfr::new(SfrConfig { max_steps: 20_000, ..SfrConfig::default() }, &pre, 2).unwrap();
+        let mut sfr = Sfr::new(
+            SfrConfig {
+                max_steps: 20_000,
+                ..SfrConfig::default()
+            },
+            &pre,
+            2,
+        )
+        .unwrap();
+        let steps = drive(&mut sfr, |_| [true; 3]);
+        assert_eq!(steps.len(), 20_000);
         let mut flex = 0usize;
-        let mut n = 0usize;
-        // Hold the measured joints at the pre-grasp so every command is one step from it.
-        for _ in 0..20_000 {
-            let RoutineStep::Command(t) = sfr.next_step(&pre, [true; 3]) else { panic!("ended") };
-            for f in 0..3 {
-                let d = (t[PROXIMAL + f] - pre[PROXIMAL + f]).to_degrees();
-                assert!((1.0 - 1e-9..=6.0 + 1e-9).contains(&d.abs()), "{d}");
-                let dd = (t[DISTAL + f] - pre[DISTAL + f]).to_degrees();
-                assert!((dd - d / 3.0).abs() < 1e-9);
-                flex += usize::from(d > 0.0);
-                n += 1;
-            }
+        let mut sum = 0.0;
+        for d in steps.iter().flatten() {
+            let deg = d.to_degrees();
+            assert!((1.0 - 1e-9..=6.0 + 1e-9).contains(&deg.abs()), "{deg}");
+            flex += usize::from(deg > 0.0);
+            sum += deg.abs();
         }
-        let p = flex as f64 / n as f64;
-        assert!((p - 0.7).abs() < 0.015, "flex fraction {p}");
+        let n = 60_000.0;
+        let p = flex as f64 / n;
+        assert!((p - 0.7).abs() < 0.01, "flex fraction {p}");
+        assert!((sum / n - 3.5).abs() < 0.05, "mean step {}", sum / n);
     }
 
     #[test]
     fn stops_after_three_stalled_steps() {
         let pre = PreGrasp::from_degrees(0.0, 60.0, 60.0).joints();
         let mut sfr = Sfr::new(SfrConfig::default(), &pre, 3).unwrap();
-        let cmds = drive(&mut sfr, pre, |k| [k < 5; 3]);
-        // Steps 1-4 progressed; steps 5, 6, 7 stalled -> done before an 8th command.
-        assert_eq!(cmds.len(), 7);
-    }
-
-    #[test]
-    fn commands_stay_within_limits() {
-        let pre = PreGrasp::from_degrees(0.0, 87.0, 132.0).joints();
-        let cfg = SfrConfig { flex_probability: 1.0, max_steps: 60, ..SfrConfig::default() };
-        let mut sfr = Sfr::new(cfg, &pre, 4).unwrap();
-        let cmds = drive(&mut sfr, pre, |_| [true; 3]);
-        let last = cmds.last().unwrap();
-        assert!((last[PROXIMAL + 2].to_degrees() - 140.0).abs() < 1e-9);
-        assert!((last[DISTAL + 2].to_degrees() - 48.0).abs() < 1e-9);
+        // Commands 1-4 progressed; after commands 5, 6, 7 nothing moved -> done, no 8th.
+        assert_eq!(drive(&mut sfr, |k| [k < 5; 3]).len(), 7);
+        // One finger moving is progress.
+        let mut sfr = Sfr::new(SfrConfig::default(), &pre, 3).unwrap();
+        assert_eq!(drive(&mut sfr, |_| [false, false, true]).len(), 60);
     }
 
     #[test]
     fn same_seed_same_commands_other_seed_differs() {
         let pre = PreGrasp::from_degrees(0.0, 40.0, 40.0).joints();
-        let run = |s| drive(&mut Sfr::new(SfrConfig::default(), &pre, s).unwrap(), pre, |_| [true; 3]);
+        let run = |s| {
+            drive(&mut Sfr::new(SfrConfig::default(), &pre, s).unwrap(), |_| {
+                [true; 3]
+            })
+        };
         assert_eq!(run(9), run(9));
         assert_ne!(run(9), run(10));
     }
@@ -229,9 +228,25 @@ mod tests {
     #[test]
     fn invalid_config_names_the_field() {
         let pre = [0.0; 7];
-        let e = Sfr::new(SfrConfig { flex_probability: 1.5, ..SfrConfig::default() }, &pre, 0).unwrap_err();
+        let e = Sfr::new(
+            SfrConfig {
+                flex_probability: 1.5,
+                ..SfrConfig::default()
+            },
+            &pre,
+            0,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("sfr.flex_probability"));
-        let e = Sfr::new(SfrConfig { max_step_deg: 0.5, ..SfrConfig::default() }, &pre, 0).unwrap_err();
+        let e = Sfr::new(
+            SfrConfig {
+                max_step_deg: 0.5,
+                ..SfrConfig::default()
+            },
+            &pre,
+            0,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("sfr.max_step_deg"));
     }
 }

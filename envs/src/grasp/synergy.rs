@@ -24,7 +24,11 @@ pub struct SynergyConfig {
 
 impl Default for SynergyConfig {
     fn default() -> Self {
-        Self { max_step_deg: 3.5, hold_steps: 3, stall_steps: 3 }
+        Self {
+            max_step_deg: 3.5,
+            hold_steps: 3,
+            stall_steps: 3,
+        }
     }
 }
 
@@ -66,9 +70,20 @@ impl Synergy {
             return Err(invalid("synergy.joints", "joint values must be finite"));
         }
         let (pre, end) = (clamp_to_limits(*pre), clamp_to_limits(*end));
-        let span = pre.iter().zip(&end).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
+        let span = pre
+            .iter()
+            .zip(&end)
+            .map(|(a, b)| (b - a).abs())
+            .fold(0.0, f64::max);
         let waypoints = ((span / config.max_step_deg.to_radians()).ceil() as usize).max(1);
-        Ok(Self { config, pre, end, waypoints, steps: 0, stalled: 0 })
+        Ok(Self {
+            config,
+            pre,
+            end,
+            waypoints,
+            steps: 0,
+            stalled: 0,
+        })
     }
 
     /// The joint target of waypoint `k` (1-based; `k >= waypoints` gives the end-grasp).
@@ -162,7 +177,15 @@ mod tests {
         let mut end = [0.0; 7];
         end[2] = f64::NAN;
         assert!(Synergy::new(SynergyConfig::default(), &pre, &end).is_err());
-        let cfg = SynergyConfig { max_step_deg: 0.0, ..SynergyConfig::default() };
-        assert!(Synergy::new(cfg, &pre, &pre).unwrap_err().to_string().contains("synergy.max_step_deg"));
+        let cfg = SynergyConfig {
+            max_step_deg: 0.0,
+            ..SynergyConfig::default()
+        };
+        assert!(
+            Synergy::new(cfg, &pre, &pre)
+                .unwrap_err()
+                .to_string()
+                .contains("synergy.max_step_deg")
+        );
     }
 }

@@ -1,0 +1,80 @@
+//! The error type of mogt-agents.
+
+/// Errors of the selection pipeline, the sweep and the plots.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A configuration or input value is invalid; `field` names it.
+    #[error("invalid value for `{field}`: {reason}")]
+    Invalid {
+        /// The offending field or input.
+        field: String,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A record or config file is malformed.
+    #[error("{path}: {reason}")]
+    Format {
+        /// The file.
+        path: String,
+        /// What is wrong (with a line or byte position where known).
+        reason: String,
+    },
+    /// A sweep directory holds results of a different configuration.
+    #[error("{path} was written by a different sweep configuration ({reason}); use another --out")]
+    ConfigMismatch {
+        /// The config file found.
+        path: String,
+        /// The first differing part.
+        reason: String,
+    },
+    /// A grasp-module error (pre-grasp set, SFR, grasps.json).
+    #[error(transparent)]
+    Grasp(#[from] mogt_envs::grasp::GraspError),
+    /// The physics world failed during a trial.
+    #[error("trial failed: {0}")]
+    Trial(String),
+    /// k-means failed.
+    #[error("k-means: {0}")]
+    KMeans(String),
+    /// The sweep was interrupted (by a stop request) before finishing.
+    #[error("interrupted after {done} of {total} trials; rerun to resume")]
+    Interrupted {
+        /// Trials on disk.
+        done: usize,
+        /// Trials in this shard.
+        total: usize,
+    },
+}
+
+/// Result type of mogt-agents.
+pub type Result<T> = std::result::Result<T, Error>;
+
+pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> Error {
+    Error::Invalid {
+        field: field.to_string(),
+        reason: reason.into(),
+    }
+}
+
+pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+pub(crate) fn format_err(path: &std::path::Path, reason: impl Into<String>) -> Error {
+    Error::Format {
+        path: path.display().to_string(),
+        reason: reason.into(),
+    }
+}

@@ -1,0 +1,205 @@
+//! One CSV row per trial (`trials*.csv`, readable with `pandas.read_csv`).
+//!
+//! Angles are degrees (people read the file); the pre-grasp angles are written with 3 decimals
+//! and the end-grasp with 6, so rewriting a parsed row gives the same bytes.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::error::{Result, format_err};
+use mogt_envs::grasp::{PreGrasp, SfrTrial, StopReason};
+
+/// The CSV header line (without the newline).
+pub const HEADER: &str = "pregrasp_id,trial,spread_deg,f12_deg,f3_deg,held,spilled,steps,ticks,stop,\
+end_spread_deg,end_p1_deg,end_p2_deg,end_p3_deg,end_d1_deg,end_d2_deg,end_d3_deg,trace_offset,trace_len";
+
+/// One trial's record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialRecord {
+    /// Pre-grasp id in the sweep's grid.
+    pub pregrasp_id: u32,
+    /// Trial number at this pre-grasp (0-based).
+    pub trial: u32,
+    /// Pre-grasp spread, F1=F2 and F3 base angles, degrees (3 decimals).
+    pub pregrasp_deg: [f64; 3],
+    /// Objects held after the lift.
+    pub held: u32,
+    /// Objects spilled out of both bins.
+    pub spilled: u32,
+    /// SFR steps.
+    pub steps: u32,
+    /// Control ticks.
+    pub ticks: u32,
+    /// Why the SFR ended.
+    pub stop: StopReason,
+    /// End-grasp joints, degrees (6 decimals).
+    pub end_grasp_deg: [f64; 7],
+    /// Byte offset of this trial's trace block in the traces file.
+    pub trace_offset: u64,
+    /// Length of the trace block, bytes (0 when traces are off).
+    pub trace_len: u32,
+}
+
+fn round(x: f64, d: i32) -> f64 {
+    let s = 10f64.powi(d);
+    (x * s).round() / s
+}
+
+impl TrialRecord {
+    /// The record of a finished trial (angles rounded as they are written).
+    #[must_use]
+    pub fn new(p: &PreGrasp, trial: u32, t: &SfrTrial, trace_offset: u64, trace_len: u32) -> Self {
+        let (s, a, b) = p.degrees();
+        Self {
+            pregrasp_id: p.id,
+            trial,
+            pregrasp_deg: [round(s, 3), round(a, 3), round(b, 3)],
+            held: t.held as u32,
+            spilled: t.spilled as u32,
+            steps: t.steps,
+            ticks: t.ticks,
+            stop: t.stop,
+            end_grasp_deg: t.end_grasp.map(|v| round(v.to_degrees(), 6)),
+            trace_offset,
+            trace_len,
+        }
+    }
+
+    /// Appends the CSV line (with newline) to `out`.
+    pub fn write_csv(&self, out: &mut String) {
+        let [s, a, b] = self.pregrasp_deg;
+        let stop = match self.stop {
+            StopReason::Stalled => "stalled",
+            StopReason::Completed => "completed",
+        };
+        let _ = write!(
+            out,
+            "{},{},{s:.3},{a:.3},{b:.3},{},{},{},{},{stop}",
+            self.pregrasp_id, self.trial, self.held, self.spilled, self.steps, self.ticks
+        );
+        for v in &self.end_grasp_deg {
+            let _ = write!(out, ",{v:.6}");
+        }
+        let _ = writeln!(out, ",{},{}", self.trace_offset, self.trace_len);
+    }
+
+    /// Parses one CSV line (no newline); `what` names the place for errors.
+    ///
+    /// # Errors
+    /// A wrong field count or an unparsable field.
+    pub fn parse_csv(line: &str, path: &Path, line_no: usize) -> Result<Self> {
+        let f: Vec<&str> = line.split(',').collect();
+        let err = |m: String| format_err(path, format!("line {line_no}: {m}"));
+        if f.len() != 19 {
+            return Err(err(format!("{} fields, expected 19", f.len())));
+        }
+        fn num<T: std::str::FromStr>(s: &str, name: &str, err: &dyn Fn(String) -> crate::Error) -> Result<T> {
+            s.parse().map_err(|_| err(format!("bad {name} {s:?}")))
+        }
+        let stop = match f[9] {
+            "stalled" => StopReason::Stalled,
+            "completed" => StopReason::Completed,
+            other => return Err(err(format!("bad stop {other:?}"))),
+        };
+        let mut end = [0.0; 7];
+        for (k, e) in end.iter_mut().enumerate() {
+            *e = num(f[10 + k], "end-grasp angle", &err)?;
+        }
+        Ok(Self {
+            pregrasp_id: num(f[0], "pregrasp_id", &err)?,
+            trial: num(f[1], "trial", &err)?,
+            pregrasp_deg: [
+                num(f[2], "spread_deg", &err)?,
+                num(f[3], "f12_deg", &err)?,
+                num(f[4], "f3_deg", &err)?,
+            ],
+            held: num(f[5], "held", &err)?,
+            spilled: num(f[6], "spilled", &err)?,
+            steps: num(f[7], "steps", &err)?,
+            ticks: num(f[8], "ticks", &err)?,
+            stop,
+            end_grasp_deg: end,
+            trace_offset: num(f[17], "trace_offset", &err)?,
+            trace_len: num(f[18], "trace_len", &err)?,
+        })
+    }
+}
+
+/// Parses a trials file's text: the header and every complete line. Returns the records and the
+/// byte length of the complete part (a partial last line, left by a kill, is not counted).
+///
+/// # Errors
+/// A missing or wrong header, or a malformed complete line.
+pub fn parse_csv(text: &str, path: &Path) -> Result<(Vec<TrialRecord>, usize)> {
+    let complete = text.rfind('\n').map_or(0, |i| i + 1);
+    let body = &text[..complete];
+    let mut lines = body.lines();
+    let mut records = Vec::new();
+    match lines.next() {
+        None => return Ok((records, 0)),
+        Some(h) if h == HEADER => {}
+        Some(h) => return Err(format_err(path, format!("unexpected header {h:?}"))),
+    }
+    for (i, line) in lines.enumerate() {
+        records.push(TrialRecord::parse_csv(line, path, i + 2)?);
+    }
+    Ok((records, complete))
+}
+
+/// Reads all records of a trials file.
+///
+/// # Errors
+/// I/O or format errors.
+pub fn read_csv(path: &Path) -> Result<Vec<TrialRecord>> {
+    let text = std::fs::read_to_string(path).map_err(crate::error::io(path))?;
+    Ok(parse_csv(&text, path)?.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_round_trip_is_byte_exact() {
+        let p = PreGrasp {
+            id: 17,
+            ..PreGrasp::from_degrees(40.0, 33.0, 9.0)
+        };
+        let t = SfrTrial {
+            held: 3,
+            spilled: 1,
+            steps: 12,
+            ticks: 15,
+            stop: StopReason::Stalled,
+            end_grasp: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7],
+            physics_steps: 400,
+        };
+        let r = TrialRecord::new(&p, 4, &t, 1234, 56);
+        let mut line = String::new();
+        r.write_csv(&mut line);
+        let text = format!("{HEADER}\n{line}");
+        let (back, n) = parse_csv(&text, Path::new("t.csv")).unwrap();
+        assert_eq!(n, text.len());
+        assert_eq!(back, vec![r.clone()]);
+        let mut again = String::new();
+        back[0].write_csv(&mut again);
+        assert_eq!(again, line);
+        assert!(line.starts_with("17,4,40.000,33.000,9.000,3,1,12,15,stalled,"));
+    }
+
+    #[test]
+    fn partial_last_line_is_not_counted_and_bad_lines_fail() {
+        let text = format!("{HEADER}\n0,0,0.000,30.000,0.000,1,0,3,3,stalled,0,1,2,3,4,5,6,0,0\n5,1,0.0");
+        let (recs, n) = parse_csv(&text, Path::new("t.csv")).unwrap();
+        assert_eq!(recs.len(), 1);
+        assert_eq!(&text[n..], "5,1,0.0");
+        let bad = format!("{HEADER}\n0,0,x\n");
+        assert!(
+            parse_csv(&bad, Path::new("t.csv"))
+                .unwrap_err()
+                .to_string()
+                .contains("line 2")
+        );
+        assert!(parse_csv("a,b\n", Path::new("t.csv")).is_err());
+    }
+}

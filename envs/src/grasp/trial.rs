@@ -1,0 +1,175 @@
+//! One grasp trial on the physics world: reset to a pile, approach with a pre-grasp, run a
+//! [`GraspRoutine`] (SFR or synergy) tick by tick, record the end-grasp, lift and count.
+
+use serde::{Deserialize, Serialize};
+
+use super::{
+    GraspRoutine, JointVector, PreGrasp, Result, RoutineStep, Sfr, SfrConfig, Synergy, from_hand_config,
+    to_hand_config,
+};
+use crate::world::{GraspWorld, SensorFrame};
+use mogt_mdp::seed::substream;
+
+/// A finger "progressed" on a step when its joints moved more than this, rad (0.006 deg).
+pub const PROGRESS_EPS: f32 = 1e-4;
+
+/// The random streams of one trial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TrialSeeds {
+    /// Passed to `GraspWorld::reset`: picks the cached pile and seeds the approach jitter.
+    pub pile: u64,
+    /// Seeds the routine (the SFR's flex/extend draws).
+    pub routine: u64,
+}
+
+impl TrialSeeds {
+    /// The seeds of trial `trial` from the pre-grasp with [`PreGrasp::key`] `key` under run seed
+    /// `root`: `t = substream(substream(root, key), trial)`, pile = `substream(t, 0)`,
+    /// routine = `substream(t, 1)`. They depend on nothing else (not the grid, thread or shard).
+    #[must_use]
+    pub fn derive(root: u64, key: u64, trial: u64) -> Self {
+        let t = substream(substream(root, key), trial);
+        Self {
+            pile: substream(t, 0),
+            routine: substream(t, 1),
+        }
+    }
+}
+
+/// Why a routine ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// No finger progressed for the routine's `stall_steps` steps.
+    Stalled,
+    /// The routine ran its full length (SFR `max_steps`, synergy path + hold).
+    Completed,
+}
+
+/// Result of one trial.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SfrTrial {
+    /// Objects held after the lift.
+    pub held: usize,
+    /// Objects outside both bins after the lift.
+    pub spilled: usize,
+    /// Routine steps taken.
+    pub steps: u32,
+    /// Control ticks taken (a step larger than one tick's joint travel takes several).
+    pub ticks: u32,
+    /// Why the routine ended.
+    pub stop: StopReason,
+    /// The end-grasp: joints when the routine ended (before the lift), rad.
+    pub end_grasp: JointVector,
+    /// Physics steps of the whole trial (reset to count).
+    pub physics_steps: u64,
+}
+
+/// Drives `routine` on a world whose hand is in the pile, calling `on_step` with the sensor
+/// frame after every routine step. Returns (steps, ticks).
+///
+/// # Errors
+/// World errors (wrong phase, divergence).
+pub fn drive_routine(
+    world: &mut GraspWorld,
+    routine: &mut dyn GraspRoutine,
+    on_step: &mut dyn FnMut(&SensorFrame),
+) -> Result<(u32, u32)> {
+    let cfg = world.config();
+    // One tick's largest proximal travel: larger SFR steps are split over several ticks so a
+    // step moves by what the routine drew (the world cuts increments beyond it).
+    let per_tick = f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32);
+    let mut progressed = [true; 3];
+    let (mut steps, mut ticks) = (0u32, 0u32);
+    loop {
+        let measured = from_hand_config(&world.hand_config());
+        let mut moved = [0.0f32; 3];
+        match routine.next_step(&measured, progressed) {
+            RoutineStep::Done => break,
+            RoutineStep::Flex(d) => {
+                let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
+                let part = d.map(|v| (v / f64::from(k)) as f32);
+                for _ in 0..k {
+                    let r = world.command_flex(part)?;
+                    for (m, p) in moved.iter_mut().zip(r.progress) {
+                        *m += p;
+                    }
+                }
+                ticks += k;
+            }
+            RoutineStep::Command(q) => {
+                let r = world.command_joints(&to_hand_config(&q))?;
+                moved = r.progress;
+                ticks += 1;
+            }
+        }
+        steps += 1;
+        progressed = moved.map(|m| m > PROGRESS_EPS);
+        on_step(world.sensors());
+    }
+    Ok((steps, ticks))
+}
+
+fn finish(world: &mut GraspWorld, s0: u64, steps: u32, ticks: u32, stop: StopReason) -> Result<SfrTrial> {
+    let end_grasp = from_hand_config(&world.hand_config());
+    let lift = world.lift()?;
+    Ok(SfrTrial {
+        held: lift.in_hand,
+        spilled: lift.counts.spilled,
+        steps,
+        ticks,
+        stop,
+        end_grasp,
+        physics_steps: world.total_steps() - s0,
+    })
+}
+
+/// One SFR trial: reset to `seeds.pile`, approach with `pregrasp` (the world's seeded jitter),
+/// run the SFR seeded with `seeds.routine`, lift and count. `on_step` sees every step's sensors.
+///
+/// # Errors
+/// An invalid SFR config or a world error.
+pub fn run_sfr_trial(
+    world: &mut GraspWorld,
+    pregrasp: &PreGrasp,
+    config: &SfrConfig,
+    seeds: TrialSeeds,
+    on_step: &mut dyn FnMut(&SensorFrame),
+) -> Result<SfrTrial> {
+    let s0 = world.total_steps();
+    let mut sfr = Sfr::new(*config, &pregrasp.joints(), seeds.routine)?;
+    world.reset(seeds.pile)?;
+    world.approach(&pregrasp.to_world(), None)?;
+    let (steps, ticks) = drive_routine(world, &mut sfr, on_step)?;
+    let stop = if sfr.steps() >= config.max_steps {
+        StopReason::Completed
+    } else {
+        StopReason::Stalled
+    };
+    finish(world, s0, steps, ticks, stop)
+}
+
+/// One synergy trial: as [`run_sfr_trial`] with the synergy from `pregrasp` to its end-grasp.
+///
+/// # Errors
+/// A world error.
+pub fn run_synergy_trial(
+    world: &mut GraspWorld,
+    pregrasp: &PreGrasp,
+    synergy: &Synergy,
+    pile_seed: u64,
+    on_step: &mut dyn FnMut(&SensorFrame),
+) -> Result<SfrTrial> {
+    let s0 = world.total_steps();
+    let mut syn = synergy.clone();
+    world.reset(pile_seed)?;
+    world.approach(&pregrasp.to_world(), None)?;
+    let (steps, ticks) = drive_routine(world, &mut syn, on_step)?;
+    let stop = if (steps as usize) < syn.waypoints() {
+        StopReason::Stalled
+    } else {
+        StopReason::Completed
+    };
+    finish(world, s0, steps, ticks, stop)
+}
