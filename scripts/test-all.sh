@@ -21,6 +21,8 @@ fi
 VENV="$(cd "$VENV" && pwd)"
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
     "maturin>=1.9.4,<2" "gymnasium>=1.0,<2" "numpy>=1.23" "pytest>=7"
+# Non-fatal: a feature mismatch only costs build time (the wheel recompiles the env stack).
+"$VENV/bin/python" python/tools/check_feature_unification.py || echo "WARNING: see python/tools/check_feature_unification.py"
 WHEELS="${CARGO_TARGET_DIR:-target}/mogt-wheels"
 rm -rf "$WHEELS"
 "$VENV/bin/maturin" build --release --locked -m python/Cargo.toml -i "$VENV/bin/python" -o "$WHEELS"
