@@ -98,18 +98,15 @@ impl Info {
     }
 
     /// Writes the values into `values` / `present` (length = number of keys; missing = 0 / false).
-    #[inline]
+    #[inline(always)]
     pub fn write_into(&self, values: &mut [f64], present: &mut [bool]) {
-        for (i, (v, p)) in values.iter_mut().zip(present.iter_mut()).enumerate() {
-            match self.value_at(i) {
-                Some(x) => {
-                    *v = x;
-                    *p = true;
-                }
-                None => {
-                    *v = 0.0;
-                    *p = false;
-                }
+        // Sized by the schema, a constant once an env's step is inlined, so this unrolls into a
+        // few stores. Unset values are always 0 (`new` zeroes them, only `set` writes).
+        let n = self.keys.len().min(INFO_CAPACITY);
+        if let (Some(v), Some(p)) = (values.get_mut(..n), present.get_mut(..n)) {
+            v.copy_from_slice(&self.values[..n]);
+            for (i, p) in p.iter_mut().enumerate() {
+                *p = self.present & (1 << i) != 0;
             }
         }
     }

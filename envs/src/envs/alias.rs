@@ -86,11 +86,25 @@ pub(crate) fn build(probs: &[f64], slots: &mut Vec<AliasSlot>) -> AliasRef {
 pub(crate) fn sample(slots: &[AliasSlot], t: AliasRef, r: u64) -> u32 {
     let slot = ((r >> 32) >> t.shift) as u32;
     let s = slots[(t.offset + slot) as usize];
-    if (r & 0xFFFF_FFFF) < s.thresh {
-        slot
-    } else {
-        s.alias
-    }
+    // A mask select, not a branch: the coin is random, so a branch mispredicts half the time.
+    // keep = all ones iff low32(r) < thresh, from the sign of the difference (LLVM turns a
+    // plain comparison back into a branch).
+    let keep = (((r & 0xFFFF_FFFF) as i64 - s.thresh as i64) >> 63) as u32;
+    slot ^ ((slot ^ s.alias) & !keep)
+}
+
+/// `if c { a } else { b }` without a branch.
+#[inline(always)]
+pub(crate) fn sel_u32(c: bool, a: u32, b: u32) -> u32 {
+    let m = 0u32.wrapping_sub(u32::from(c));
+    (a & m) | (b & !m)
+}
+
+/// `if c { a } else { b }` without a branch (bitwise, so NaN payloads survive).
+#[inline(always)]
+pub(crate) fn sel_f64(c: bool, a: f64, b: f64) -> f64 {
+    let m = 0u64.wrapping_sub(u64::from(c));
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
 }
 
 #[cfg(test)]

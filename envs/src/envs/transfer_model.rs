@@ -3,7 +3,7 @@
 //! learned policies can be compared with the optimal one exactly.
 //!
 //! - Observation: `Box(3,) f32` = [objects in the receiving bin t, target n, objects left in
-//!   the source bin m]; bounds [0, n, 0] .. [n, n, source].
+//!   the source bin m]; bounds [0, 0, 0] .. [n, n, source].
 //! - Action: `Discrete(A)`, the index of a grasp type of the model (`BEPG`, `CPPG1`, ...).
 //! - Transition (Algorithm 1): k ~ pmf(a, m), clipped to m. If t + k > n the lift overshoots:
 //!   the objects go back to the source (`return` semantics, state unchanged) or the episode ends
@@ -180,7 +180,8 @@ impl TransferModelEnv {
         };
         let n = model.n as f32;
         let obs_space = Space::Box(BoxSpace::new(
-            vec![0.0, n, 0.0],
+            // The target's bound is [0, n], not [n, n]: Gymnasium's checker warns on low == high.
+            vec![0.0, 0.0, 0.0],
             vec![n, n, model.source as f32],
             vec![3],
         )?);
@@ -286,7 +287,8 @@ impl Env for TransferModelEnv {
         Ok((self.obs(), info))
     }
 
-    #[inline]
+    // Inlined into the vector env's loop so the step's outputs go straight to the buffers.
+    #[inline(always)]
     fn step(&mut self, action: &usize) -> EnvResult<Step<[f32; 3]>> {
         if self.done {
             return Err(EnvError::NeedsReset);
@@ -311,22 +313,21 @@ impl Env for TransferModelEnv {
         } else {
             k
         };
-        // Branch-light: every case is computed and selected.
+        // Branch-free: every case is computed and selected with masks (outcomes are random,
+        // so branches on them would mispredict).
         let over = t + k > n;
-        let t2 = if over { t } else { t + kept };
-        let m2 = if over { m } else { m - k };
+        let t2 = alias::sel_u32(over, t, t + kept);
+        let m2 = alias::sel_u32(over, m, m - k);
         let goal = t2 == n;
         let exhausted = !goal & (t2 + m2 < n);
         let plain = -f64::from(n - t2);
-        let r = if goal {
-            md.goal_reward
-        } else if exhausted {
-            md.exhausted_penalty
-        } else {
-            plain
-        };
+        let r = alias::sel_f64(
+            goal,
+            md.goal_reward,
+            alias::sel_f64(exhausted, md.exhausted_penalty, plain),
+        );
         let over_r = md.over_base + md.over_slope * f64::from(n - t);
-        let reward = if over { over_r } else { r } - md.cost[a];
+        let reward = alias::sel_f64(over, over_r, r) - md.cost[a];
         let terminated = goal | exhausted | (over & md.over_terminal);
         self.steps += 1;
         let truncated = !terminated & (self.steps >= self.max_steps);
@@ -337,7 +338,7 @@ impl Env for TransferModelEnv {
         self.done = terminated | truncated;
         let mut info = Info::new(INFO_KEYS);
         info.set(0, f64::from(k));
-        info.set(1, f64::from(if over { 0 } else { kept }));
+        info.set(1, f64::from(alias::sel_u32(over, 0, kept)));
         info.set(2, f64::from(u8::from(over)));
         info.set(3, f64::from(self.steps));
         info.set(4, f64::from(self.transfers));

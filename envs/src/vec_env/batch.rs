@@ -40,6 +40,16 @@ pub struct BatchMut<'a> {
     pub final_obs: Option<FinalMut<'a>>,
 }
 
+/// Copies `src` into the start of `dst`. Sized by the source, whose length is a constant once
+/// the env's step is inlined, so no memcpy call is made per row.
+#[inline(always)]
+fn copy_short(dst: &mut [f32], src: &[f32]) {
+    // Buffer lengths are checked before any row is written, so `get_mut` always succeeds.
+    if let Some(d) = dst.get_mut(..src.len()) {
+        d.copy_from_slice(src);
+    }
+}
+
 /// The outputs of one env inside a batch.
 pub(crate) struct RowMut<'a> {
     pub obs: &'a mut [f32],
@@ -56,7 +66,7 @@ pub(crate) struct RowMut<'a> {
 
 impl RowMut<'_> {
     /// Writes a full step (or reset, with reward 0 and flags false).
-    #[inline]
+    #[inline(always)]
     pub fn write(
         &mut self,
         obs: &[f32],
@@ -65,7 +75,7 @@ impl RowMut<'_> {
         truncated: bool,
         info: &Info,
     ) {
-        self.obs.copy_from_slice(obs);
+        copy_short(self.obs, obs);
         *self.reward = reward;
         *self.terminated = terminated;
         *self.truncated = truncated;
@@ -75,7 +85,7 @@ impl RowMut<'_> {
     }
 
     /// Marks "no final observation" for this row.
-    #[inline]
+    #[inline(always)]
     pub fn clear_final(&mut self) {
         if let Some((_, has, _)) = self.final_obs.as_mut() {
             **has = false;
@@ -83,10 +93,10 @@ impl RowMut<'_> {
     }
 
     /// Records the final observation and info of an episode that just ended.
-    #[inline]
+    #[inline(always)]
     pub fn write_final(&mut self, obs: &[f32], info: &Info) {
         if let Some((o, has, inf)) = self.final_obs.as_mut() {
-            o.copy_from_slice(obs);
+            copy_short(o, obs);
             **has = true;
             if let Some((v, p)) = inf.as_mut() {
                 info.write_into(v, p);
@@ -135,6 +145,7 @@ impl InfoMut<'_> {
         }
     }
 
+    #[inline(always)]
     fn row(&mut self, i: usize, k: usize) -> (&mut [f64], &mut [bool]) {
         (
             &mut self.values[i * k..(i + 1) * k],
@@ -239,7 +250,7 @@ impl<'a> BatchMut<'a> {
     }
 
     /// The outputs of env `i` (local index).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn row(&mut self, i: usize, d: usize, k: usize) -> RowMut<'_> {
         RowMut {
             obs: &mut self.obs[i * d..(i + 1) * d],

@@ -25,6 +25,9 @@ pub trait DynVecEnv: Send {
     fn env_config_json(&self) -> serde_json::Value;
     /// The vector-env settings.
     fn vec_config(&self) -> &VecEnvConfig;
+    /// Switches serial / parallel stepping (a forked child must use `Serial`: rayon's pool
+    /// threads do not survive `fork`).
+    fn set_parallelism(&mut self, parallelism: super::Parallelism);
     /// Resets the masked envs (all if `None`) into `out`; unmasked rows are untouched.
     fn reset_into(
         &mut self,
@@ -111,6 +114,10 @@ impl<E: Env + 'static> DynVecEnv for VecEnv<E> {
 
     fn vec_config(&self) -> &VecEnvConfig {
         &self.cfg
+    }
+
+    fn set_parallelism(&mut self, parallelism: super::Parallelism) {
+        VecEnv::set_parallelism(self, parallelism);
     }
 
     fn reset_into(

@@ -242,6 +242,11 @@ impl<E: Env> VecEnv<E> {
         &self.bufs
     }
 
+    /// Switches serial / parallel stepping.
+    pub fn set_parallelism(&mut self, parallelism: Parallelism) {
+        self.cfg.parallelism = parallelism;
+    }
+
     /// Uses `pool` for parallel steps (`None`: the caller's current pool).
     pub fn set_thread_pool(&mut self, pool: Option<Arc<rayon::ThreadPool>>) {
         self.pool = pool;
@@ -250,24 +255,30 @@ impl<E: Env> VecEnv<E> {
     /// `Some(chunk)` when this call should run in parallel.
     fn grain(&self) -> Option<usize> {
         let n = self.slots.len() as u64;
-        let threads = match &self.pool {
-            Some(p) => p.current_num_threads(),
-            None => rayon::current_num_threads(),
-        };
         let parallel = match self.cfg.parallelism {
             Parallelism::Serial => false,
             Parallelism::Parallel => true,
             Parallelism::Auto => {
-                threads > 1 && n.saturating_mul(self.step_cost_ns) >= self.cfg.parallel_threshold_ns
+                n.saturating_mul(self.step_cost_ns) >= self.cfg.parallel_threshold_ns
+                    && match &self.pool {
+                        Some(p) => p.current_num_threads(),
+                        None => rayon::current_num_threads(),
+                    } > 1
             }
         };
         parallel.then(|| (self.cfg.grain_ns.div_ceil(self.step_cost_ns)).max(1) as usize)
     }
 
-    fn in_pool<R: Send>(pool: Option<&Arc<rayon::ThreadPool>>, f: impl FnOnce() -> R + Send) -> R {
+    /// Runs `f` in the private pool when stepping in parallel; a serial call never touches
+    /// rayon (so it also works in a forked child, where pool threads are gone).
+    fn in_pool<R: Send>(
+        pool: Option<&Arc<rayon::ThreadPool>>,
+        parallel: bool,
+        f: impl FnOnce() -> R + Send,
+    ) -> R {
         match pool {
-            Some(p) => p.install(f),
-            None => f(),
+            Some(p) if parallel => p.install(f),
+            _ => f(),
         }
     }
 
@@ -332,7 +343,7 @@ impl<E: Env> VecEnv<E> {
             Ok(())
         };
         let slots = &mut self.slots;
-        Self::in_pool(self.pool.as_ref(), || {
+        Self::in_pool(self.pool.as_ref(), grain.is_some(), || {
             run_rows(slots, 0, out, d, k, grain, &f)
         })
     }
@@ -373,14 +384,14 @@ impl<E: Env> VecEnv<E> {
             step_slot(mode, slot, &actions[i], &mut row)
         };
         let slots = &mut self.slots;
-        Self::in_pool(self.pool.as_ref(), || {
+        Self::in_pool(self.pool.as_ref(), grain.is_some(), || {
             run_rows(slots, 0, out, d, k, grain, &f)
         })
     }
 }
 
 /// One env's part of a vector step.
-#[inline]
+#[inline(always)]
 fn step_slot<E: Env>(
     mode: AutoresetMode,
     slot: &mut Slot<E>,

@@ -1,0 +1,289 @@
+//! `VecEnv` equals N sequential envs, bit for bit, in every autoreset mode and for any rayon
+//! pool size (1 or 2 threads, serial or split into one-env chunks).
+
+use mogt_envs::api::{Env, EnvError, Info};
+use mogt_envs::envs::{TransferModelConfig, TransferModelEnv};
+use mogt_envs::vec_env::{ActionBatch, DynVecEnv, Parallelism, SeedSpec, VecBuffers};
+use mogt_envs::{AutoresetMode, VecEnv, VecEnvConfig};
+use proptest::prelude::*;
+
+fn cfg(max_steps: u32) -> TransferModelConfig {
+    TransferModelConfig {
+        max_steps,
+        ..TransferModelConfig::default()
+    }
+}
+
+fn vec_env(
+    n: usize,
+    mode: AutoresetMode,
+    par: Parallelism,
+    max_steps: u32,
+) -> VecEnv<TransferModelEnv> {
+    let vc = VecEnvConfig {
+        autoreset: mode,
+        parallelism: par,
+        grain_ns: 1, // one env per parallel chunk: the most splitting possible
+        ..VecEnvConfig::default()
+    };
+    VecEnv::from_fn(n, vc, |_| TransferModelEnv::new(cfg(max_steps))).unwrap()
+}
+
+/// One recorded batch step, as bits.
+fn snapshot(b: &VecBuffers) -> Vec<u64> {
+    let mut v: Vec<u64> = b.obs.iter().map(|x| u64::from(x.to_bits())).collect();
+    v.extend(b.rewards.iter().map(|x| x.to_bits()));
+    v.extend(
+        b.terminated
+            .iter()
+            .chain(&b.truncated)
+            .chain(&b.info_present)
+            .map(|&x| u64::from(x)),
+    );
+    v.extend(b.info_values.iter().map(|x| x.to_bits()));
+    v.extend(b.has_final.iter().map(|&x| u64::from(x)));
+    for (i, &h) in b.has_final.iter().enumerate() {
+        if h {
+            let d = b.obs.len() / b.rewards.len();
+            v.extend(
+                b.final_obs[i * d..(i + 1) * d]
+                    .iter()
+                    .map(|x| u64::from(x.to_bits())),
+            );
+        }
+    }
+    v
+}
+
+/// The same rollout with N independent envs stepped one after another by hand.
+fn sequential(
+    n: usize,
+    mode: AutoresetMode,
+    root: u64,
+    max_steps: u32,
+    actions: &[Vec<usize>],
+) -> Vec<Vec<u64>> {
+    let mut envs: Vec<TransferModelEnv> = (0..n)
+        .map(|_| TransferModelEnv::new(cfg(max_steps)).unwrap())
+        .collect();
+    let mut bufs = VecBuffers::new(n, 3, envs[0].info_keys().len());
+    let k = envs[0].info_keys().len();
+    let put =
+        |b: &mut VecBuffers, i: usize, obs: &[f32; 3], r: f64, te: bool, tr: bool, info: &Info| {
+            b.obs[i * 3..i * 3 + 3].copy_from_slice(obs);
+            b.rewards[i] = r;
+            b.terminated[i] = te;
+            b.truncated[i] = tr;
+            info.write_into(
+                &mut b.info_values[i * k..(i + 1) * k],
+                &mut b.info_present[i * k..(i + 1) * k],
+            );
+        };
+    for (i, e) in envs.iter_mut().enumerate() {
+        let (o, info) = e.reset(SeedSpec::Hash(root).seed_of(i), None).unwrap();
+        put(&mut bufs, i, &o, 0.0, false, false, &info);
+        bufs.has_final[i] = false;
+    }
+    let mut out = vec![snapshot(&bufs)];
+    let mut pending = vec![false; n];
+    for step in actions {
+        for (i, e) in envs.iter_mut().enumerate() {
+            bufs.has_final[i] = false;
+            match mode {
+                AutoresetMode::NextStep if pending[i] => {
+                    let (o, info) = e.reset(None, None).unwrap();
+                    put(&mut bufs, i, &o, 0.0, false, false, &info);
+                    pending[i] = false;
+                }
+                AutoresetMode::SameStep => {
+                    let s = e.step(&step[i]).unwrap();
+                    if s.done() {
+                        bufs.final_obs[i * 3..i * 3 + 3].copy_from_slice(&s.obs);
+                        bufs.has_final[i] = true;
+                        let (o, info) = e.reset(None, None).unwrap();
+                        put(&mut bufs, i, &o, s.reward, s.terminated, s.truncated, &info);
+                    } else {
+                        put(
+                            &mut bufs,
+                            i,
+                            &s.obs,
+                            s.reward,
+                            s.terminated,
+                            s.truncated,
+                            &s.info,
+                        );
+                    }
+                }
+                _ => {
+                    if mode == AutoresetMode::Disabled && e.needs_reset() {
+                        // Mirrors the vector env's masked reset below.
+                        continue;
+                    }
+                    let s = e.step(&step[i]).unwrap();
+                    pending[i] = s.done();
+                    put(
+                        &mut bufs,
+                        i,
+                        &s.obs,
+                        s.reward,
+                        s.terminated,
+                        s.truncated,
+                        &s.info,
+                    );
+                }
+            }
+        }
+        out.push(snapshot(&bufs));
+        if mode == AutoresetMode::Disabled {
+            for (i, e) in envs.iter_mut().enumerate() {
+                if e.needs_reset() {
+                    let (o, info) = e.reset(None, None).unwrap();
+                    put(&mut bufs, i, &o, 0.0, false, false, &info);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn vectorised(
+    n: usize,
+    mode: AutoresetMode,
+    par: Parallelism,
+    root: u64,
+    max_steps: u32,
+    actions: &[Vec<usize>],
+) -> Vec<Vec<u64>> {
+    let mut v = vec_env(n, mode, par, max_steps);
+    v.reset(SeedSpec::Hash(root), None, None).unwrap();
+    let mut out = vec![snapshot(v.buffers())];
+    for step in actions {
+        v.step(step).unwrap();
+        out.push(snapshot(v.buffers()));
+        if mode == AutoresetMode::Disabled {
+            let mask: Vec<bool> = (0..n).map(|i| v.env(i).unwrap().needs_reset()).collect();
+            v.reset(SeedSpec::Continue, Some(&mask), None).unwrap();
+        }
+    }
+    out
+}
+
+fn modes() -> impl Strategy<Value = AutoresetMode> {
+    prop_oneof![
+        Just(AutoresetMode::NextStep),
+        Just(AutoresetMode::SameStep),
+        Just(AutoresetMode::Disabled)
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn vec_env_equals_sequential_envs_for_any_pool_size(
+        n in 1usize..12,
+        mode in modes(),
+        root in any::<u64>(),
+        max_steps in 2u32..12,
+        raw in proptest::collection::vec(proptest::collection::vec(0usize..4, 12), 1..30),
+    ) {
+        let actions: Vec<Vec<usize>> = raw.iter().map(|r| r[..n].to_vec()).collect();
+        let want = sequential(n, mode, root, max_steps, &actions);
+        let serial = vectorised(n, mode, Parallelism::Serial, root, max_steps, &actions);
+        prop_assert_eq!(&serial, &want);
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let par = pool.install(|| vectorised(n, mode, Parallelism::Parallel, root, max_steps, &actions));
+            prop_assert_eq!(&par, &want, "threads = {}", threads);
+        }
+    }
+}
+
+#[test]
+fn seeds_offset_and_per_env_match_single_envs() {
+    let mut v = vec_env(3, AutoresetMode::NextStep, Parallelism::Serial, 50);
+    v.reset(SeedSpec::Offset(100), None, None).unwrap();
+    v.step(&[0, 0, 0]).unwrap();
+    let per: Vec<Option<u64>> = vec![Some(100), Some(101), Some(102)];
+    let mut w = vec_env(3, AutoresetMode::NextStep, Parallelism::Serial, 50);
+    w.reset(SeedSpec::PerEnv(&per), None, None).unwrap();
+    w.step(&[0, 0, 0]).unwrap();
+    assert_eq!(snapshot(v.buffers()), snapshot(w.buffers()));
+    let mut single = TransferModelEnv::new(cfg(50)).unwrap();
+    single.reset(Some(102), None).unwrap();
+    let s = single.step(&0).unwrap();
+    assert_eq!(&v.buffers().obs[6..9], &s.obs);
+    assert_eq!(v.buffers().rewards[2].to_bits(), s.reward.to_bits());
+}
+
+#[test]
+fn bad_batches_move_nothing_and_report_the_env() {
+    let mut v = vec_env(4, AutoresetMode::NextStep, Parallelism::Serial, 50);
+    v.reset(SeedSpec::Hash(9), None, None).unwrap();
+    let before = snapshot(v.buffers());
+    let e = v.step(&[0, 1, 9, 0]).unwrap_err();
+    assert!(matches!(e, EnvError::InEnv { index: 2, .. }), "{e}");
+    assert!(matches!(e.root(), EnvError::InvalidAction { .. }));
+    assert!(v.step(&[0, 1]).is_err());
+    // Type-erased path: out of range, negative, wrong kind, wrong length.
+    let d: &mut dyn DynVecEnv = &mut v;
+    assert!(d.step_owned(ActionBatch::Discrete(&[0, 0, -1, 0])).is_err());
+    assert!(
+        d.step_owned(ActionBatch::Continuous {
+            data: &[0.0; 4],
+            width: 1
+        })
+        .is_err()
+    );
+    assert!(
+        d.step_owned(ActionBatch::Continuous {
+            data: &[f32::NAN; 4],
+            width: 1
+        })
+        .is_err()
+    );
+    assert!(d.step_owned(ActionBatch::Discrete(&[0, 0, 0])).is_err());
+    assert_eq!(
+        snapshot(d.buffers()),
+        before,
+        "a rejected batch wrote the buffers"
+    );
+    // The env is still usable and matches a twin that never saw the bad batches.
+    let mut twin = vec_env(4, AutoresetMode::NextStep, Parallelism::Serial, 50);
+    twin.reset(SeedSpec::Hash(9), None, None).unwrap();
+    d.step_owned(ActionBatch::Discrete(&[0, 1, 2, 3])).unwrap();
+    twin.step(&[0, 1, 2, 3]).unwrap();
+    assert_eq!(snapshot(d.buffers()), snapshot(twin.buffers()));
+}
+
+#[test]
+fn disabled_autoreset_refuses_ended_envs() {
+    let mut v = vec_env(2, AutoresetMode::Disabled, Parallelism::Serial, 2);
+    v.reset(SeedSpec::Hash(1), None, None).unwrap();
+    v.step(&[0, 0]).unwrap();
+    v.step(&[0, 0]).unwrap(); // truncated at 2 steps at the latest
+    let e = v.step(&[0, 0]).unwrap_err();
+    assert!(matches!(e.root(), EnvError::NeedsReset), "{e}");
+    v.reset(SeedSpec::Continue, Some(&[true, true]), None)
+        .unwrap();
+    v.step(&[0, 0]).unwrap();
+}
+
+#[test]
+fn masked_reset_leaves_other_rows_alone() {
+    let mut v = vec_env(3, AutoresetMode::NextStep, Parallelism::Serial, 50);
+    v.reset(SeedSpec::Hash(4), None, None).unwrap();
+    v.step(&[0, 0, 0]).unwrap();
+    let before = v.buffers().clone();
+    v.reset(SeedSpec::Hash(5), Some(&[false, true, false]), None)
+        .unwrap();
+    let after = v.buffers();
+    assert_eq!(before.obs[..3], after.obs[..3]);
+    assert_eq!(before.obs[6..], after.obs[6..]);
+    assert_eq!(before.rewards[0].to_bits(), after.rewards[0].to_bits());
+    assert_eq!(
+        after.obs[3], 0.0,
+        "the masked env restarted with an empty receiving bin"
+    );
+    assert!(v.reset(SeedSpec::Continue, Some(&[true]), None).is_err());
+}
