@@ -45,14 +45,6 @@ pub enum Error {
     /// k-means failed.
     #[error("k-means: {0}")]
     KMeans(String),
-    /// The sweep was interrupted (by a stop request) before finishing.
-    #[error("interrupted after {done} of {total} trials; rerun to resume")]
-    Interrupted {
-        /// Trials on disk.
-        done: usize,
-        /// Trials in this shard.
-        total: usize,
-    },
 }
 
 /// Result type of mogt-agents.

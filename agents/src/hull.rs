@@ -26,7 +26,13 @@ pub fn hull_volume(points: &[[f64; 3]]) -> Result<f64> {
     let c = [0, 1, 2].map(|k| points.iter().map(|p| p[k]).sum::<f64>() / n);
     let pts: Vec<Vector> = points
         .iter()
-        .map(|p| Vector::new((p[0] - c[0]) as f32, (p[1] - c[1]) as f32, (p[2] - c[2]) as f32))
+        .map(|p| {
+            Vector::new(
+                (p[0] - c[0]) as f32,
+                (p[1] - c[1]) as f32,
+                (p[2] - c[2]) as f32,
+            )
+        })
         .collect();
     let Ok((verts, tris)) = try_convex_hull(&pts) else {
         return Ok(0.0);
@@ -62,14 +68,24 @@ mod tests {
         }
         cube.push([0.5, 0.5, 0.5]); // interior points do not count
         assert!((hull_volume(&cube).unwrap() - 1.0).abs() < 1e-5);
-        let tet = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]];
+        let tet = [
+            [0.0, 0.0, 0.0],
+            [0.1, 0.0, 0.0],
+            [0.0, 0.1, 0.0],
+            [0.0, 0.0, 0.1],
+        ];
         assert!((hull_volume(&tet).unwrap() - 0.001 / 6.0).abs() < 1e-9);
     }
 
     #[test]
     fn degenerate_sets_have_zero_volume() {
         assert_eq!(hull_volume(&[[0.0; 3], [1.0, 0.0, 0.0]]).unwrap(), 0.0);
-        let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        let flat = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+        ];
         assert!(hull_volume(&flat).unwrap() < 1e-9);
         assert!(hull_volume(&[[f64::NAN, 0.0, 0.0]; 4]).is_err());
     }

@@ -86,10 +86,19 @@ pub fn kmeans(points: &[Vec<f64>], k: usize, seed: u64) -> Result<Clustering> {
         .fit(&ds)
         .map_err(|e| Error::KMeans(e.to_string()))?;
     let labels: Vec<usize> = model.predict(&data).to_vec();
-    let centroids: Vec<Vec<f64>> = model.centroids().rows().into_iter().map(|r| r.to_vec()).collect();
+    let centroids: Vec<Vec<f64>> = model
+        .centroids()
+        .rows()
+        .into_iter()
+        .map(|r| r.to_vec())
+        .collect();
     let (mut inertia, mut dist) = (0.0, 0.0);
     for (p, &l) in points.iter().zip(&labels) {
-        let d2: f64 = p.iter().zip(&centroids[l]).map(|(a, b)| (a - b) * (a - b)).sum();
+        let d2: f64 = p
+            .iter()
+            .zip(&centroids[l])
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
         inertia += d2;
         dist += d2.sqrt();
     }

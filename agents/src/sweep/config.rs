@@ -180,7 +180,8 @@ impl SweepManifest {
     /// # Errors
     /// I/O errors.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let text = serde_json::to_string_pretty(self).map_err(|e| format_err(path, e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(self).map_err(|e| format_err(path, e.to_string()))?;
         write_atomic(path, (text + "\n").as_bytes())
     }
 

@@ -87,7 +87,10 @@ pub fn merge_shards(inputs: &[PathBuf], out: &Path) -> Result<usize> {
             .ok_or_else(|| format_err(&files.traces, "no header"))?;
         TraceScale::from_header(&h)?;
         if scale.is_some_and(|s| s != h) {
-            return Err(format_err(&files.traces, "trace scales differ between shards"));
+            return Err(format_err(
+                &files.traces,
+                "trace scales differ between shards",
+            ));
         }
         scale = Some(h);
         for r in recs {

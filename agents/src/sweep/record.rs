@@ -93,7 +93,11 @@ impl TrialRecord {
         if f.len() != 19 {
             return Err(err(format!("{} fields, expected 19", f.len())));
         }
-        fn num<T: std::str::FromStr>(s: &str, name: &str, err: &dyn Fn(String) -> crate::Error) -> Result<T> {
+        fn num<T: std::str::FromStr>(
+            s: &str,
+            name: &str,
+            err: &dyn Fn(String) -> crate::Error,
+        ) -> Result<T> {
             s.parse().map_err(|_| err(format!("bad {name} {s:?}")))
         }
         let stop = match f[9] {
@@ -189,7 +193,8 @@ mod tests {
 
     #[test]
     fn partial_last_line_is_not_counted_and_bad_lines_fail() {
-        let text = format!("{HEADER}\n0,0,0.000,30.000,0.000,1,0,3,3,stalled,0,1,2,3,4,5,6,0,0\n5,1,0.0");
+        let text =
+            format!("{HEADER}\n0,0,0.000,30.000,0.000,1,0,3,3,stalled,0,1,2,3,4,5,6,0,0\n5,1,0.0");
         let (recs, n) = parse_csv(&text, Path::new("t.csv")).unwrap();
         assert_eq!(recs.len(), 1);
         assert_eq!(&text[n..], "5,1,0.0");

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use super::config::{FORMAT_VERSION, Shard, SweepConfig, SweepFiles, SweepManifest};
 use super::record::{HEADER, TrialRecord, parse_csv};
 use super::trace::{HEADER_LEN, TraceEncoder, TraceScale};
-use crate::error::{Error, Result, format_err, io};
+use crate::error::{Result, format_err, io};
 use mogt_envs::grasp::{PreGrasp, PreGraspSet, SfrTrial, TrialSeeds};
 use mogt_envs::world::SensorFrame;
 
@@ -77,7 +77,7 @@ impl<W> Pool<W> {
 pub struct RunOptions<'a> {
     /// Trials per chunk written at once. Default 64.
     pub chunk: usize,
-    /// Checked between chunks; when set the run stops with [`Error::Interrupted`].
+    /// Checked between chunks; when set the run stops (resumable).
     pub stop: Option<&'a AtomicBool>,
     /// Stop after this many trials of this run (for tests of resumption).
     pub max_new_trials: Option<usize>,
@@ -107,6 +107,14 @@ pub struct RunSummary {
     pub done: usize,
 }
 
+impl RunSummary {
+    /// Whether every trial of the shard is on disk.
+    #[must_use]
+    pub fn is_complete(&self) -> bool {
+        self.done == self.total
+    }
+}
+
 /// The (pre-grasp index, trial) pairs of `shard`, in global-index order.
 #[must_use]
 pub fn work_list(set: &PreGraspSet, trials: u32, shard: Shard) -> Vec<(u32, u32)> {
@@ -126,7 +134,10 @@ fn recover(files: &SweepFiles, work: &[(u32, u32)], scale: TraceScale) -> Result
         Err(e) => return Err(io(&files.trials)(e)),
     };
     if records.len() > work.len() {
-        return Err(format_err(&files.trials, "more rows than the shard has trials"));
+        return Err(format_err(
+            &files.trials,
+            "more rows than the shard has trials",
+        ));
     }
     let mut end = HEADER_LEN;
     for (k, r) in records.iter().enumerate() {
@@ -170,7 +181,10 @@ fn recover(files: &SweepFiles, work: &[(u32, u32)], scale: TraceScale) -> Result
         let mut f = std::fs::File::open(&files.traces).map_err(io(&files.traces))?;
         std::io::Read::read_exact(&mut f, &mut h).map_err(io(&files.traces))?;
         if TraceScale::from_header(&h)? != scale {
-            return Err(format_err(&files.traces, "trace scales differ from this run's"));
+            return Err(format_err(
+                &files.traces,
+                "trace scales differ from this run's",
+            ));
         }
         let f = std::fs::OpenOptions::new()
             .write(true)
@@ -184,8 +198,9 @@ fn recover(files: &SweepFiles, work: &[(u32, u32)], scale: TraceScale) -> Result
 /// Runs (or resumes) shard `shard` of the sweep `config` into `dir`.
 ///
 /// # Errors
-/// A config mismatch with what `dir` holds, corrupt files, a failed trial, or
-/// [`Error::Interrupted`] when stopped early (the files are then consistent and resumable).
+/// A config mismatch with what `dir` holds, corrupt files, or a failed trial. A run stopped
+/// early (stop flag, `max_new_trials`) returns `Ok` with `done < total`; its files are
+/// consistent and a rerun resumes it.
 pub fn run_sweep<R: TrialRunner>(
     dir: &Path,
     config: &SweepConfig,
@@ -275,14 +290,6 @@ pub fn run_sweep<R: TrialRunner>(
         if let Some(p) = opts.progress {
             p(done, work.len());
         }
-    }
-    if done < work.len()
-        && (opts.stop.is_some_and(|s| s.load(Ordering::Relaxed)) || opts.max_new_trials.is_some())
-    {
-        return Err(Error::Interrupted {
-            done,
-            total: work.len(),
-        });
     }
     Ok(RunSummary {
         total: work.len(),

@@ -119,10 +119,8 @@ fn interrupted_and_resumed_equals_uninterrupted() {
         max_new_trials: Some(7),
         ..RunOptions::default()
     };
-    assert!(matches!(
-        run_in(2, &b, Shard::WHOLE, &opts),
-        Err(crate::Error::Interrupted { done: 7, total: 48 })
-    ));
+    let s = run_in(2, &b, Shard::WHOLE, &opts).unwrap();
+    assert_eq!((s.done, s.total, s.is_complete()), (7, 48, false));
     let f = SweepFiles::new(&b, Shard::WHOLE);
     let mut csv = std::fs::read(&f.trials).unwrap();
     csv.extend_from_slice(b"2,3,0.000,30.0");
@@ -173,7 +171,9 @@ fn one_and_two_threads_write_identical_files() {
     let r = &data.records[5];
     let tr = data.trace(r).unwrap();
     assert_eq!(tr.len(), r.steps as usize);
-    assert!((tr[1].joints[1] - (data.set.get(r.pregrasp_id).unwrap().f12 as f32 + 0.01)).abs() < 1e-4);
+    assert!(
+        (tr[1].joints[1] - (data.set.get(r.pregrasp_id).unwrap().f12 as f32 + 0.01)).abs() < 1e-4
+    );
 }
 
 #[test]

@@ -94,7 +94,9 @@ impl TraceEncoder {
         }
         self.steps += 1;
         for &q in &f.joints {
-            let v = (q / std::f32::consts::PI * 65535.0).round().clamp(0.0, 65535.0) as u16;
+            let v = (q / std::f32::consts::PI * 65535.0)
+                .round()
+                .clamp(0.0, 65535.0) as u16;
             self.buf.extend_from_slice(&v.to_le_bytes());
         }
         for &s in &f.strain {
@@ -123,7 +125,11 @@ impl TraceEncoder {
     /// The encoded block (empty if nothing was pushed since [`Self::clear`]: a 0-step block).
     #[must_use]
     pub fn block(&self) -> &[u8] {
-        if self.buf.is_empty() { &[0, 0] } else { &self.buf }
+        if self.buf.is_empty() {
+            &[0, 0]
+        } else {
+            &self.buf
+        }
     }
 }
 
@@ -131,7 +137,11 @@ impl TraceEncoder {
 ///
 /// # Errors
 /// A truncated or malformed block.
-pub fn decode_block(block: &[u8], scale: TraceScale, pregrasp: [f32; 7]) -> Result<Vec<SensorFrame>> {
+pub fn decode_block(
+    block: &[u8],
+    scale: TraceScale,
+    pregrasp: [f32; 7],
+) -> Result<Vec<SensorFrame>> {
     let bad = || invalid("traces", "truncated or malformed trace block");
     let mut at = 0usize;
     let mut take = |n: usize| -> Result<&[u8]> {
@@ -162,7 +172,8 @@ pub fn decode_block(block: &[u8], scale: TraceScale, pregrasp: [f32; 7]) -> Resu
             if i >= NUM_TAXELS {
                 return Err(bad());
             }
-            f.taxels[i] = f32::from(u16::from_le_bytes([b[1], b[2]])) / 65535.0 * scale.taxel_full_scale;
+            f.taxels[i] =
+                f32::from(u16::from_le_bytes([b[1], b[2]])) / 65535.0 * scale.taxel_full_scale;
         }
         out.push(f);
     }

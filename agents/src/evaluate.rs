@@ -1,0 +1,44 @@
+//! Re-evaluating a pre-grasp with many SFR trials (the 100-trial centroid evaluations and
+//! Table I), in parallel, with results independent of the thread count.
+
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+
+use crate::error::Result;
+use crate::sweep::TrialRunner;
+use mogt_envs::grasp::{PreGrasp, SfrTrial, TrialSeeds};
+
+/// Runs `trials` SFR trials from `pregrasp`, trial `i` seeded by
+/// `TrialSeeds::derive(seed, pregrasp.key(), i)`; results in trial order.
+///
+/// # Errors
+/// A failed trial.
+pub fn evaluate<R: TrialRunner>(
+    runner: &R,
+    pregrasp: &PreGrasp,
+    trials: u32,
+    seed: u64,
+) -> Result<Vec<SfrTrial>> {
+    let pool: Mutex<Vec<R::Worker>> = Mutex::new(Vec::new());
+    (0..trials)
+        .into_par_iter()
+        .map(|i| {
+            let got = pool.lock().map_or(None, |mut v| v.pop());
+            let mut w = match got {
+                Some(w) => w,
+                None => runner.worker()?,
+            };
+            let r = runner.run(
+                &mut w,
+                pregrasp,
+                TrialSeeds::derive(seed, pregrasp.key(), u64::from(i)),
+                &mut |_| {},
+            );
+            if let Ok(mut v) = pool.lock() {
+                v.push(w);
+            }
+            r
+        })
+        .collect()
+}

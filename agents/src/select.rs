@@ -1,0 +1,656 @@
+//! Pre-grasp and end-grasp selection (paper section III-B): CPPG for target counts, BEPG, MCPG
+//! and the end-grasp (synergy target) of each, from a sweep's records plus fresh SFR trials.
+//!
+//! - CPPG(k): the spread with the best mean P(k) over its pre-grasps; its pre-grasps with P(k) at
+//!   or above the `filter_quantile` of that spread (and > 0); k-means on their (F1=F2, F3) angles
+//!   with the cluster count from the inertia/distortion rule ([`crate::kmeans`]); every centroid
+//!   re-evaluated with `eval_trials` SFR trials; the highest P(k) wins.
+//! - BEPG: the same with AGP (the expected count) in place of P(k).
+//! - MCPG: the pre-grasp of the grid with the largest convex-hull volume of points on the palm
+//!   and the inner faces of the proximal and distal links (`grasp_surface_points`), evaluated
+//!   with `eval_trials` trials for Table I.
+//! - End-grasp: k-means over the end-grasps of a selected pre-grasp's evaluation trials, SRG per
+//!   cluster; for CPPG(k) the cluster with the most trials that held exactly k ("the most
+//!   neighbours"), for BEPG and MCPG the one with the most objects held in total; its centroid
+//!   is the end-grasp and the synergy is the joint path to it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, invalid};
+use crate::evaluate::evaluate;
+use crate::hull::hull_volume;
+use crate::kmeans::{ElbowCurves, choose_k};
+use crate::stats::{agp, group_means, outcome, ppg_by_pregrasp, prob};
+use crate::sweep::{SweepData, TrialRunner};
+use mogt_envs::grasp::grasp_types::{PreGraspDeg, SCHEMA_VERSION};
+use mogt_envs::grasp::{
+    GraspOutcome, GraspRole, GraspType, GraspTypes, PreGrasp, SfrTrial, SynergyConfig,
+};
+use mogt_envs::world::{HandConfig, HandSpec, grasp_surface_points};
+use mogt_mdp::seed::substream;
+
+/// Selection parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SelectConfig {
+    /// Target counts that get a CPPG. Default [1, 2, 3].
+    pub targets: Vec<u32>,
+    /// Quantile of the criterion within the best spread that a pre-grasp must reach to be
+    /// clustered. Default 0.75 (the top quarter).
+    pub filter_quantile: f64,
+    /// Largest cluster count tried for pre-grasps. Default 8.
+    pub k_max: usize,
+    /// Largest cluster count tried for end-grasps. Default 6.
+    pub end_k_max: usize,
+    /// SFR trials per re-evaluated pre-grasp. Default 100.
+    pub eval_trials: u32,
+    /// Seed of k-means and of the evaluation trials (combined with the sweep's seed). Default 1.
+    pub seed: u64,
+    /// Surface sample points per edge of each palm / link face for the hull volume. Default 4.
+    pub hull_points: usize,
+    /// Target `n` written to the MDP model file. Default 10 (the paper's).
+    pub model_n: u32,
+}
+
+impl Default for SelectConfig {
+    fn default() -> Self {
+        Self {
+            targets: vec![1, 2, 3],
+            filter_quantile: 0.75,
+            k_max: 8,
+            end_k_max: 6,
+            eval_trials: 100,
+            seed: 1,
+            hull_points: 4,
+            model_n: 10,
+        }
+    }
+}
+
+impl SelectConfig {
+    /// Checks the fields.
+    ///
+    /// # Errors
+    /// The first invalid field.
+    pub fn validate(&self) -> Result<()> {
+        if !(0.0..1.0).contains(&self.filter_quantile) {
+            return Err(invalid("select.filter_quantile", "must be in [0, 1)"));
+        }
+        if self.k_max == 0 || self.end_k_max == 0 {
+            return Err(invalid("select.k_max", "k_max and end_k_max must be >= 1"));
+        }
+        if self.eval_trials == 0 {
+            return Err(invalid("select.eval_trials", "must be >= 1"));
+        }
+        if self.targets.is_empty() || self.targets.contains(&0) {
+            return Err(invalid(
+                "select.targets",
+                "need at least one target, each >= 1",
+            ));
+        }
+        if self.hull_points < 2 {
+            return Err(invalid("select.hull_points", "must be >= 2"));
+        }
+        Ok(())
+    }
+}
+
+/// One re-evaluated candidate pre-grasp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// The pre-grasp.
+    pub pre_grasp: PreGraspDeg,
+    /// Size of its k-means cluster.
+    pub cluster_size: usize,
+    /// Outcome of its `eval_trials` SFR trials.
+    pub outcome: GraspOutcome,
+    /// The criterion value (P(k) or AGP) of that outcome.
+    pub score: f64,
+}
+
+/// How one pre-grasp was selected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PreGraspChoice {
+    /// Grasp type name (`cppg1`, `bepg`, ...).
+    pub name: String,
+    /// Criterion: `p(k)` or `agp`.
+    pub criterion: String,
+    /// Mean criterion per spread of the grid.
+    pub spread_means: Vec<f64>,
+    /// The chosen spread, degrees.
+    pub spread_deg: f64,
+    /// Pre-grasps kept by the filter.
+    pub filtered: usize,
+    /// Inertia and distortion curves of the k-means over them.
+    pub curves: ElbowCurves,
+    /// The re-evaluated centroids.
+    pub candidates: Vec<Candidate>,
+    /// Index of the winner in `candidates`.
+    pub chosen: usize,
+}
+
+/// One end-grasp cluster.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EndGraspCluster {
+    /// Centroid, degrees (7 joints).
+    pub centroid_deg: [f64; 7],
+    /// Trials in the cluster.
+    pub size: usize,
+    /// SRG (eq. 5) of the cluster.
+    pub srg: GraspOutcome,
+}
+
+/// How one end-grasp was selected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EndGraspChoice {
+    /// Grasp type name.
+    pub name: String,
+    /// Inertia and distortion curves.
+    pub curves: ElbowCurves,
+    /// The clusters.
+    pub clusters: Vec<EndGraspCluster>,
+    /// Index of the chosen cluster.
+    pub chosen: usize,
+}
+
+/// The MCPG search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct McpgChoice {
+    /// The pre-grasp with the largest in-grasp volume.
+    pub pre_grasp: PreGraspDeg,
+    /// Its volume, m^3.
+    pub volume_m3: f64,
+    /// Smallest and median volume over the grid, m^3 (for context).
+    pub volume_min_median_m3: [f64; 2],
+    /// Outcome of its evaluation trials.
+    pub outcome: GraspOutcome,
+}
+
+/// Everything `mogt select` decided, with the numbers behind it (written as `selection.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SelectionReport {
+    /// The selection config.
+    pub config: SelectConfig,
+    /// Spread values of the grid, degrees.
+    pub spreads_deg: Vec<f64>,
+    /// Mean AGP per spread.
+    pub spread_mean_agp: Vec<f64>,
+    /// CPPG selections, one per target.
+    pub cppg: Vec<PreGraspChoice>,
+    /// The BEPG selection.
+    pub bepg: PreGraspChoice,
+    /// The MCPG search.
+    pub mcpg: McpgChoice,
+    /// End-grasp selections, one per grasp type.
+    pub end_grasps: Vec<EndGraspChoice>,
+}
+
+fn deg(p: &PreGrasp) -> PreGraspDeg {
+    let (s, a, b) = p.degrees();
+    let r = |x: f64| (x * 1000.0).round() / 1000.0;
+    PreGraspDeg {
+        spread_deg: r(s),
+        f12_deg: r(a),
+        f3_deg: r(b),
+    }
+}
+
+fn outcome_of(trials: &[SfrTrial]) -> GraspOutcome {
+    outcome(trials.iter().map(|t| t.held as u32), 1)
+}
+
+/// The `q`-quantile (nearest rank) of `v`.
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    s.sort_by(f64::total_cmp);
+    if s.is_empty() {
+        return 0.0;
+    }
+    s[((q * (s.len() - 1) as f64).round() as usize).min(s.len() - 1)]
+}
+
+struct Ctx<'a, R: TrialRunner> {
+    data: &'a SweepData,
+    runner: &'a R,
+    cfg: &'a SelectConfig,
+    ppg: Vec<GraspOutcome>,
+    spread_of: Vec<usize>,
+    eval_seed: u64,
+}
+
+impl<R: TrialRunner> Ctx<'_, R> {
+    /// The pre-grasp selection with criterion `score` (CPPG and BEPG); returns the choice and
+    /// the winner's evaluation trials.
+    fn choose(
+        &self,
+        name: &str,
+        criterion: &str,
+        score: &dyn Fn(&GraspOutcome) -> f64,
+    ) -> Result<(PreGraspChoice, PreGrasp, Vec<SfrTrial>)> {
+        let spreads = self.data.set.spreads_deg();
+        let means = group_means(&self.ppg, &self.spread_of, spreads.len(), score);
+        let best = crate::stats::argmax(&means)
+            .ok_or_else(|| invalid("sweep", "no trials in the sweep"))?;
+        let members: Vec<&PreGrasp> = self
+            .data
+            .set
+            .items()
+            .iter()
+            .filter(|p| self.spread_of[p.id as usize] == best)
+            .collect();
+        let values: Vec<f64> = members
+            .iter()
+            .map(|p| score(&self.ppg[p.id as usize]))
+            .collect();
+        let thr = quantile(&values, self.cfg.filter_quantile);
+        let mut kept: Vec<&PreGrasp> = members
+            .iter()
+            .zip(&values)
+            .filter(|(_, v)| **v >= thr && **v > 0.0)
+            .map(|(p, _)| *p)
+            .collect();
+        if kept.is_empty() {
+            kept = members.clone();
+        }
+        let points: Vec<Vec<f64>> = kept
+            .iter()
+            .map(|p| vec![p.f12.to_degrees(), p.f3.to_degrees()])
+            .collect();
+        let (curves, clusters) = choose_k(&points, self.cfg.k_max, substream(self.cfg.seed, 11))?;
+        let sizes = clusters.sizes();
+        let mut candidates = Vec::new();
+        let mut evals = Vec::new();
+        for (c, &size) in clusters.centroids.iter().zip(&sizes) {
+            let p = PreGrasp::from_degrees(spreads[best], c[0], c[1]);
+            let d = deg(&p);
+            let p = PreGrasp::from_degrees(d.spread_deg, d.f12_deg, d.f3_deg);
+            let trials = evaluate(self.runner, &p, self.cfg.eval_trials, self.eval_seed)?;
+            let o = outcome_of(&trials);
+            candidates.push(Candidate {
+                pre_grasp: d,
+                cluster_size: size,
+                score: score(&o),
+                outcome: o,
+            });
+            evals.push((p, trials));
+        }
+        let scores: Vec<f64> = candidates.iter().map(|c| c.score).collect();
+        let chosen = crate::stats::argmax(&scores).unwrap_or(0);
+        let (p, trials) = evals.swap_remove(chosen);
+        let choice = PreGraspChoice {
+            name: name.to_string(),
+            criterion: criterion.to_string(),
+            spread_means: means,
+            spread_deg: spreads[best],
+            filtered: kept.len(),
+            curves,
+            candidates,
+            chosen,
+        };
+        Ok((choice, p, trials))
+    }
+}
+
+/// End-grasp selection over `trials` (see the module docs); `target = None` means "most objects".
+///
+/// # Errors
+/// k-means failures.
+pub fn choose_end_grasp(
+    name: &str,
+    trials: &[SfrTrial],
+    target: Option<u32>,
+    cfg: &SelectConfig,
+) -> Result<EndGraspChoice> {
+    let points: Vec<Vec<f64>> = trials
+        .iter()
+        .map(|t| t.end_grasp.iter().map(|v| v.to_degrees()).collect())
+        .collect();
+    let (curves, c) = choose_k(&points, cfg.end_k_max, substream(cfg.seed, 12))?;
+    let held: Vec<u32> = trials.iter().map(|t| t.held as u32).collect();
+    let srg = crate::stats::srg(&c.labels, &held, c.centroids.len());
+    let sizes = c.sizes();
+    let merit: Vec<f64> = srg
+        .iter()
+        .zip(&sizes)
+        .map(|(s, &n)| match target {
+            Some(k) => prob(s, k as usize) * n as f64 + n as f64 * 1e-6,
+            None => s.mean * n as f64 + n as f64 * 1e-6,
+        })
+        .collect();
+    let chosen = crate::stats::argmax(&merit).unwrap_or(0);
+    let clusters = c
+        .centroids
+        .iter()
+        .zip(srg)
+        .zip(&sizes)
+        .map(|((cen, s), &size)| {
+            let mut d = [0.0; 7];
+            for (o, v) in d.iter_mut().zip(cen) {
+                *o = (v * 1e6).round() / 1e6;
+            }
+            EndGraspCluster {
+                centroid_deg: d,
+                size,
+                srg: s,
+            }
+        })
+        .collect();
+    Ok(EndGraspChoice {
+        name: name.to_string(),
+        curves,
+        clusters,
+        chosen,
+    })
+}
+
+/// The in-grasp volume of every pre-grasp of the set, m^3.
+///
+/// # Errors
+/// Non-finite geometry.
+pub fn volumes(data: &SweepData, hand: &HandSpec, points_per_edge: usize) -> Result<Vec<f64>> {
+    data.set
+        .items()
+        .iter()
+        .map(|p| {
+            let q = HandConfig::from_pregrasp(&p.to_world());
+            let pts: Vec<[f64; 3]> = grasp_surface_points(hand, &q, points_per_edge)
+                .into_iter()
+                .map(|a| a.map(f64::from))
+                .collect();
+            hull_volume(&pts)
+        })
+        .collect()
+}
+
+/// Runs the whole selection.
+///
+/// # Errors
+/// An invalid config, an empty sweep, failed trials.
+pub fn select<R: TrialRunner>(
+    data: &SweepData,
+    runner: &R,
+    cfg: &SelectConfig,
+) -> Result<(GraspTypes, SelectionReport)> {
+    cfg.validate()?;
+    let pairs: Vec<(u32, u32)> = data
+        .records
+        .iter()
+        .map(|r| (r.pregrasp_id, r.held))
+        .collect();
+    if pairs.is_empty() {
+        return Err(invalid("sweep", "the sweep has no records"));
+    }
+    let ppg = ppg_by_pregrasp(&pairs, data.set.len());
+    let spread_of: Vec<usize> = data
+        .set
+        .items()
+        .iter()
+        .map(|p| data.set.spread_index(p))
+        .collect();
+    let eval_seed = substream(data.manifest.config.seed, substream(cfg.seed, 13));
+    let ctx = Ctx {
+        data,
+        runner,
+        cfg,
+        ppg,
+        spread_of,
+        eval_seed,
+    };
+    let mut grasps = Vec::new();
+    let mut cppg = Vec::new();
+    let mut end_grasps = Vec::new();
+    let mut push =
+        |name: &str, role, p: &PreGrasp, trials: &[SfrTrial], target, volume| -> Result<()> {
+            let end = choose_end_grasp(name, trials, target, cfg)?;
+            grasps.push(GraspType {
+                name: name.to_string(),
+                role,
+                pre_grasp: deg(p),
+                end_grasp_deg: end.clusters[end.chosen].centroid_deg,
+                synergy: SynergyConfig::default(),
+                sfr_outcome: outcome_of(trials),
+                volume_m3: volume,
+            });
+            end_grasps.push(end);
+            Ok(())
+        };
+    for &k in &cfg.targets {
+        let name = format!("cppg{k}");
+        let (choice, p, trials) =
+            ctx.choose(&name, &format!("p({k})"), &|o| prob(o, k as usize))?;
+        push(
+            &name,
+            GraspRole::Cppg { target: k },
+            &p,
+            &trials,
+            Some(k),
+            0.0,
+        )?;
+        cppg.push(choice);
+    }
+    let (bepg, p, trials) = ctx.choose("bepg", "agp", &agp)?;
+    push("bepg", GraspRole::Bepg, &p, &trials, None, 0.0)?;
+    let vols = volumes(data, &data.manifest.config.scene.hand, cfg.hull_points)?;
+    let best = crate::stats::argmax(&vols).ok_or_else(|| invalid("sweep", "empty grid"))?;
+    let mp = data.set.items()[best];
+    let mtrials = evaluate(runner, &mp, cfg.eval_trials, eval_seed)?;
+    push("mcpg", GraspRole::Mcpg, &mp, &mtrials, None, vols[best])?;
+    let mut sorted = vols.clone();
+    sorted.sort_by(f64::total_cmp);
+    let mcpg = McpgChoice {
+        pre_grasp: deg(&mp),
+        volume_m3: vols[best],
+        volume_min_median_m3: [sorted[0], sorted[sorted.len() / 2]],
+        outcome: outcome_of(&mtrials),
+    };
+    let spread_mean_agp = group_means(&ctx.ppg, &ctx.spread_of, data.set.spreads_deg().len(), agp);
+    let types = GraspTypes {
+        version: SCHEMA_VERSION,
+        source: data.dir.display().to_string(),
+        objects: data.manifest.config.scene.pile.count as u32,
+        grasps,
+    };
+    types.validate()?;
+    let report = SelectionReport {
+        config: cfg.clone(),
+        spreads_deg: data.set.spreads_deg().to_vec(),
+        spread_mean_agp,
+        cppg,
+        bepg,
+        mcpg,
+        end_grasps,
+    };
+    Ok((types, report))
+}
+
+/// AGP over (F1=F2, F3) for one spread: `values[i][j]` for `f12_deg[i]`, `f3_deg[j]` (NaN where
+/// a pre-grasp has no trials).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgpMap {
+    /// The spread, degrees.
+    pub spread_deg: f64,
+    /// F1=F2 angles (rows), degrees.
+    pub f12_deg: Vec<f64>,
+    /// F3 angles (columns), degrees.
+    pub f3_deg: Vec<f64>,
+    /// AGP per cell.
+    pub values: Vec<Vec<f64>>,
+}
+
+/// The AGP heat map of every spread.
+///
+/// # Errors
+/// A malformed grid.
+pub fn agp_maps(data: &SweepData) -> Result<Vec<AgpMap>> {
+    let g = data.set.grid();
+    let f12 = g.f12.values("grid.f12")?;
+    let f3 = g.f3.values("grid.f3")?;
+    let pairs: Vec<(u32, u32)> = data
+        .records
+        .iter()
+        .map(|r| (r.pregrasp_id, r.held))
+        .collect();
+    let ppg = ppg_by_pregrasp(&pairs, data.set.len());
+    let per_spread = f12.len() * f3.len();
+    Ok(data
+        .set
+        .spreads_deg()
+        .iter()
+        .enumerate()
+        .map(|(s, &sd)| {
+            let values = (0..f12.len())
+                .map(|i| {
+                    (0..f3.len())
+                        .map(|j| {
+                            let o = &ppg[s * per_spread + i * f3.len() + j];
+                            if o.trials == 0 { f64::NAN } else { agp(o) }
+                        })
+                        .collect()
+                })
+                .collect();
+            AgpMap {
+                spread_deg: sd,
+                f12_deg: f12.clone(),
+                f3_deg: f3.clone(),
+                values,
+            }
+        })
+        .collect())
+}
+
+/// The MDP model (`mogt solve`'s MODEL.json form) of the measured grasp types: `n` and one
+/// action per BEPG and CPPG with its evaluation outcome distribution.
+#[must_use]
+pub fn model_json(types: &GraspTypes, n: u32) -> serde_json::Value {
+    let actions: Vec<serde_json::Value> = types
+        .grasps
+        .iter()
+        .filter(|g| !matches!(g.role, GraspRole::Mcpg))
+        .map(|g| serde_json::json!({"name": g.name.to_uppercase(), "probs": g.sfr_outcome.probs}))
+        .collect();
+    serde_json::json!({"n": n, "actions": actions})
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::{RunOptions, Shard, SweepConfig, TraceScale, run_sweep};
+    use mogt_envs::grasp::{AngleRange, PreGraspGrid, StopReason, TrialSeeds};
+    use mogt_envs::world::SensorFrame;
+    use mogt_mdp::seed::splitmix64;
+
+    /// Stand-in physics: the expected count peaks at spread 60, F1=F2 40, F3 20 (about 3), and
+    /// the end-grasp closes further when more is held.
+    struct Peaked;
+
+    impl TrialRunner for Peaked {
+        type Worker = ();
+        fn worker(&self) -> Result<()> {
+            Ok(())
+        }
+        fn run(
+            &self,
+            _: &mut (),
+            p: &PreGrasp,
+            s: TrialSeeds,
+            _: &mut dyn FnMut(&SensorFrame),
+        ) -> Result<SfrTrial> {
+            let (sd, a, b) = p.degrees();
+            let d2 = ((sd - 60.0) / 60.0).powi(2)
+                + ((a - 40.0) / 12.0).powi(2)
+                + ((b - 20.0) / 20.0).powi(2);
+            let mean = 3.2 * (-d2).exp();
+            let u = (splitmix64(s.routine) >> 11) as f64 / (1u64 << 53) as f64;
+            let held = (mean + u - 0.5).round().max(0.0) as usize;
+            let mut end = p.joints();
+            end[1] += (30.0 + 10.0 * held as f64).to_radians();
+            Ok(SfrTrial {
+                held,
+                spilled: 0,
+                steps: 5,
+                ticks: 5,
+                stop: StopReason::Stalled,
+                end_grasp: end,
+                physics_steps: 0,
+            })
+        }
+        fn trace_scale(&self) -> TraceScale {
+            TraceScale {
+                taxel_full_scale: 10.0,
+                strain_full_scale: 1.0,
+            }
+        }
+    }
+
+    #[test]
+    fn selection_finds_the_peak_and_writes_a_solvable_model() {
+        let tmp = tempfile::tempdir().unwrap();
+        let config = SweepConfig {
+            grid: PreGraspGrid {
+                spread: AngleRange::new(0.0, 120.0, 60.0),
+                f12: AngleRange::new(30.0, 60.0, 5.0),
+                f3: AngleRange::new(0.0, 60.0, 10.0),
+            },
+            trials: 6,
+            traces: false,
+            ..SweepConfig::default()
+        };
+        run_sweep(
+            tmp.path(),
+            &config,
+            Shard::WHOLE,
+            &Peaked,
+            &RunOptions::default(),
+        )
+        .unwrap();
+        let data = SweepData::load(tmp.path()).unwrap();
+        let cfg = SelectConfig {
+            eval_trials: 40,
+            ..SelectConfig::default()
+        };
+        let (types, report) = select(&data, &Peaked, &cfg).unwrap();
+        assert_eq!(report.bepg.spread_deg, 60.0);
+        let b = types.get("bepg").unwrap();
+        assert!(
+            (b.pre_grasp.f12_deg - 40.0).abs() < 8.0 && (b.pre_grasp.f3_deg - 20.0).abs() < 15.0,
+            "{b:?}"
+        );
+        assert!(b.sfr_outcome.mean > 2.0);
+        for (k, c) in report.cppg.iter().enumerate() {
+            let best = c.candidates[c.chosen].score;
+            assert!(c.candidates.iter().all(|x| x.score <= best));
+            assert_eq!(types.grasps[k].sfr_outcome, c.candidates[c.chosen].outcome);
+        }
+        // The end-grasp of BEPG sits in the cluster that holds most: F1 closed by >= 50 deg.
+        assert!(b.end_grasp_deg[1] - b.pre_grasp.f12_deg > 45.0, "{b:?}");
+        assert!(types.get("mcpg").unwrap().volume_m3 > 0.0);
+        let model = model_json(&types, 10);
+        let m = mogt_mdp::MogtMdp::from_json_str(&model.to_string()).unwrap();
+        assert_eq!(m.actions().len(), 4);
+        let maps = agp_maps(&data).unwrap();
+        assert_eq!(maps.len(), 3);
+        assert_eq!(maps[1].values.len(), 7);
+    }
+
+    #[test]
+    fn bad_config_is_rejected() {
+        let c = SelectConfig {
+            filter_quantile: 1.0,
+            ..SelectConfig::default()
+        };
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("filter_quantile")
+        );
+        assert!(
+            SelectConfig {
+                targets: vec![0],
+                ..SelectConfig::default()
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}
