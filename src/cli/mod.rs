@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 pub mod evaluate;
 pub mod run;
 pub mod solve;
+pub mod sweep;
 
 /// The `mogt` command line.
 #[derive(Debug, Parser)]
@@ -23,6 +24,8 @@ pub enum Command {
     Solve(solve::SolveArgs),
     /// Evaluate a policy on a MOGT model: exact statistics and a Monte Carlo check (JSON).
     Evaluate(evaluate::EvaluateArgs),
+    /// Run SFR trials from every pre-grasp of a grid (resumable, shardable); `sweep merge`.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Runs a parsed command line.
@@ -31,5 +34,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Run(args) => run::run(&args),
         Command::Solve(args) => solve::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
     }
 }
