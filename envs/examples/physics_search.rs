@@ -13,6 +13,20 @@ fn main() -> anyhow::Result<()> {
         Ok(p) => serde_json::from_str(&std::fs::read_to_string(p)?)?,
         Err(_) => SceneConfig::default(),
     };
+    let mut cfg = cfg;
+    if let Ok(v) = std::env::var("OFF") {
+        cfg.hand.distal_offset_deg = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("BRK") {
+        cfg.hand.breakaway_force = v.parse()?;
+        cfg.hand.distal_stop_force = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("FRIC") {
+        cfg.hand.friction = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("PRESS") {
+        cfg.motion.press_force = v.parse()?;
+    }
     let mut world = GraspWorld::new(cfg, 1)?;
     for i in 0..world.config().pile.cache_size {
         world.prepare_pile(i)?;

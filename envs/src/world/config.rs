@@ -245,6 +245,11 @@ pub struct MotionSpec {
     /// Speed below which an object above the bin rim counts as held after the lift, m/s.
     /// Default 0.3.
     pub held_speed: f32,
+    /// Keep pressing down while the fingers close: the wrist keeps descending at
+    /// `descend_speed` (fingers no closer than `floor_clearance` to the floor, palm no lower
+    /// than `min_palm_height`) until the palm force exceeds `press_force`, so the fingertips
+    /// scoop along the floor. Default true.
+    pub press_while_closing: bool,
 }
 
 impl Default for MotionSpec {
@@ -262,6 +267,7 @@ impl Default for MotionSpec {
             yaw_jitter_deg: 180.0,
             stall_ticks: 3,
             held_speed: 0.3,
+            press_while_closing: true,
         }
     }
 }

@@ -4,7 +4,9 @@ use rand::Rng as _;
 use rapier3d::prelude::*;
 
 use super::config::{Domain, SceneConfig};
-use super::hand::{HandConfig, HandPoses, JointLimits, NUM_FINGERS, PreGrasp, forward_kinematics};
+use super::hand::{
+    HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, PreGrasp, forward_kinematics,
+};
 use super::scene::{self, BinBox, HandBodies};
 use super::sensors::{NUM_TAXELS, SensorFrame, TAXELS_PER_PAD, palm_cell_index};
 use crate::error::{Error, Result};
@@ -705,6 +707,17 @@ impl GraspWorld {
             self.actuation_scale(),
         ];
         let floor = self.cfg.motion.floor_clearance;
+        let m = &self.cfg.motion;
+        let (press, press_force, descend, min_palm) = (
+            m.press_while_closing && self.phase == Phase::InPile,
+            m.press_force,
+            m.descend_speed,
+            m.min_palm_height,
+        );
+        let press_finger: f32 = std::env::var("PRESS_FINGER")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(1e9);
         for _ in 0..n {
             let mut q = self.q;
             let f = self.forces;
@@ -767,7 +780,21 @@ impl GraspWorld {
                 }
                 q = cand;
             }
-            let pose = self.hand_pose;
+            let mut pose = self.hand_pose;
+            let finger_max = f
+                .proximal
+                .iter()
+                .chain(&f.distal)
+                .copied()
+                .fold(0.0, f32::max);
+            if press && f.palm < press_force && finger_max < press_finger {
+                let low = self.lowest_hand_z(&q);
+                let dz = (descend * self.dt)
+                    .min(low - floor)
+                    .min(pose.translation.z - min_palm)
+                    .max(0.0);
+                pose.translation.z -= dz;
+            }
             self.step_to(q, pose);
         }
         self.update_sensors();
@@ -1043,6 +1070,50 @@ impl GraspWorld {
         self.sensors.strain = strain;
         self.sensors.joints = joints;
         self.sensors.pregrasp = self.pregrasp.to_array();
+    }
+
+    /// Every active contact on the palm and finger links: (link, object index, normal force N,
+    /// world point, penetration depth m). Allocates (diagnostics, not for hot loops).
+    pub fn hand_contacts(&self) -> Vec<(LinkId, usize, f32, [f32; 3], f32)> {
+        let hb = &self.hand;
+        let mut links = vec![(LinkId::Palm, hb.palm.1)];
+        for k in 0..NUM_FINGERS {
+            links.push((LinkId::Proximal(k), hb.proximal[k].1));
+            links.push((LinkId::Distal(k), hb.distal[k].1));
+        }
+        let mut out = Vec::new();
+        for (id, col) in links {
+            for pair in self.pw.narrow_phase.contact_pairs_with(col) {
+                let first = pair.collider1 == col;
+                let other = if first {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                let obj = self
+                    .pw
+                    .colliders
+                    .get(other)
+                    .map_or(usize::MAX, |c| (c.user_data >> 8) as usize);
+                let Some(cpos) = self.pw.colliders.get(col).map(|c| *c.position()) else {
+                    continue;
+                };
+                for m in pair.solver_manifolds() {
+                    for p in &m.points {
+                        let lp = if first { p.local_p1 } else { p.local_p2 };
+                        let wp = cpos.transform_point(lp);
+                        out.push((
+                            id,
+                            obj,
+                            p.data.impulse / self.dt,
+                            [wp.x, wp.y, wp.z],
+                            -p.dist,
+                        ));
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// A cheap hash of every object's pose bits (for determinism checks).

@@ -30,14 +30,36 @@ impl GraspWorld {
         if height == 0 || height > 4096 {
             return Err(Error::config("height", "must be in 1..=4096"));
         }
-        let pw = self.physics();
         let (src, dst) = self.bins();
-        let centre = Vector::new(
+        let centre = [
             (src.centre[0] + dst.centre[0]) * 0.5,
             (src.centre[1] + dst.centre[1]) * 0.5,
             0.05,
-        );
-        let eye = centre + Vector::new(0.0, -0.75, 0.85);
+        ];
+        let eye = [centre[0], centre[1] - 0.75, centre[2] + 0.85];
+        self.render_rgb_from(width, height, eye, centre)
+    }
+
+    /// [`Self::render_rgb`] from camera position `eye` looking at `target` (world, m).
+    pub fn render_rgb_from(
+        &self,
+        width: usize,
+        height: usize,
+        eye: [f32; 3],
+        target: [f32; 3],
+    ) -> Result<Vec<u8>> {
+        if width == 0 || width > 4096 {
+            return Err(Error::config("width", "must be in 1..=4096"));
+        }
+        if height == 0 || height > 4096 {
+            return Err(Error::config("height", "must be in 1..=4096"));
+        }
+        let pw = self.physics();
+        let centre = Vector::from(target);
+        let eye = Vector::from(eye);
+        if !(centre - eye).length().is_normal() {
+            return Err(Error::config("eye", "must differ from target"));
+        }
         let fwd = (centre - eye).normalize();
         let right = fwd.cross(Vector::Z).normalize();
         let up = right.cross(fwd);
@@ -69,7 +91,7 @@ impl GraspWorld {
                     }
                     if let Some(inter) =
                         c.shape()
-                            .cast_ray_and_get_normal(c.position(), &ray, best, true)
+                            .cast_ray_and_get_normal(c.position(), &ray, best, false)
                         && inter.time_of_impact < best
                     {
                         best = inter.time_of_impact;
@@ -96,22 +118,35 @@ impl GraspWorld {
     /// Renders the scene and writes it as a PNG to `path` (temp file, then rename).
     pub fn write_png(&self, path: &std::path::Path, width: usize, height: usize) -> Result<()> {
         let img = self.render_rgb(width, height)?;
-        let tmp = path.with_extension("png.tmp");
-        {
-            let file = std::fs::File::create(&tmp)?;
-            let w = std::io::BufWriter::new(file);
-            let mut enc = png::Encoder::new(w, width as u32, height as u32);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut writer = enc
-                .write_header()
-                .map_err(|e| Error::Image(e.to_string()))?;
-            writer
-                .write_image_data(&img)
-                .map_err(|e| Error::Image(e.to_string()))?;
-            writer.finish().map_err(|e| Error::Image(e.to_string()))?;
-        }
-        std::fs::rename(&tmp, path)?;
-        Ok(())
+        write_png_image(path, &img, width, height)
     }
+}
+
+/// Writes an RGB image as PNG (temp file, then rename).
+pub fn write_png_image(
+    path: &std::path::Path,
+    img: &[u8],
+    width: usize,
+    height: usize,
+) -> Result<()> {
+    if img.len() != width * height * 3 {
+        return Err(Error::config("img", "length must be width * height * 3"));
+    }
+    let tmp = path.with_extension("png.tmp");
+    {
+        let file = std::fs::File::create(&tmp)?;
+        let w = std::io::BufWriter::new(file);
+        let mut enc = png::Encoder::new(w, width as u32, height as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc
+            .write_header()
+            .map_err(|e| Error::Image(e.to_string()))?;
+        writer
+            .write_image_data(img)
+            .map_err(|e| Error::Image(e.to_string()))?;
+        writer.finish().map_err(|e| Error::Image(e.to_string()))?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(())
 }
