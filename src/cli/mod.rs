@@ -3,6 +3,7 @@ use clap::{Parser, Subcommand};
 
 pub mod evaluate;
 pub mod run;
+pub mod select;
 pub mod solve;
 pub mod sweep;
 
@@ -26,6 +27,8 @@ pub enum Command {
     Evaluate(evaluate::EvaluateArgs),
     /// Run SFR trials from every pre-grasp of a grid (resumable, shardable); `sweep merge`.
     Sweep(sweep::SweepArgs),
+    /// Select CPPG (1, 2, 3), BEPG, MCPG and their synergies from a sweep (grasps.json).
+    Select(select::SelectArgs),
 }
 
 /// Runs a parsed command line.
@@ -35,5 +38,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Solve(args) => solve::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Select(args) => select::run(&args),
     }
 }
