@@ -95,10 +95,11 @@ fn solve_out_writes_a_file_that_evaluate_reads_as_a_policy() {
 
 #[test]
 fn evaluate_reports_exact_and_monte_carlo_with_cis_deterministically() {
+    let model = paper();
     for policy in ["optimal", "naive", "single"] {
         let args = [
             "evaluate",
-            paper().to_str().unwrap(),
+            model.to_str().unwrap(),
             "--policy",
             policy,
             "--episodes",

@@ -48,14 +48,25 @@ pub trait Policy: Send + Sync {
 /// The action most likely to lift exactly `k` objects (first on ties), if any can.
 #[must_use]
 pub fn k_object_grasp(actions: &[GraspAction], k: u32) -> Option<usize> {
-    let mut best: Option<(usize, f64)> = None;
-    for (i, a) in actions.iter().enumerate() {
-        let p = a.prob(k);
-        if p > 0.0 && best.is_none_or(|(_, b)| p > b) {
-            best = Some((i, p));
+    k_object_grasp_except(actions, k, None)
+}
+
+/// [`k_object_grasp`] ignoring action `except` (unless it is the only one that can).
+fn k_object_grasp_except(actions: &[GraspAction], k: u32, except: Option<usize>) -> Option<usize> {
+    let pick = |skip: Option<usize>| {
+        let mut best: Option<(usize, f64)> = None;
+        for (i, a) in actions.iter().enumerate() {
+            if Some(i) == skip {
+                continue;
+            }
+            let p = a.prob(k);
+            if p > 0.0 && best.is_none_or(|(_, b)| p > b) {
+                best = Some((i, p));
+            }
         }
-    }
-    best.map(|(i, _)| i)
+        best.map(|(i, _)| i)
+    };
+    pick(except).or_else(|| pick(None))
 }
 
 /// Single-object transfer: always the 1-object grasp.
@@ -97,8 +108,9 @@ impl Policy for SinglePolicy {
 ///
 /// The max-quantity grasp is the action with the highest expected quantity (the BEPG; ties: the
 /// larger capacity, then the first); its capacity is the largest quantity it lifts with non-zero
-/// probability. The k-object grasp is the action most likely to lift exactly k (for k no action
-/// can lift, the largest k' < k some action can).
+/// probability. The k-object grasp is, among the other actions, the one most likely to lift
+/// exactly k (the paper's CPPG-k); the max-quantity grasp is used only if no other action can
+/// lift k, and for a k no action can lift, the grasp of the largest k' < k some action can.
 #[derive(Debug, Clone)]
 pub struct NaivePolicy {
     max_action: usize,
@@ -133,7 +145,7 @@ impl NaivePolicy {
         let mut last = max_action;
         for r in 0..capacity {
             if r > 0 {
-                if let Some(a) = k_object_grasp(actions, r) {
+                if let Some(a) = k_object_grasp_except(actions, r, Some(max_action)) {
                     last = a;
                 }
             }
@@ -385,7 +397,7 @@ mod tests {
             GraspAction::new("BEPG", vec![0.06, 0.16, 0.16, 0.42, 0.20]),
             GraspAction::new("CPPG1", vec![0.1, 0.8, 0.1]),
             GraspAction::new("CPPG2", vec![0.1, 0.2, 0.6, 0.1]),
-            GraspAction::new("CPPG3", vec![0.1, 0.1, 0.2, 0.5, 0.1]),
+            GraspAction::new("CPPG3", vec![0.06, 0.14, 0.30, 0.38, 0.12]),
         ]
     }
 

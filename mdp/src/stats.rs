@@ -54,6 +54,14 @@ impl Quantity {
             _ => 0.0,
         }
     }
+    /// Rounding can push a probability a few ulps past 1.
+    fn clamp(self, x: &mut [f64]) {
+        if matches!(self, Self::Success) {
+            for v in x {
+                *v = v.clamp(0.0, 1.0);
+            }
+        }
+    }
     /// Value where the chain is never absorbed.
     fn unabsorbed(self, sum: &RowSummary) -> f64 {
         match self {
@@ -125,6 +133,7 @@ fn backward<M: MdpView>(m: &M, policy: &[usize], q: Quantity) -> Vec<f64> {
             q.unabsorbed(&sum)
         };
     }
+    q.clamp(&mut x);
     x
 }
 
@@ -230,6 +239,7 @@ fn general<M: MdpView>(m: &M, policy: &[usize], q: Quantity) -> Result<Vec<f64>>
     } else {
         gauss_seidel_chain(m, policy, q, &idx, &mut x)?;
     }
+    q.clamp(&mut x);
     Ok(x)
 }
 
