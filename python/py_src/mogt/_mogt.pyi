@@ -1,0 +1,88 @@
+"""Type stubs of the native module ``mogt._mogt`` (pyo3). Use the ``mogt`` package instead."""
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class MogtError(Exception):
+    """Base class of every error raised by mogt; the message is the Rust error's."""
+
+class InvalidAction(MogtError):
+    """The action is outside the action space (range, NaN, length, dtype or shape)."""
+
+class NeedsReset(MogtError):
+    """step() on an ended episode (or before the first reset)."""
+
+class InvalidModel(MogtError):
+    """The MDP model (dict / JSON) is malformed or inconsistent."""
+
+class InvalidConfig(MogtError):
+    """An environment or solver configuration is malformed or out of range."""
+
+class UnknownEnv(MogtError):
+    """No environment is registered under this id."""
+
+class SolverError(MogtError):
+    """A solver failed."""
+
+SpaceDesc = dict[str, Any]
+
+class Env:
+    """One Rust environment (the state behind ``mogt.MogtEnv``)."""
+
+    def __init__(self, env_id: str, config_json: str | None = None) -> None: ...
+    @property
+    def id(self) -> str: ...
+    @property
+    def needs_reset(self) -> bool: ...
+    def spaces(self) -> tuple[SpaceDesc, SpaceDesc]: ...
+    def metadata(self) -> dict[str, Any]: ...
+    def config_json(self) -> str: ...
+    def reset(
+        self, seed: int | None = None, options_json: str | None = None
+    ) -> tuple[npt.NDArray[np.float32], dict[str, float]]: ...
+    def step(
+        self, action: Any
+    ) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, float]]: ...
+    def render(self) -> npt.NDArray[np.uint8]: ...
+
+class VecEnv:
+    """N Rust environments stepped together into numpy arrays owned by this object."""
+
+    def __init__(
+        self, env_id: str, config_json: str | None, num_envs: int, mode: str = "next_step"
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    def spaces(self) -> tuple[SpaceDesc, SpaceDesc]: ...
+    def metadata(self) -> dict[str, Any]: ...
+    def config_json(self) -> str: ...
+    def raw_buffers(
+        self,
+    ) -> tuple[
+        npt.NDArray[np.float32],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        tuple[int, int, int, list[str]],
+    ]: ...
+    def reset(
+        self,
+        seeds: list[int | None] | None = None,
+        mask: list[bool] | None = None,
+        options_json: str | None = None,
+    ) -> None: ...
+    def step(self, actions: Any) -> None: ...
+    def render(self, index: int) -> npt.NDArray[np.uint8]: ...
+
+def env_ids() -> list[str]: ...
+def default_config_json(env_id: str) -> str: ...
+def test_config_json(env_id: str) -> str: ...
+def mdp_solve(model_json: str, solver: str) -> str: ...
+def bench_rust_vec_step(
+    env_id: str, config_json: str | None, num_envs: int, steps: int, seed: int = 0
+) -> float: ...
+def _after_fork_in_child() -> None: ...
+def _rayon_disabled() -> bool: ...
