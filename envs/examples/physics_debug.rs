@@ -12,7 +12,10 @@ fn main() -> anyhow::Result<()> {
         *a.get(2).unwrap_or(&50.0),
     );
     let seed = *a.get(3).unwrap_or(&0.0) as u64;
-    let mut cfg = SceneConfig::default();
+    let mut cfg: SceneConfig = match std::env::var("MOGT_SCENE") {
+        Ok(p) => serde_json::from_str(&std::fs::read_to_string(p)?)?,
+        Err(_) => SceneConfig::default(),
+    };
     if let Ok(n) = std::env::var("N") {
         cfg.pile.count = n.parse()?;
     }
@@ -35,7 +38,7 @@ fn main() -> anyhow::Result<()> {
     println!("approach {r:?} hand {:?}", w.hand_pose().translation);
     w.write_png(std::path::Path::new("/tmp/dbg_approach.png"), 480, 360)?;
     for t in 0..40 {
-        let full = 2.4 * w.dt() * 4.0;
+        let full = w.config().hand.proximal_speed * w.dt() * 4.0;
         let r = w.command_flex([full; 3])?;
         let q = w.hand_config();
         println!(

@@ -114,7 +114,7 @@ pub struct PileSpec {
     /// Linear damping, 1/s. Default 0.1.
     pub linear_damping: f32,
     /// Number of settled piles kept in the cache (built lazily); `reset(pile_seed)` uses pile
-    /// `pile_seed % cache_size`. Default 16.
+    /// `pile_seed % cache_size`. Default 32.
     pub cache_size: usize,
     /// Maximum settle steps after the drop. Default 900.
     pub max_settle_steps: u32,
@@ -132,7 +132,7 @@ impl Default for PileSpec {
             restitution: 0.3,
             angular_damping: 1.0,
             linear_damping: 0.1,
-            cache_size: 16,
+            cache_size: 32,
             max_settle_steps: 900,
         }
     }
@@ -156,10 +156,12 @@ pub struct HandSpec {
     pub a3: f32,
     /// Finger link width, m. Default 0.025.
     pub finger_width: f32,
-    /// Finger link thickness, m. Default 0.014.
+    /// Finger link thickness, m. Default 0.008 (thin links scoop spheres off the floor; see
+    /// docs/physics.md for the measured effect).
     pub finger_thickness: f32,
     /// Fixed flexion of the distal link relative to the proximal at distal joint 0, degrees.
-    /// Default 42 (the BH8 fingertip's built-in bend).
+    /// Default 20 (a mild fingertip bend; 42, the BH8 figure, grasped fewer spheres, see
+    /// docs/physics.md).
     pub distal_offset_deg: f32,
     /// Proximal joint upper limit, degrees. Default 140.
     pub proximal_max_deg: f32,
@@ -167,7 +169,7 @@ pub struct HandSpec {
     pub distal_max_deg: f32,
     /// Spread upper limit, degrees. Default 180.
     pub spread_max_deg: f32,
-    /// Maximum proximal joint speed, rad/s. Default 2.4 (about 1 s for a full close).
+    /// Maximum proximal joint speed, rad/s. Default 1.6 (about 1.5 s for a full close).
     pub proximal_speed: f32,
     /// Maximum distal joint speed when driven alone (after breakaway), rad/s. Default 1.6.
     pub distal_speed: f32,
@@ -197,12 +199,12 @@ impl Default for HandSpec {
             a2: 0.07,
             a3: 0.05,
             finger_width: 0.025,
-            finger_thickness: 0.014,
-            distal_offset_deg: 42.0,
+            finger_thickness: 0.008,
+            distal_offset_deg: 20.0,
             proximal_max_deg: 140.0,
             distal_max_deg: 48.0,
             spread_max_deg: 180.0,
-            proximal_speed: 2.4,
+            proximal_speed: 1.6,
             distal_speed: 1.6,
             spread_speed: 2.0,
             breakaway_force: 1.5,
@@ -236,8 +238,12 @@ pub struct MotionSpec {
     /// Time allowed for released objects to land after opening, s. Default 0.5.
     pub release_time: f32,
     /// Random offset of the approach point from the pile centre when no target is given, m
-    /// (uniform in +-jitter per axis). Default 0.04.
+    /// (uniform in +-jitter per axis). Default 0.01.
     pub target_jitter: f32,
+    /// When > 0, an approach without a target aims at the object with the most neighbours
+    /// within this radius (a camera's pick of the densest spot) instead of the bin centre, m.
+    /// Default 0.06.
+    pub aim_radius: f32,
     /// Random hand yaw range when approaching, degrees (uniform in +-yaw). Default 180.
     pub yaw_jitter_deg: f32,
     /// Control ticks without joint progress after which a close-to-stop ends. Default 3.
@@ -263,7 +269,8 @@ impl Default for MotionSpec {
             lift_speed: 0.6,
             hold_time: 0.25,
             release_time: 0.5,
-            target_jitter: 0.04,
+            target_jitter: 0.01,
+            aim_radius: 0.06,
             yaw_jitter_deg: 180.0,
             stall_ticks: 3,
             held_speed: 0.3,
@@ -443,6 +450,7 @@ impl SceneConfig {
         non_negative("motion.hold_time", m.hold_time)?;
         non_negative("motion.release_time", m.release_time)?;
         non_negative("motion.target_jitter", m.target_jitter)?;
+        non_negative("motion.aim_radius", m.aim_radius)?;
         non_negative("motion.yaw_jitter_deg", m.yaw_jitter_deg)?;
         positive("motion.held_speed", m.held_speed)?;
         if m.stall_ticks == 0 {

@@ -527,7 +527,11 @@ impl GraspWorld {
             }
             None => {
                 let j = m.target_jitter;
-                let c = self.source.centre;
+                let c = if m.aim_radius > 0.0 {
+                    self.densest_point(m.aim_radius)
+                } else {
+                    self.source.centre
+                };
                 [
                     c[0] + j * (2.0 * self.rng.random::<f32>() - 1.0),
                     c[1] + j * (2.0 * self.rng.random::<f32>() - 1.0),
@@ -536,6 +540,38 @@ impl GraspWorld {
         };
         let yaw = m.yaw_jitter_deg.to_radians() * (2.0 * self.rng.random::<f32>() - 1.0);
         self.approach_pose(pregrasp, xy, yaw)
+    }
+
+    /// The object position (x, y) in the source bin with the most other objects within
+    /// `radius` (ties: lowest index), or the bin centre when the bin is empty. O(N^2), no
+    /// allocation. Stands in for the paper's camera choosing where to insert the hand.
+    pub fn densest_point(&self, radius: f32) -> [f32; 2] {
+        let r2 = radius * radius;
+        let margin = 0.07;
+        let mut best = (0usize, self.source.centre);
+        let mut found = false;
+        for (i, (bi, _)) in self.objects.iter().enumerate() {
+            let p = self.pw.bodies[*bi].translation();
+            if !self.source.contains_xy(p.x, p.y, -margin) || p.z > self.source.height {
+                continue;
+            }
+            let mut n = 0;
+            for (j, (bj, _)) in self.objects.iter().enumerate() {
+                if i == j {
+                    continue;
+                }
+                let q = self.pw.bodies[*bj].translation();
+                let (dx, dy) = (q.x - p.x, q.y - p.y);
+                if dx * dx + dy * dy <= r2 && q.z <= self.source.height {
+                    n += 1;
+                }
+            }
+            if !found || n > best.0 {
+                best = (n, [p.x, p.y]);
+                found = true;
+            }
+        }
+        best.1
     }
 
     /// [`Self::approach`] with an explicit point and yaw (rad).
@@ -714,10 +750,6 @@ impl GraspWorld {
             m.descend_speed,
             m.min_palm_height,
         );
-        let press_finger: f32 = std::env::var("PRESS_FINGER")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(1e9);
         for _ in 0..n {
             let mut q = self.q;
             let f = self.forces;
@@ -781,13 +813,7 @@ impl GraspWorld {
                 q = cand;
             }
             let mut pose = self.hand_pose;
-            let finger_max = f
-                .proximal
-                .iter()
-                .chain(&f.distal)
-                .copied()
-                .fold(0.0, f32::max);
-            if press && f.palm < press_force && finger_max < press_finger {
+            if press && f.palm < press_force {
                 let low = self.lowest_hand_z(&q);
                 let dz = (descend * self.dt)
                     .min(low - floor)
