@@ -192,11 +192,16 @@ impl BarChart {
         let grey = [221, 221, 221];
         let black = [0, 0, 0];
         let text_w = |t: &str, scale: u32| (t.chars().count() as u32 * 6 * scale) as f64;
+        let title_scale = if text_w(&self.title, 2) <= f64::from(W) - 20.0 {
+            2
+        } else {
+            1
+        };
         c.text(
-            (f64::from(W) - text_w(&self.title, 2)) / 2.0,
+            (f64::from(W) - text_w(&self.title, title_scale)) / 2.0,
             14.0,
             &self.title,
-            2,
+            title_scale,
             black,
         );
         for t in &l.ticks {
