@@ -74,11 +74,17 @@ fn main() -> Result<()> {
         counter: AtomicU64::new(0),
     };
 
-    println!("mogt/TransferModel-v0 (built-in model, n = {}), {model_episodes} episodes", model.n());
+    println!(
+        "mogt/TransferModel-v0 (built-in model, n = {}), {model_episodes} episodes",
+        model.n()
+    );
     let mut env = TransferModelEnv::new(TransferModelConfig::default())?;
     for p in [&random as &dyn Policy, &optimal] {
         let (l, t, s) = evaluate(&mut env, p, &|a| a, model_episodes, 1)?;
-        println!("  {:8} mean lifts {l:6.2}  mean transfers {t:6.2}  success {s:5.3}", p.name());
+        println!(
+            "  {:8} mean lifts {l:6.2}  mean transfers {t:6.2}  success {s:5.3}",
+            p.name()
+        );
     }
 
     // The physics env's actions are the grasp types of grasps.json (built-in default here);
@@ -104,7 +110,10 @@ fn main() -> Result<()> {
     println!("mogt/Transfer-v0 (10 balls, n = 4), {physics_episodes} episodes");
     for p in [&random as &dyn Policy, &optimal] {
         let (l, t, s) = evaluate(&mut env, p, &|a| to_env[a], physics_episodes, 1)?;
-        println!("  {:8} mean lifts {l:6.2}  mean transfers {t:6.2}  success {s:5.3}", p.name());
+        println!(
+            "  {:8} mean lifts {l:6.2}  mean transfers {t:6.2}  success {s:5.3}",
+            p.name()
+        );
     }
     Ok(())
 }

@@ -12,7 +12,19 @@ fn check_env_passes_for_every_registered_id() {
     assert!(registry().len() >= 1);
     for spec in registry() {
         let cfg = (spec.test_config)();
-        let rep = check_dyn_env(&|| registry::make(spec.id, &cfg), CheckOptions::default())
+        // Physics-backed envs get short rollouts (their test configs truncate after few steps).
+        let probe = registry::make(spec.id, &cfg).unwrap_or_else(|e| panic!("{}: {e}", spec.id));
+        let opts = if probe.dyn_metadata().step_cost_ns > 100_000 {
+            CheckOptions {
+                rollout_steps: 2,
+                episode_step_budget: 8,
+                ..CheckOptions::default()
+            }
+        } else {
+            CheckOptions::default()
+        };
+        drop(probe);
+        let rep = check_dyn_env(&|| registry::make(spec.id, &cfg), opts)
             .unwrap_or_else(|e| panic!("{}: {e}", spec.id));
         for must in [
             "spaces",

@@ -3,11 +3,15 @@
 
 mod alias;
 mod model_tables;
+pub mod physics_common;
+pub mod transfer;
 pub mod transfer_model;
 
+pub use physics_common::{LiftRule, PhysicsEnvConfig};
+pub use transfer::{TransferConfig, TransferEnv};
 pub use transfer_model::{TransferModelConfig, TransferModelEnv, transfer_state_of};
 
 use crate::api::registry::{EnvSpec, spec_of};
 
 /// Every registered env, in a fixed order.
-pub static REGISTRY: &[EnvSpec] = &[spec_of::<TransferModelEnv>()];
+pub static REGISTRY: &[EnvSpec] = &[spec_of::<TransferModelEnv>(), spec_of::<TransferEnv>()];

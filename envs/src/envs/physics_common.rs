@@ -1,0 +1,269 @@
+//! What the physics-backed envs share: the world config, the grasp types (`grasps.json` or the
+//! built-in default), the lift-decision rules, and driving a synergy tick by tick.
+
+use serde::{Deserialize, Serialize};
+
+use crate::api::{EnvError, EnvResult, RgbImage};
+use crate::grasp::{
+    GraspError, GraspRoutine, GraspTypes, JointVector, RoutineStep, Synergy, from_hand_config,
+    to_hand_config,
+};
+use crate::world::{GraspWorld, PreGrasp, SceneConfig, SensorFrame};
+
+/// A finger progressed on a routine step when it moved more than this, rad (as `grasp::trial`).
+const PROGRESS_EPS: f32 = 1e-4;
+
+/// The world and grasp-type settings of a physics-backed env.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsEnvConfig {
+    /// The scene (bins, pile, hand, physics, domain). Default: `SceneConfig::default()` (30
+    /// ping-pong balls, see docs/physics.md).
+    pub scene: SceneConfig,
+    /// Seed of the world's pile cache (which settled piles exist; the episode seed picks one).
+    /// Default 0.
+    pub world_seed: u64,
+    /// Path of the `grasps.json` written by `mogt select`; none = `GraspTypes::default()` (the
+    /// documented built-in set). Default: none.
+    pub grasps_path: Option<String>,
+    /// Width of `render_rgb` images, pixels. Default 160.
+    pub render_width: usize,
+    /// Height of `render_rgb` images, pixels. Default 120.
+    pub render_height: usize,
+}
+
+impl Default for PhysicsEnvConfig {
+    fn default() -> Self {
+        Self {
+            scene: SceneConfig::default(),
+            world_seed: 0,
+            grasps_path: None,
+            render_width: 160,
+            render_height: 120,
+        }
+    }
+}
+
+impl PhysicsEnvConfig {
+    /// A small, fast scene for tests and `check_env`: 10 objects, 2 cached piles.
+    #[must_use]
+    pub fn small() -> Self {
+        let mut c = Self::default();
+        c.scene.pile.count = 10;
+        c.scene.pile.cache_size = 2;
+        c
+    }
+}
+
+/// The crate error for a grasp-module error (world errors pass through unchanged).
+pub(crate) fn grasp_err(e: GraspError) -> EnvError {
+    match e {
+        GraspError::World(w) => w,
+        other => EnvError::config("grasps", other.to_string()),
+    }
+}
+
+/// One grasp type ready to run: its pre-grasp and synergy.
+#[derive(Clone, Debug)]
+pub(crate) struct ReadyGrasp {
+    pub name: String,
+    pub pre: PreGrasp,
+    pub pre_joints: JointVector,
+    pub synergy: Synergy,
+}
+
+/// Loads and prepares the grasp types a config names.
+pub(crate) fn load_grasps(cfg: &PhysicsEnvConfig) -> EnvResult<Vec<ReadyGrasp>> {
+    let types = match &cfg.grasps_path {
+        Some(p) => GraspTypes::load(std::path::Path::new(p)).map_err(grasp_err)?,
+        None => GraspTypes::default(),
+    };
+    types.validate().map_err(grasp_err)?;
+    if types.grasps.is_empty() {
+        return Err(EnvError::config(
+            "grasps_path",
+            "the grasp file holds no grasp type",
+        ));
+    }
+    types
+        .grasps
+        .iter()
+        .map(|g| {
+            let pre = g.pre_grasp();
+            Ok(ReadyGrasp {
+                name: g.name.clone(),
+                pre: pre.to_world(),
+                pre_joints: pre.joints(),
+                synergy: g.synergy().map_err(grasp_err)?,
+            })
+        })
+        .collect()
+}
+
+/// Builds the world (validates the scene).
+pub(crate) fn build_world(cfg: &PhysicsEnvConfig) -> EnvResult<GraspWorld> {
+    if cfg.render_width == 0 || cfg.render_height == 0 {
+        return Err(EnvError::config(
+            "render_width",
+            "render size must be at least 1 x 1",
+        ));
+    }
+    cfg.scene.validate()?;
+    GraspWorld::new(cfg.scene.clone(), cfg.world_seed)
+}
+
+/// Renders the world as an [`RgbImage`].
+pub(crate) fn render(world: &GraspWorld, cfg: &PhysicsEnvConfig) -> EnvResult<RgbImage> {
+    let data = world.render_rgb(cfg.render_width, cfg.render_height)?;
+    Ok(RgbImage {
+        height: cfg.render_height,
+        width: cfg.render_width,
+        data,
+    })
+}
+
+/// When to stop flexing and lift (the lift decision of Algorithm 1 until learned estimators
+/// exist; `mogt/Lift-v0` learns this decision instead).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LiftRule {
+    /// Lift when the synergy ends (end-grasp reached and held, or stalled).
+    RoutineEnd,
+    /// Lift after `ticks` synergy steps (or earlier when it ends).
+    FixedTicks {
+        /// Synergy steps before the lift.
+        ticks: u32,
+    },
+    /// Lift once at least `min_taxels` taxels read more than `threshold_n` newtons for
+    /// `consecutive` steps; if the synergy ends first, re-open and re-grasp (up to
+    /// `max_regrasps` times, then lift anyway).
+    ContactCount {
+        /// Active taxels needed.
+        min_taxels: u32,
+        /// Force above which a taxel is active, N.
+        threshold_n: f32,
+        /// Consecutive steps the condition must hold.
+        consecutive: u32,
+        /// Re-grasps before lifting regardless.
+        max_regrasps: u32,
+    },
+}
+
+impl Default for LiftRule {
+    fn default() -> Self {
+        Self::RoutineEnd
+    }
+}
+
+impl LiftRule {
+    /// Checks the rule's parameters.
+    pub fn validate(&self) -> EnvResult<()> {
+        match *self {
+            LiftRule::FixedTicks { ticks: 0 } => {
+                Err(EnvError::config("lift_rule.ticks", "must be >= 1"))
+            }
+            LiftRule::ContactCount {
+                threshold_n,
+                consecutive,
+                ..
+            } if !(threshold_n.is_finite() && threshold_n >= 0.0) || consecutive == 0 => {
+                Err(EnvError::config(
+                    "lift_rule",
+                    "threshold_n must be finite and >= 0, consecutive >= 1",
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Number of taxels reading more than `threshold` N.
+pub(crate) fn active_taxels(s: &SensorFrame, threshold: f32) -> u32 {
+    s.taxels.iter().map(|&f| u32::from(f > threshold)).sum()
+}
+
+/// Drives a routine step by step on a world whose hand is in the pile (the same tick splitting
+/// as `grasp::trial::drive_routine`), stopping early when `stop(step, sensors)` says so.
+/// Returns (routine steps, ticks, whether it stopped early).
+pub(crate) fn drive_until(
+    world: &mut GraspWorld,
+    routine: &mut dyn GraspRoutine,
+    mut stop: impl FnMut(u32, &SensorFrame) -> bool,
+) -> EnvResult<(u32, u32, bool)> {
+    let cfg = world.config();
+    let per_tick =
+        f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32);
+    let mut progressed = [true; 3];
+    let (mut steps, mut ticks) = (0u32, 0u32);
+    loop {
+        let measured = from_hand_config(&world.hand_config());
+        let mut moved = [0.0f32; 3];
+        match routine.next_step(&measured, progressed) {
+            RoutineStep::Done => return Ok((steps, ticks, false)),
+            RoutineStep::Flex(d) => {
+                let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
+                let part = d.map(|v| (v / f64::from(k)) as f32);
+                for _ in 0..k {
+                    let r = world.command_flex(part)?;
+                    for (m, p) in moved.iter_mut().zip(r.progress) {
+                        *m += p;
+                    }
+                }
+                ticks += k;
+            }
+            RoutineStep::Command(q) => {
+                let r = world.command_joints(&to_hand_config(&q))?;
+                moved = r.progress;
+                ticks += 1;
+            }
+        }
+        steps += 1;
+        progressed = moved.map(|m| m > PROGRESS_EPS);
+        if stop(steps, world.sensors()) {
+            return Ok((steps, ticks, true));
+        }
+    }
+}
+
+/// Runs a grasp type's synergy under `rule` (re-opening per the rule) and returns
+/// (ticks, re-grasps); the hand is then ready to lift.
+pub(crate) fn grasp_with_rule(
+    world: &mut GraspWorld,
+    g: &ReadyGrasp,
+    rule: LiftRule,
+) -> EnvResult<(u32, u32)> {
+    let mut ticks = 0;
+    let mut regrasps = 0;
+    loop {
+        let mut syn = g.synergy.clone();
+        let (_, t, early) = match rule {
+            LiftRule::RoutineEnd => drive_until(world, &mut syn, |_, _| false)?,
+            LiftRule::FixedTicks { ticks: n } => drive_until(world, &mut syn, |s, _| s >= n)?,
+            LiftRule::ContactCount {
+                min_taxels,
+                threshold_n,
+                consecutive,
+                ..
+            } => {
+                let mut run = 0u32;
+                drive_until(world, &mut syn, |_, s| {
+                    run = if active_taxels(s, threshold_n) >= min_taxels {
+                        run + 1
+                    } else {
+                        0
+                    };
+                    run >= consecutive
+                })?
+            }
+        };
+        ticks += t;
+        match rule {
+            LiftRule::ContactCount { max_regrasps, .. } if !early && regrasps < max_regrasps => {
+                ticks += world.reopen()?;
+                regrasps += 1;
+            }
+            _ => return Ok((ticks, regrasps)),
+        }
+    }
+}

@@ -1,0 +1,343 @@
+//! `mogt/Transfer-v0`: the physics-backed transfer env. One step = one whole MOGT action of
+//! Algorithm 1 in rapier: the chosen grasp type's pre-grasp -> descend into the pile -> synergy
+//! flexion tick by tick -> lift decision by the configured `lift_rule` (re-open and re-grasp
+//! when the rule says so) -> lift -> count -> carry to the receiving bin if
+//! `transferred + lifted <= n`, else drop back into the source bin.
+//!
+//! Same spaces and reward as `mogt/TransferModel-v0`:
+//! - Observation `Box(3,) f32` = [objects in the receiving bin, target n, objects in the
+//!   source bin] (counted by the world), bounds [0, 0, 0] .. [n, n, pile].
+//! - Action `Discrete(K)`: grasp type index in `grasps.json` order (built-in default: cppg1,
+//!   cppg2, cppg3, bepg, mcpg).
+//! - Reward eq. 1 on the new count: -(n - t'), `goal_reward` at n, `overshoot_penalty` when the
+//!   lift overshoots (objects dropped back) or stray objects push the count past n.
+//! - Terminated: t' = n, t' > n (stray objects), or fewer objects left than still needed
+//!   (`exhausted_penalty`). Truncated: after `max_steps` actions (default 20).
+//! - Info: `lifted`, `kept` (objects that reached the receiving bin), `overshoot`, `lifts`,
+//!   `transfers`, `success`, `ticks` (synergy ticks of this action), `regrasps`.
+
+use mogt_mdp::seed::{Rng, rng_from_seed};
+use rand::RngCore;
+use serde::{Deserialize, Serialize};
+
+use super::physics_common::{
+    LiftRule, PhysicsEnvConfig, ReadyGrasp, build_world, grasp_with_rule, load_grasps, render,
+};
+use crate::api::registry::RegisteredEnv;
+use crate::api::{
+    ActionRef, BoxSpace, Discrete, Env, EnvError, EnvMetadata, EnvResult, Info, RgbImage, Space,
+    Step,
+};
+use crate::world::GraspWorld;
+
+/// Config of `mogt/Transfer-v0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TransferConfig {
+    /// World and grasp types.
+    pub physics: PhysicsEnvConfig,
+    /// Target quantity n (objects, 1 ..= pile count). Default 10.
+    pub target: u32,
+    /// When to lift. Default `{"kind": "routine_end"}`.
+    pub lift_rule: LiftRule,
+    /// Reward of reaching n. Default 100000 (eq. 1).
+    pub goal_reward: f64,
+    /// Reward of an overshooting lift. Default -1000 (eq. 1).
+    pub overshoot_penalty: f64,
+    /// Reward of a step that leaves too few objects to reach n. Default -1000.
+    pub exhausted_penalty: f64,
+    /// Actions after which the episode is truncated (>= 1). Default 20.
+    pub max_steps: u32,
+}
+
+impl Default for TransferConfig {
+    fn default() -> Self {
+        Self {
+            physics: PhysicsEnvConfig::default(),
+            target: 10,
+            lift_rule: LiftRule::RoutineEnd,
+            goal_reward: 100_000.0,
+            overshoot_penalty: -1000.0,
+            exhausted_penalty: -1000.0,
+            max_steps: 20,
+        }
+    }
+}
+
+const INFO_KEYS: &[&str] = &[
+    "lifted",
+    "kept",
+    "overshoot",
+    "lifts",
+    "transfers",
+    "success",
+    "ticks",
+    "regrasps",
+];
+
+/// The physics-backed transfer env (`mogt/Transfer-v0`).
+pub struct TransferEnv {
+    cfg: TransferConfig,
+    world: GraspWorld,
+    grasps: Vec<ReadyGrasp>,
+    obs_space: Space,
+    act_space: Space,
+    rng: Rng,
+    steps: u32,
+    transfers: u32,
+    done: bool,
+}
+
+impl std::fmt::Debug for TransferEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TransferEnv")
+            .field("cfg", &self.cfg)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
+impl TransferEnv {
+    /// Builds the env (validates the config, loads the grasp types, builds the world).
+    pub fn new(cfg: TransferConfig) -> EnvResult<Self> {
+        let pile = cfg.physics.scene.pile.count as u32;
+        if cfg.target == 0 || cfg.target > pile {
+            return Err(EnvError::config(
+                "target",
+                format!("must be in 1..={pile} (the pile count)"),
+            ));
+        }
+        if cfg.max_steps == 0 {
+            return Err(EnvError::config("max_steps", "must be >= 1"));
+        }
+        for (f, v) in [
+            ("goal_reward", cfg.goal_reward),
+            ("overshoot_penalty", cfg.overshoot_penalty),
+            ("exhausted_penalty", cfg.exhausted_penalty),
+        ] {
+            if !v.is_finite() {
+                return Err(EnvError::config(f, "must be finite"));
+            }
+        }
+        cfg.lift_rule.validate()?;
+        let grasps = load_grasps(&cfg.physics)?;
+        let world = build_world(&cfg.physics)?;
+        let n = cfg.target as f32;
+        let obs_space = Space::Box(BoxSpace::new(
+            vec![0.0; 3],
+            vec![n, n, pile as f32],
+            vec![3],
+        )?);
+        let act_space = Space::Discrete(Discrete::new(grasps.len() as u64)?);
+        Ok(Self {
+            cfg,
+            world,
+            grasps,
+            obs_space,
+            act_space,
+            rng: rng_from_seed(0),
+            steps: 0,
+            transfers: 0,
+            done: true,
+        })
+    }
+
+    /// The grasp-type names, in action order.
+    pub fn action_names(&self) -> impl Iterator<Item = &str> {
+        self.grasps.iter().map(|g| g.name.as_str())
+    }
+
+    /// The world (read-only).
+    #[must_use]
+    pub fn world(&self) -> &GraspWorld {
+        &self.world
+    }
+
+    fn obs(&self) -> [f32; 3] {
+        let c = self.world.counts();
+        [
+            (c.destination as u32).min(self.cfg.target) as f32,
+            self.cfg.target as f32,
+            c.source as f32,
+        ]
+    }
+}
+
+impl Env for TransferEnv {
+    type Obs = [f32; 3];
+    type Action = usize;
+
+    fn reset(
+        &mut self,
+        seed: Option<u64>,
+        options: Option<&serde_json::Value>,
+    ) -> EnvResult<([f32; 3], Info)> {
+        if let Some((k, _)) = options
+            .and_then(|o| o.as_object())
+            .and_then(|m| m.iter().next())
+        {
+            return Err(EnvError::InvalidOptions {
+                key: k.clone(),
+                reason: "mogt/Transfer-v0 takes no reset options".into(),
+            });
+        }
+        if options.is_some_and(|o| !o.is_object()) {
+            return Err(EnvError::InvalidOptions {
+                key: String::new(),
+                reason: "options must be a JSON object".into(),
+            });
+        }
+        if let Some(s) = seed {
+            self.rng = rng_from_seed(s);
+        }
+        let pile_seed = self.rng.next_u64();
+        self.world.reset(pile_seed)?;
+        self.steps = 0;
+        self.transfers = 0;
+        self.done = false;
+        let mut info = Info::new(INFO_KEYS);
+        info.set(3, 0.0);
+        info.set(4, 0.0);
+        Ok((self.obs(), info))
+    }
+
+    fn step(&mut self, action: &usize) -> EnvResult<Step<[f32; 3]>> {
+        if self.done {
+            return Err(EnvError::NeedsReset);
+        }
+        self.check_action(action)?;
+        let n = self.cfg.target as usize;
+        let t = self.world.counts().destination;
+        let g = &self.grasps[*action];
+        let result = (|| -> EnvResult<(usize, usize, bool, u32, u32)> {
+            self.world.approach(&g.pre, None)?;
+            let (ticks, regrasps) = grasp_with_rule(&mut self.world, g, self.cfg.lift_rule)?;
+            let lifted = self.world.lift()?.in_hand;
+            let over = t + lifted > n;
+            let rel = if over {
+                self.world.drop_back()?
+            } else {
+                self.world.carry_and_release()?
+            };
+            let kept = if over { 0 } else { rel.transferred };
+            Ok((lifted, kept, over, ticks, regrasps))
+        })();
+        let (lifted, kept, over, ticks, regrasps) = match result {
+            Ok(r) => r,
+            Err(e) => {
+                // A physics failure mid-action leaves the world in an unknown phase: end the
+                // episode so the next call is a reset.
+                self.done = true;
+                return Err(e);
+            }
+        };
+        let c = self.world.counts();
+        let t2 = c.destination;
+        let goal = t2 == n;
+        let stray_over = t2 > n;
+        let exhausted = !goal && !stray_over && t2 + c.source + c.hand < n;
+        let reward = if goal {
+            self.cfg.goal_reward
+        } else if over || stray_over {
+            self.cfg.overshoot_penalty
+        } else if exhausted {
+            self.cfg.exhausted_penalty
+        } else {
+            -((n - t2) as f64)
+        };
+        let terminated = goal || stray_over || exhausted;
+        self.steps += 1;
+        let truncated = !terminated && self.steps >= self.cfg.max_steps;
+        self.transfers += u32::from(kept > 0);
+        self.done = terminated || truncated;
+        let mut info = Info::new(INFO_KEYS);
+        info.set(0, lifted as f64);
+        info.set(1, kept as f64);
+        info.set(2, f64::from(u8::from(over)));
+        info.set(3, f64::from(self.steps));
+        info.set(4, f64::from(self.transfers));
+        info.set(5, f64::from(u8::from(goal)));
+        info.set(6, f64::from(ticks));
+        info.set(7, f64::from(regrasps));
+        Ok(Step {
+            obs: self.obs(),
+            reward,
+            terminated,
+            truncated,
+            info,
+        })
+    }
+
+    fn observation_space(&self) -> &Space {
+        &self.obs_space
+    }
+
+    fn action_space(&self) -> &Space {
+        &self.act_space
+    }
+
+    fn check_action(&self, action: &usize) -> EnvResult<()> {
+        if *action < self.grasps.len() {
+            Ok(())
+        } else {
+            Err(EnvError::invalid_action(format!(
+                "grasp type {action} is out of range 0..{}",
+                self.grasps.len()
+            )))
+        }
+    }
+
+    fn decode_action(&self, action: ActionRef<'_>) -> EnvResult<usize> {
+        let a = action.discrete()?;
+        let k = self.grasps.len();
+        usize::try_from(a).ok().filter(|&x| x < k).ok_or_else(|| {
+            EnvError::invalid_action(format!("grasp type {a} is out of range 0..{k}"))
+        })
+    }
+
+    fn needs_reset(&self) -> bool {
+        self.done
+    }
+
+    fn info_keys(&self) -> &'static [&'static str] {
+        INFO_KEYS
+    }
+
+    fn metadata(&self) -> EnvMetadata {
+        EnvMetadata {
+            id: Self::ID,
+            render_modes: &["rgb_array"],
+            max_episode_steps: Some(u64::from(self.cfg.max_steps)),
+            // One whole grasp-and-transfer action: ~1,000 physics steps.
+            step_cost_ns: 50_000_000,
+        }
+    }
+
+    fn config_json(&self) -> serde_json::Value {
+        serde_json::to_value(&self.cfg).unwrap_or(serde_json::Value::Null)
+    }
+
+    fn render_rgb(&mut self) -> EnvResult<RgbImage> {
+        render(&self.world, &self.cfg.physics)
+    }
+}
+
+impl RegisteredEnv for TransferEnv {
+    type Config = TransferConfig;
+    const ID: &'static str = "mogt/Transfer-v0";
+    const SUMMARY: &'static str =
+        "physics-backed MOGT transfer: one step is a whole grasp-lift-transfer action in rapier";
+
+    fn from_config(config: &Self::Config) -> EnvResult<Self> {
+        Self::new(config.clone())
+    }
+
+    fn test_config() -> Self::Config {
+        TransferConfig {
+            physics: PhysicsEnvConfig::small(),
+            target: 2,
+            max_steps: 2,
+            ..TransferConfig::default()
+        }
+    }
+}
