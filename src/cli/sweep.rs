@@ -28,23 +28,23 @@ pub struct SweepArgs {
     /// Pre-grasp grid.
     #[arg(long, value_enum, default_value = "paper")]
     pub grid: GridName,
-    /// SFR trials per pre-grasp.
-    #[arg(long, default_value_t = 10)]
-    pub trials: u32,
-    /// Objects in the pile.
-    #[arg(long, default_value_t = 30)]
-    pub objects: usize,
-    /// Root seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// SFR trials per pre-grasp [default: 10, or the --config file's].
+    #[arg(long)]
+    pub trials: Option<u32>,
+    /// Objects in the pile [default: 30, or the --config file's].
+    #[arg(long)]
+    pub objects: Option<usize>,
+    /// Root seed [default: 0, or the --config file's].
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Run only shard I of N (`I/N`); merge the shards with `mogt sweep merge`.
     #[arg(long)]
     pub shard: Option<String>,
     /// Output directory (resumed if it holds the same sweep).
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
-    /// A JSON `SweepConfig` (grid, sfr, scene, ...) used instead of the defaults; the flags
-    /// above still override trials, objects and seed when given explicitly.
+    /// A JSON `SweepConfig` (grid, sfr, scene, ...) used instead of the defaults (and of
+    /// --grid); --trials, --objects and --seed override it when given.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Worker threads (default: all cores). Does not change the records.
@@ -72,6 +72,18 @@ pub enum SweepCommand {
     },
 }
 
+/// CPU time (user + system) this process has used, seconds, from `/proc/self/stat` (Linux;
+/// `None` elsewhere). Reported beside wall time because the machine may be shared.
+#[must_use]
+pub fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 /// The config a command line asks for.
 ///
 /// # Errors
@@ -91,14 +103,14 @@ pub fn config_of(args: &SweepArgs) -> anyhow::Result<SweepConfig> {
             ..SweepConfig::default()
         },
     };
-    if args.config.is_none() || args.trials != 10 {
-        c.trials = args.trials;
+    if let Some(t) = args.trials {
+        c.trials = t;
     }
-    if args.config.is_none() || args.objects != 30 {
-        c.scene.pile.count = args.objects;
+    if let Some(n) = args.objects {
+        c.scene.pile.count = n;
     }
-    if args.config.is_none() || args.seed != 0 {
-        c.seed = args.seed;
+    if let Some(seed) = args.seed {
+        c.seed = seed;
     }
     if args.no_traces {
         c.traces = false;
@@ -144,6 +156,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         ..RunOptions::default()
     };
     let start = Instant::now();
+    let cpu0 = cpu_seconds();
     let result = match args.threads {
         Some(t) => rayon::ThreadPoolBuilder::new()
             .num_threads(t)
@@ -154,7 +167,9 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     };
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
+    let cpu = cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
     let summary = result?;
+    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let new = summary.done.saturating_sub(summary.resumed);
     println!(
         "{}",
@@ -167,7 +182,9 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
             "complete": summary.is_complete(),
             "seconds": secs,
             "trials_per_second": if secs > 0.0 { new as f64 / secs } else { 0.0 },
-            "threads": rayon::current_num_threads(),
+            "threads": threads,
+            "cpu_seconds": cpu,
+            "trials_per_cpu_second": cpu.filter(|c| *c > 0.0).map(|c| new as f64 / c),
         })
     );
     Ok(())

@@ -9,7 +9,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{GraspError, JointVector, PreGrasp, Result, Synergy, SynergyConfig, invalid, to_radians};
+use super::{
+    GraspError, JointVector, PreGrasp, Result, Synergy, SynergyConfig, invalid, to_radians,
+};
 
 /// Version of the schema written by this code.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -158,7 +160,8 @@ impl Default for GraspTypes {
     /// `mogt select` for measured ones (see docs/selection.md).
     fn default() -> Self {
         let role = |t| GraspRole::Cppg { target: t };
-        let end = |s: f64, a: f64, b: f64| [s, a, a, b, a / 3.0 + 10.0, a / 3.0 + 10.0, b / 3.0 + 10.0];
+        let end =
+            |s: f64, a: f64, b: f64| [s, a, a, b, a / 3.0 + 10.0, a / 3.0 + 10.0, b / 3.0 + 10.0];
         Self {
             version: SCHEMA_VERSION,
             source: "builtin".to_string(),
@@ -167,7 +170,12 @@ impl Default for GraspTypes {
                 builtin("cppg1", role(1), [0.0, 60.0, 60.0], end(0.0, 100.0, 100.0)),
                 builtin("cppg2", role(2), [60.0, 45.0, 45.0], end(60.0, 95.0, 95.0)),
                 builtin("cppg3", role(3), [60.0, 36.0, 36.0], end(60.0, 90.0, 90.0)),
-                builtin("bepg", GraspRole::Bepg, [60.0, 36.0, 24.0], end(60.0, 90.0, 84.0)),
+                builtin(
+                    "bepg",
+                    GraspRole::Bepg,
+                    [60.0, 36.0, 24.0],
+                    end(60.0, 90.0, 84.0),
+                ),
                 builtin(
                     "mcpg",
                     GraspRole::Mcpg,
@@ -199,7 +207,10 @@ impl GraspTypes {
                 .chain(&g.end_grasp_deg)
                 .all(|v| v.is_finite())
             {
-                return Err(invalid(&format!("grasps[{}]", g.name), "angles must be finite"));
+                return Err(invalid(
+                    &format!("grasps[{}]", g.name),
+                    "angles must be finite",
+                ));
             }
             g.synergy.validate()?;
         }
@@ -228,7 +239,8 @@ impl GraspTypes {
             path: p.clone(),
             source,
         })?;
-        let g: Self = serde_json::from_str(&text).map_err(|source| GraspError::Json { path: p, source })?;
+        let g: Self =
+            serde_json::from_str(&text).map_err(|source| GraspError::Json { path: p, source })?;
         g.validate()?;
         Ok(g)
     }

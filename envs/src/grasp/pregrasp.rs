@@ -300,7 +300,8 @@ mod tests {
     #[test]
     fn small_grid_is_a_subset_of_the_paper_grid() {
         let paper = PreGraspGrid::paper().build().unwrap();
-        let keys: std::collections::HashSet<u64> = paper.items().iter().map(PreGrasp::key).collect();
+        let keys: std::collections::HashSet<u64> =
+            paper.items().iter().map(PreGrasp::key).collect();
         let small = PreGraspGrid::small().build().unwrap();
         assert_eq!(small.len(), 480);
         assert!(small.items().iter().all(|p| keys.contains(&p.key())));

@@ -7,7 +7,8 @@
 //! [`RoutineStep::Flex`], the Barrett coupled drive: the distal follows at 1/3 (a property of
 //! the hand, not of the routine) until the TorqueSwitch breaks away, after which a closing command moves the distal alone; the
 //! world clamps at the joint limits. The routine ends after `stall_steps` consecutive steps in
-//! which no finger progressed, or after `max_steps` steps; the caller then lifts.
+//! which no finger progressed (closed: see `trial::closing_progress`), or after `max_steps`
+//! steps; the caller then lifts.
 //!
 //! Random draws per step are in a fixed order (for F1, F2, F3: one flex draw then one step
 //! draw), so a trial is a pure function of its seed and the world's responses.
@@ -217,9 +218,10 @@ mod tests {
     fn same_seed_same_commands_other_seed_differs() {
         let pre = PreGrasp::from_degrees(0.0, 40.0, 40.0).joints();
         let run = |s| {
-            drive(&mut Sfr::new(SfrConfig::default(), &pre, s).unwrap(), |_| {
-                [true; 3]
-            })
+            drive(
+                &mut Sfr::new(SfrConfig::default(), &pre, s).unwrap(),
+                |_| [true; 3],
+            )
         };
         assert_eq!(run(9), run(9));
         assert_ne!(run(9), run(10));

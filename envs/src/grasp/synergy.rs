@@ -119,7 +119,9 @@ impl GraspRoutine for Synergy {
                 self.stalled += 1;
             }
         }
-        if self.stalled >= self.config.stall_steps || self.steps >= self.waypoints + self.config.hold_steps {
+        if self.stalled >= self.config.stall_steps
+            || self.steps >= self.waypoints + self.config.hold_steps
+        {
             return RoutineStep::Done;
         }
         self.steps += 1;

@@ -4,14 +4,28 @@
 use serde::{Deserialize, Serialize};
 
 use super::{
-    GraspRoutine, JointVector, PreGrasp, Result, RoutineStep, Sfr, SfrConfig, Synergy, from_hand_config,
-    to_hand_config,
+    GraspRoutine, JointVector, PreGrasp, Result, RoutineStep, Sfr, SfrConfig, Synergy,
+    from_hand_config, to_hand_config,
 };
-use crate::world::{GraspWorld, SensorFrame};
+use crate::world::{GraspWorld, HandConfig, SensorFrame};
 use mogt_mdp::seed::substream;
 
-/// A finger "progressed" on a step when its joints moved more than this, rad (0.006 deg).
+/// A finger "progressed" on a step when it closed (proximal + distal) by more than this, rad
+/// (0.006 deg).
 pub const PROGRESS_EPS: f32 = 1e-4;
+
+/// Per finger, whether it closed between two configurations. Progress means closing: a finger
+/// that only extends, or is held by objects (proximal broken away, distal stopped), does not
+/// progress, so the routines stop once the grasp has closed on what it holds.
+#[must_use]
+pub fn closing_progress(before: &HandConfig, after: &HandConfig) -> [bool; 3] {
+    let mut p = [false; 3];
+    for (k, out) in p.iter_mut().enumerate() {
+        let d = (after.proximal[k] - before.proximal[k]) + (after.distal[k] - before.distal[k]);
+        *out = d > PROGRESS_EPS;
+    }
+    p
+}
 
 /// The random streams of one trial.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -78,12 +92,13 @@ pub fn drive_routine(
     let cfg = world.config();
     // One tick's largest proximal travel: larger SFR steps are split over several ticks so a
     // step moves by what the routine drew (the world cuts increments beyond it).
-    let per_tick = f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32);
+    let per_tick =
+        f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32);
     let mut progressed = [true; 3];
     let (mut steps, mut ticks) = (0u32, 0u32);
     loop {
-        let measured = from_hand_config(&world.hand_config());
-        let mut moved = [0.0f32; 3];
+        let before = world.hand_config();
+        let measured = from_hand_config(&before);
         match routine.next_step(&measured, progressed) {
             RoutineStep::Done => break,
             RoutineStep::Flex(d) => {
@@ -91,27 +106,29 @@ pub fn drive_routine(
                 let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
                 let part = d.map(|v| (v / f64::from(k)) as f32);
                 for _ in 0..k {
-                    let r = world.command_flex(part)?;
-                    for (m, p) in moved.iter_mut().zip(r.progress) {
-                        *m += p;
-                    }
+                    world.command_flex(part)?;
                 }
                 ticks += k;
             }
             RoutineStep::Command(q) => {
-                let r = world.command_joints(&to_hand_config(&q))?;
-                moved = r.progress;
+                world.command_joints(&to_hand_config(&q))?;
                 ticks += 1;
             }
         }
         steps += 1;
-        progressed = moved.map(|m| m > PROGRESS_EPS);
+        progressed = closing_progress(&before, &world.hand_config());
         on_step(world.sensors());
     }
     Ok((steps, ticks))
 }
 
-fn finish(world: &mut GraspWorld, s0: u64, steps: u32, ticks: u32, stop: StopReason) -> Result<SfrTrial> {
+fn finish(
+    world: &mut GraspWorld,
+    s0: u64,
+    steps: u32,
+    ticks: u32,
+    stop: StopReason,
+) -> Result<SfrTrial> {
     let end_grasp = from_hand_config(&world.hand_config());
     let lift = world.lift()?;
     Ok(SfrTrial {
