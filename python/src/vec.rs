@@ -56,6 +56,8 @@ pub struct PyVecEnv {
     k: usize,
     same_step: bool,
     detach: bool,
+    /// Stepping is serial (built in, or switched for, a forked child).
+    serial: bool,
     /// `[obs N*D | final_obs N*D]`.
     f32s: Py<PyArray1<f32>>,
     /// `[rewards N | info N*K | final_info N*K]`.
@@ -125,13 +127,20 @@ impl PyVecEnv {
         let a = f32s.as_slice_mut().map_err(slice_err)?;
         let b = f64s.as_slice_mut().map_err(slice_err)?;
         let c = bools.as_slice_mut().map_err(slice_err)?;
+        let forked = in_forked_child() && !self.serial;
         let env = self.env();
+        if forked {
+            // Built before a fork: rayon's pool died with the parent's threads.
+            env.set_parallelism(Parallelism::Serial);
+        }
         let out = batch(a, b, c, n, d, k, same);
-        Ok(if detach {
+        let r = if detach {
             py.detach(|| f(env, out))
         } else {
             f(env, out)
-        })
+        };
+        self.serial |= forked;
+        Ok(r)
     }
 }
 
@@ -153,7 +162,8 @@ impl PyVecEnv {
             autoreset,
             ..VecEnvConfig::default()
         };
-        if in_forked_child() {
+        let serial = in_forked_child();
+        if serial {
             vc.parallelism = Parallelism::Serial;
         }
         let env = py
@@ -171,6 +181,7 @@ impl PyVecEnv {
             k,
             same_step: autoreset == AutoresetMode::SameStep,
             detach,
+            serial,
             f32s: PyArray1::zeros(py, 2 * n * d, false).unbind(),
             f64s: PyArray1::zeros(py, n + 2 * n * k, false).unbind(),
             bools: PyArray1::from_vec(py, vec![false; 3 * n + 2 * n * k]).unbind(),

@@ -18,9 +18,6 @@ from conftest import ALL_IDS, MODEL_ID, assert_same, sample_actions, make_kwargs
 ADVICE = [
     # Box action spaces outside [-1, 1]: a recommendation for agents, not an API rule.
     r".*symmetric and normalized.*",
-    # A constant observation coordinate (e.g. the target of TransferModel-v0 while the target is
-    # fixed) is allowed by the Box contract; Gymnasium only flags it as unusual.
-    r".*Box observation space maximum and minimum values are equal.*",
 ]
 
 

@@ -49,7 +49,9 @@ class MogtEnv(gymnasium.Env):
     Pickling rebuilds the env from its id and config: the copy must be reset before stepping.
     """
 
-    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 4}
+    # Class level: every render mode any mogt env supports (gymnasium.make checks the entry
+    # point's class before building it); each instance narrows it to its env's modes.
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, env_id: str, render_mode: str | None = None, **config: Any) -> None:
         self._env_id = env_id
