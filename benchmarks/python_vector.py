@@ -112,6 +112,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=3, help="timed loops per figure (best kept)")
     ap.add_argument("--sizes", type=int, nargs="*", default=list(SIZES))
     ap.add_argument("--physics", action="store_true", help="also time mogt/Transfer-v0")
+    ap.add_argument("--physics-steps", type=int, default=20, help="steps per Transfer-v0 loop")
     ap.add_argument("--json", help="write the raw figures here")
     args = ap.parse_args()
 
@@ -160,12 +161,23 @@ def main() -> int:
 
     physics = []
     if args.physics and "mogt/Transfer-v0" in mogt.env_ids():
-        for n in (1, 4):
-            py = bench_mogt(n, args.seconds * 4, 1, env_id="mogt/Transfer-v0")
-            ru = bench_rust(n, args.seconds * 4, 1, env_id="mogt/Transfer-v0")
+        # Whole MOGT actions in rapier (tens of ms each): a fixed step count, Python and Rust
+        # measurements interleaved so load changes hit both alike; best of 3 each.
+        steps = args.physics_steps
+        for n in (1, 2):
+            venv = gym.make_vec("mogt/Transfer-v0", num_envs=n)
+            venv.reset(seed=0)
+            ring = _ring(venv.action_space, 1)
+            py_t, ru_t = [], []
+            for _ in range(3):
+                py_t.append(_time_loop(venv.step, ring, steps) / steps)
+                ru_t.append(_mogt.bench_rust_vec_step("mogt/Transfer-v0", None, n, steps) / steps)
+            py, ru = min(py_t), min(ru_t)
             physics.append({"num_envs": n, "mogt_s_per_call": py, "rust_s_per_call": ru})
-            print(f"Transfer-v0 num_envs={n}: Python {n / py:.1f} env-steps/s, "
-                  f"Rust {n / ru:.1f} env-steps/s, Python/Rust {ru / py:.1%}")
+            print(
+                f"Transfer-v0 num_envs={n}: Python {n / py:.2f} env-steps/s, "
+                f"Rust {n / ru:.2f} env-steps/s, Python/Rust {ru / py:.1%}"
+            )
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"vector": rows, "physics": physics}, f, indent=2)
