@@ -2,11 +2,15 @@
 //! termination and truncation of each).
 
 mod alias;
+pub mod grasp;
+pub mod lift;
 mod model_tables;
 pub mod physics_common;
 pub mod transfer;
 pub mod transfer_model;
 
+pub use grasp::{GraspConfig, GraspEnv};
+pub use lift::{LiftConfig, LiftEnv, TickRewards};
 pub use physics_common::{LiftRule, PhysicsEnvConfig};
 pub use transfer::{TransferConfig, TransferEnv};
 pub use transfer_model::{TransferModelConfig, TransferModelEnv, transfer_state_of};
@@ -14,4 +18,9 @@ pub use transfer_model::{TransferModelConfig, TransferModelEnv, transfer_state_o
 use crate::api::registry::{EnvSpec, spec_of};
 
 /// Every registered env, in a fixed order.
-pub static REGISTRY: &[EnvSpec] = &[spec_of::<TransferModelEnv>(), spec_of::<TransferEnv>()];
+pub static REGISTRY: &[EnvSpec] = &[
+    spec_of::<TransferModelEnv>(),
+    spec_of::<TransferEnv>(),
+    spec_of::<GraspEnv>(),
+    spec_of::<LiftEnv>(),
+];

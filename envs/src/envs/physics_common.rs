@@ -5,8 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::api::{EnvError, EnvResult, RgbImage};
 use crate::grasp::{
-    GraspError, GraspRoutine, GraspTypes, JointVector, RoutineStep, Synergy, from_hand_config,
-    to_hand_config,
+    GraspError, GraspRoutine, GraspTypes, RoutineStep, Synergy, from_hand_config, to_hand_config,
 };
 use crate::world::{GraspWorld, PreGrasp, SceneConfig, SensorFrame};
 
@@ -68,7 +67,6 @@ pub(crate) fn grasp_err(e: GraspError) -> EnvError {
 pub(crate) struct ReadyGrasp {
     pub name: String,
     pub pre: PreGrasp,
-    pub pre_joints: JointVector,
     pub synergy: Synergy,
 }
 
@@ -93,7 +91,6 @@ pub(crate) fn load_grasps(cfg: &PhysicsEnvConfig) -> EnvResult<Vec<ReadyGrasp>> 
             Ok(ReadyGrasp {
                 name: g.name.clone(),
                 pre: pre.to_world(),
-                pre_joints: pre.joints(),
                 synergy: g.synergy().map_err(grasp_err)?,
             })
         })

@@ -1,0 +1,364 @@
+//! `mogt/Grasp-v0`: tick-level control of one multi-object grasp. The first step of an attempt
+//! picks the pre-grasp; then each step flexes the fingers and decides lift / keep flexing /
+//! re-open.
+//!
+//! - Observation `Box(114,) f32` = [113 sensor features | phase] with phase 0 = choosing the
+//!   pre-grasp (hand parked), 1 = in the pile.
+//! - Action `Box(4,) f32` in [-1, 1]: `[decision, u1, u2, u3]`.
+//!   - Choosing (phase 0): `pregrasp_mode = "set"` picks grasp type
+//!     `floor((u1 + 1) / 2 * K)` of the grasp file; `"continuous"` sets spread, F1=F2 and F3 base
+//!     angles to `(u + 1) / 2` of their joint ranges. The hand then descends into the pile.
+//!   - In the pile (phase 1): `decision > 0.5` lifts, `decision < -0.5` re-opens to the
+//!     pre-grasp; otherwise the fingers flex: `control = "fingers"` moves finger i's coupled
+//!     drive by `u_i * max_step_deg`; `control = "synergy"` moves along the chosen grasp type's
+//!     synergy by `u1` of a waypoint (continuous mode falls back to fingers).
+//! - Reward: `success_reward` for a lift holding exactly `target_count`, minus `lift_penalty`
+//!   per lift and `tick_penalty` per step. Other counts drop the objects back and start a new
+//!   attempt (phase 0).
+//! - Terminated: a successful lift. Truncated: after `max_steps` steps.
+//! - Info: `lifted` (last lift), `lifts`, `regrasps`, `success`.
+
+use mogt_mdp::seed::{Rng, rng_from_seed};
+use rand::RngCore;
+use serde::{Deserialize, Serialize};
+
+use super::lift::{GRASP_OBS_LEN, TickRewards, no_options, tick_obs, tick_obs_space};
+use super::physics_common::{PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render};
+use crate::api::registry::RegisteredEnv;
+use crate::api::{
+    ActionRef, BoxSpace, Env, EnvError, EnvMetadata, EnvResult, Info, RgbImage, Space, Step,
+};
+use crate::grasp::to_hand_config;
+use crate::world::{GraspWorld, PreGrasp};
+
+/// How the pre-grasp is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PreGraspMode {
+    /// One of the grasp file's types.
+    #[default]
+    Set,
+    /// Free spread / finger base angles.
+    Continuous,
+}
+
+/// How the fingers are driven in the pile.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlexControl {
+    /// Per-finger coupled-drive increments.
+    #[default]
+    Fingers,
+    /// One scalar along the chosen grasp type's synergy.
+    Synergy,
+}
+
+/// Config of `mogt/Grasp-v0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GraspConfig {
+    /// World and grasp types.
+    pub physics: PhysicsEnvConfig,
+    /// Pre-grasp choice. Default `set`.
+    pub pregrasp_mode: PreGraspMode,
+    /// Finger control. Default `fingers`.
+    pub control: FlexControl,
+    /// Largest finger increment per step, degrees. Default 6.
+    pub max_step_deg: f64,
+    /// Objects a successful lift holds. Default 2.
+    pub target_count: u32,
+    /// Rewards.
+    pub rewards: TickRewards,
+    /// Steps after which the episode is truncated (>= 1). Default 300.
+    pub max_steps: u32,
+}
+
+impl Default for GraspConfig {
+    fn default() -> Self {
+        Self {
+            physics: PhysicsEnvConfig::default(),
+            pregrasp_mode: PreGraspMode::Set,
+            control: FlexControl::Fingers,
+            max_step_deg: 6.0,
+            target_count: 2,
+            rewards: TickRewards::default(),
+            max_steps: 300,
+        }
+    }
+}
+
+const INFO_KEYS: &[&str] = &["lifted", "lifts", "regrasps", "success"];
+
+/// The tick-level grasp env (`mogt/Grasp-v0`).
+pub struct GraspEnv {
+    cfg: GraspConfig,
+    world: GraspWorld,
+    grasps: Vec<ReadyGrasp>,
+    obs_space: Space,
+    act_space: Space,
+    rng: Rng,
+    /// The grasp type chosen for this attempt (set mode), and the synergy position.
+    chosen: Option<usize>,
+    along: f64,
+    in_pile: bool,
+    steps: u32,
+    lifts: u32,
+    regrasps: u32,
+    done: bool,
+}
+
+impl std::fmt::Debug for GraspEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GraspEnv")
+            .field("cfg", &self.cfg)
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
+/// `(u + 1) / 2` of `[0, max]`.
+fn unit(u: f32, max: f32) -> f32 {
+    ((u.clamp(-1.0, 1.0) + 1.0) * 0.5) * max
+}
+
+impl GraspEnv {
+    /// Builds the env.
+    pub fn new(cfg: GraspConfig) -> EnvResult<Self> {
+        if cfg.max_steps == 0 {
+            return Err(EnvError::config("max_steps", "must be >= 1"));
+        }
+        if !(cfg.max_step_deg.is_finite() && cfg.max_step_deg > 0.0) {
+            return Err(EnvError::config("max_step_deg", "must be > 0"));
+        }
+        if cfg.target_count == 0 || cfg.target_count as usize > cfg.physics.scene.pile.count {
+            return Err(EnvError::config(
+                "target_count",
+                "must be in 1..=pile count",
+            ));
+        }
+        cfg.rewards.validate()?;
+        let grasps = load_grasps(&cfg.physics)?;
+        let world = build_world(&cfg.physics)?;
+        Ok(Self {
+            cfg,
+            world,
+            grasps,
+            obs_space: tick_obs_space()?,
+            act_space: Space::Box(BoxSpace::uniform(4, -1.0, 1.0)?),
+            rng: rng_from_seed(0),
+            chosen: None,
+            along: 0.0,
+            in_pile: false,
+            steps: 0,
+            lifts: 0,
+            regrasps: 0,
+            done: true,
+        })
+    }
+
+    fn choose(&mut self, u: [f32; 3]) -> EnvResult<()> {
+        let pre = match self.cfg.pregrasp_mode {
+            PreGraspMode::Set => {
+                let k = self.grasps.len();
+                let i = ((unit(u[0], 1.0) * k as f32) as usize).min(k - 1);
+                self.chosen = Some(i);
+                self.grasps[i].pre
+            }
+            PreGraspMode::Continuous => {
+                let l = self.world.limits();
+                self.chosen = None;
+                PreGrasp {
+                    spread: unit(u[0], l.spread_max),
+                    f12: unit(u[1], l.proximal_max),
+                    f3: unit(u[2], l.proximal_max),
+                }
+            }
+        };
+        self.world.approach(&pre, None)?;
+        self.along = 0.0;
+        self.in_pile = true;
+        Ok(())
+    }
+
+    fn flex(&mut self, u: [f32; 3]) -> EnvResult<()> {
+        match (self.cfg.control, self.chosen) {
+            (FlexControl::Synergy, Some(i)) => {
+                let syn = &self.grasps[i].synergy;
+                let w = syn.waypoints().max(1) as f64;
+                self.along = (self.along + f64::from(u[0].clamp(-1.0, 1.0))).clamp(0.0, w);
+                let k = self.along.floor() as usize;
+                let (a, b) = (syn.waypoint(k), syn.waypoint((k + 1).min(w as usize)));
+                let f = self.along - k as f64;
+                let mut q = a;
+                for (x, (p, r)) in q.iter_mut().zip(a.iter().zip(&b)) {
+                    *x = p + (r - p) * f;
+                }
+                self.world.command_joints(&to_hand_config(&q))?;
+            }
+            _ => {
+                let step = self.cfg.max_step_deg.to_radians() as f32;
+                self.world
+                    .command_flex(u.map(|v| v.clamp(-1.0, 1.0) * step))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn act(&mut self, a: &[f32; 4], info: &mut Info) -> EnvResult<(f64, bool)> {
+        let r = self.cfg.rewards;
+        let mut reward = -r.tick_penalty;
+        let u = [a[1], a[2], a[3]];
+        if !self.in_pile {
+            self.choose(u)?;
+            return Ok((reward, false));
+        }
+        if a[0] > 0.5 {
+            let lifted = self.world.lift()?.in_hand;
+            self.lifts += 1;
+            info.set(0, lifted as f64);
+            reward -= r.lift_penalty;
+            self.world.drop_back()?;
+            self.in_pile = false;
+            if lifted == self.cfg.target_count as usize {
+                return Ok((reward + r.success_reward, true));
+            }
+        } else if a[0] < -0.5 {
+            self.world.reopen()?;
+            self.regrasps += 1;
+            self.along = 0.0;
+        } else {
+            self.flex(u)?;
+        }
+        Ok((reward, false))
+    }
+}
+
+impl Env for GraspEnv {
+    type Obs = [f32; GRASP_OBS_LEN];
+    type Action = [f32; 4];
+
+    fn reset(
+        &mut self,
+        seed: Option<u64>,
+        options: Option<&serde_json::Value>,
+    ) -> EnvResult<(Self::Obs, Info)> {
+        no_options(Self::ID, options)?;
+        if let Some(s) = seed {
+            self.rng = rng_from_seed(s);
+        }
+        self.done = true;
+        self.world.reset(self.rng.next_u64())?;
+        self.chosen = None;
+        self.in_pile = false;
+        self.along = 0.0;
+        self.steps = 0;
+        self.lifts = 0;
+        self.regrasps = 0;
+        self.done = false;
+        let mut info = Info::new(INFO_KEYS);
+        info.set(1, 0.0);
+        info.set(2, 0.0);
+        Ok((tick_obs(&self.world, 0.0), info))
+    }
+
+    fn step(&mut self, action: &[f32; 4]) -> EnvResult<Step<Self::Obs>> {
+        if self.done {
+            return Err(EnvError::NeedsReset);
+        }
+        self.check_action(action)?;
+        let mut info = Info::new(INFO_KEYS);
+        let (reward, terminated) = match self.act(action, &mut info) {
+            Ok(r) => r,
+            Err(e) => {
+                self.done = true;
+                return Err(e);
+            }
+        };
+        self.steps += 1;
+        let truncated = !terminated && self.steps >= self.cfg.max_steps;
+        self.done = terminated || truncated;
+        info.set(1, f64::from(self.lifts));
+        info.set(2, f64::from(self.regrasps));
+        info.set(3, f64::from(u8::from(terminated)));
+        let phase = if self.in_pile { 1.0 } else { 0.0 };
+        Ok(Step {
+            obs: tick_obs(&self.world, phase),
+            reward,
+            terminated,
+            truncated,
+            info,
+        })
+    }
+
+    fn observation_space(&self) -> &Space {
+        &self.obs_space
+    }
+
+    fn action_space(&self) -> &Space {
+        &self.act_space
+    }
+
+    fn check_action(&self, action: &[f32; 4]) -> EnvResult<()> {
+        match action
+            .iter()
+            .position(|v| !(v.is_finite() && (-1.0..=1.0).contains(v)))
+        {
+            None => Ok(()),
+            Some(i) => Err(EnvError::invalid_action(format!(
+                "element {i} = {} is outside [-1, 1]",
+                action[i]
+            ))),
+        }
+    }
+
+    fn decode_action(&self, action: ActionRef<'_>) -> EnvResult<[f32; 4]> {
+        let x = action.continuous(4)?;
+        let a = [x[0], x[1], x[2], x[3]];
+        self.check_action(&a)?;
+        Ok(a)
+    }
+
+    fn needs_reset(&self) -> bool {
+        self.done
+    }
+
+    fn info_keys(&self) -> &'static [&'static str] {
+        INFO_KEYS
+    }
+
+    fn metadata(&self) -> EnvMetadata {
+        EnvMetadata {
+            id: Self::ID,
+            render_modes: &["rgb_array"],
+            max_episode_steps: Some(u64::from(self.cfg.max_steps)),
+            step_cost_ns: 300_000,
+        }
+    }
+
+    fn config_json(&self) -> serde_json::Value {
+        serde_json::to_value(&self.cfg).unwrap_or(serde_json::Value::Null)
+    }
+
+    fn render_rgb(&mut self) -> EnvResult<RgbImage> {
+        render(&self.world, &self.cfg.physics)
+    }
+}
+
+impl RegisteredEnv for GraspEnv {
+    type Config = GraspConfig;
+    const ID: &'static str = "mogt/Grasp-v0";
+    const SUMMARY: &'static str =
+        "tick-level grasp control: pick a pre-grasp, flex the fingers, lift or re-open";
+
+    fn from_config(config: &Self::Config) -> EnvResult<Self> {
+        Self::new(config.clone())
+    }
+
+    fn test_config() -> Self::Config {
+        GraspConfig {
+            physics: PhysicsEnvConfig::small(),
+            max_steps: 6,
+            ..GraspConfig::default()
+        }
+    }
+}
