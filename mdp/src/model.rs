@@ -598,6 +598,35 @@ impl MdpView for MogtMdp {
         self.spec.actions.get(a).map_or("", |x| x.name.as_str())
     }
 
+    #[inline(always)]
+    fn expect(&self, s: usize, a: usize, x: &[f64]) -> (RowSummary, f64) {
+        let action = &self.spec.actions[a];
+        let probs = action.probs.as_slice();
+        let n = self.spec.n as usize;
+        if s + self.q_max < n {
+            // Interior fast path: a contiguous dot product (no per-outcome branches), summed
+            // from the far end so V(s + 1), computed just before, enters the chain last.
+            let acc: f64 = probs[1..]
+                .iter()
+                .rev()
+                .zip(x[s + 1..s + probs.len()].iter().rev())
+                .map(|(p, v)| p * v)
+                .sum();
+            let p0 = probs[0];
+            let dist = (n - s) as f64;
+            let sum = RowSummary {
+                p_self: p0,
+                reward: -dist * self.mass[a] + self.mean[a] - action.cost * self.mass[a],
+                transfer_prob: self.mass[a] - p0,
+                mass: self.mass[a],
+            };
+            return (sum, acc);
+        }
+        let mut acc = 0.0;
+        let sum = self.row(s, a, |t, p, _| acc += p * x[t]);
+        (sum, acc)
+    }
+
     #[inline]
     fn row<F: FnMut(usize, f64, bool)>(&self, s: usize, a: usize, mut f: F) -> RowSummary {
         let action = &self.spec.actions[a];

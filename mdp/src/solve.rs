@@ -93,11 +93,10 @@ pub struct Solution {
 
 /// Q(s, a) with the self-loop in closed form, plus the plain Bellman backup
 /// R + discount (p_self V(s) + sum others) for the residual.
-#[inline]
+#[inline(always)]
 fn q_values<M: MdpView>(m: &M, v: &[f64], s: usize, a: usize) -> (f64, f64) {
     let g = m.discount();
-    let mut acc = 0.0;
-    let sum = m.row(s, a, |t, p, _| acc += p * v[t]);
+    let (sum, acc) = m.expect(s, a, v);
     let denom = 1.0 - g * sum.p_self;
     let closed = if denom > 0.0 {
         (sum.reward + g * acc) / denom
@@ -167,22 +166,44 @@ pub fn exact<M: MdpView>(m: &M) -> Result<Solution> {
         ));
     }
     let n = m.num_states();
+    let g = m.discount();
     let mut values = vec![0.0; n];
     let mut policy = vec![0usize; n];
     let mut residual: f64 = 0.0;
+    // (R, p_self, sum_{s' != s} p V(s')) per action, reused for every state (no allocation in
+    // the loop): the plain backup for the residual needs V(s), known only after the max.
+    let mut rows = vec![(0.0, 0.0, 0.0); m.num_actions()];
     for s in (0..n).rev() {
         if m.kind(s) != StateKind::Transient {
             continue;
         }
-        let (q, a, _) = greedy(m, &values, s);
-        values[s] = q;
-        policy[s] = a;
-        // The plain backup needs V(s) itself: recompute the best plain value now.
-        let mut best = f64::NEG_INFINITY;
-        for b in 0..m.num_actions() {
-            best = best.max(q_values(m, &values, s, b).1);
+        let (mut best, mut best_a) = (f64::NEG_INFINITY, 0);
+        for (a, row) in rows.iter_mut().enumerate() {
+            let (sum, acc) = m.expect(s, a, &values);
+            *row = (sum.reward, sum.p_self, acc);
+            let denom = 1.0 - g * sum.p_self;
+            let q = if denom > 0.0 {
+                (sum.reward + g * acc) / denom
+            } else if sum.reward < 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                0.0
+            };
+            if a == 0 || q > best {
+                best = q;
+                best_a = a;
+            }
         }
-        residual = residual.max(gap(best, q));
+        values[s] = best;
+        policy[s] = best_a;
+        let mut plain = f64::NEG_INFINITY;
+        for &(r, p_self, acc) in &rows {
+            let x = r + g * (p_self * best + acc);
+            if x > plain {
+                plain = x;
+            }
+        }
+        residual = residual.max(gap(plain, best));
     }
     Ok(Solution {
         values,

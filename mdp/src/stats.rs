@@ -124,8 +124,7 @@ fn backward<M: MdpView>(m: &M, policy: &[usize], q: Quantity) -> Vec<f64> {
             x[s] = q.absorbing(kind);
             continue;
         }
-        let mut acc = 0.0;
-        let sum = m.row(s, policy[s], |t, p, _| acc += p * x[t]);
+        let (sum, acc) = m.expect(s, policy[s], &x);
         let denom = 1.0 - c * sum.p_self;
         x[s] = if denom > 0.0 {
             (q.rhs(&sum) + c * acc) / denom

@@ -231,6 +231,18 @@ impl MdpView for TabularMdp {
     fn action_name(&self, a: usize) -> &str {
         self.action_names.get(a).map_or("", String::as_str)
     }
+    #[inline(always)]
+    fn expect(&self, s: usize, a: usize, x: &[f64]) -> (RowSummary, f64) {
+        let r = s * self.action_names.len() + a;
+        let (lo, hi) = (self.row_ptr[r], self.row_ptr[r + 1]);
+        let acc = self.next[lo..hi]
+            .iter()
+            .zip(&self.prob[lo..hi])
+            .map(|(&t, p)| p * x[t as usize])
+            .sum();
+        (self.summary[r], acc)
+    }
+
     #[inline]
     fn row<F: FnMut(usize, f64, bool)>(&self, s: usize, a: usize, mut f: F) -> RowSummary {
         let r = s * self.action_names.len() + a;

@@ -57,4 +57,13 @@ pub trait MdpView {
     /// (`transfers`: the lift put >= 1 object into the receiving bin) and returns the row's
     /// aggregates. Must only be called for transient `s` and `a < num_actions()`.
     fn row<F: FnMut(usize, f64, bool)>(&self, s: usize, a: usize, f: F) -> RowSummary;
+
+    /// The row's aggregates and sum_{s' != s} p(s'|s,a) x(s'): the inner product every solver
+    /// and evaluator needs. Models override it with a tighter loop than [`MdpView::row`].
+    #[inline]
+    fn expect(&self, s: usize, a: usize, x: &[f64]) -> (RowSummary, f64) {
+        let mut acc = 0.0;
+        let sum = self.row(s, a, |t, p, _| acc += p * x[t]);
+        (sum, acc)
+    }
 }
