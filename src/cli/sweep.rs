@@ -53,6 +53,9 @@ pub struct SweepArgs {
     /// Do not write per-step sensor traces.
     #[arg(long)]
     pub no_traces: bool,
+    /// Trials per write (a kill loses at most one chunk of work). Does not change the records.
+    #[arg(long, default_value_t = 64)]
+    pub chunk: usize,
     /// Stop after this many new trials (the run is resumable).
     #[arg(long)]
     pub max_trials: Option<usize>,
@@ -151,6 +154,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         bar.set_position(done as u64);
     };
     let opts = RunOptions {
+        chunk: args.chunk,
         max_new_trials: args.max_trials,
         progress: Some(&progress),
         ..RunOptions::default()
