@@ -208,3 +208,19 @@ def test_all_ids_have_vector_envs() -> None:
         venv = gym.make_vec(env_id, num_envs=2, **make_kwargs(env_id))
         assert venv.num_envs == 2
         assert venv.observation_space.shape == (2, *venv.single_observation_space.shape)
+
+
+@pytest.mark.parametrize("context", ["fork", "spawn"])
+def test_gymnasium_async_vector_env_workers_build_mogt_envs(context: str) -> None:
+    """AsyncVectorEnv ships env constructors to worker processes (pickled for spawn)."""
+    kwargs = {"vectorization_mode": "async", "vector_kwargs": {"context": context}}
+    asyncv = gym.make_vec(MODEL_ID, num_envs=2, **kwargs)
+    native = gym.make_vec(MODEL_ID, num_envs=2)
+    try:
+        assert_same(asyncv.reset(seed=8)[0], native.reset(seed=8)[0])
+        acts = np.array([1, 3])
+        a, n = asyncv.step(acts), native.step(acts)
+        assert_same(a[0], n[0])
+        assert_same(a[1], n[1])
+    finally:
+        asyncv.close()
