@@ -1,17 +1,25 @@
 //! Environment throughput (issue 5): steps/s of each env alone and in a `VecEnv` of
-//! N = 1, 2, 8, 32, 64, 128 on 1 and 2 threads; serial vs parallel stepping of large batches
-//! (where rayon starts to pay off). Figures and commands: benchmarks/RESULTS.md, "Environments".
+//! N = 1, 2, 8, 32, 64, 128 on 1 and 2 threads (physics envs: smaller N); serial vs parallel
+//! stepping of large batches (where rayon starts to pay off); physics envs' step time next to
+//! the bare rapier step time (env-layer overhead). Figures and commands: benchmarks/RESULTS.md, "Environments".
 //!
 //! Run: `cargo bench --bench envs` (add a filter, e.g. `-- transfer_model`, to run one group).
+
+#![allow(missing_docs)] // criterion_group! generates an undocumented fn
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mogt_envs::api::Env;
-use mogt_envs::envs::{TransferModelConfig, TransferModelEnv};
+use mogt_envs::envs::{
+    GraspConfig, GraspEnv, LiftConfig, LiftEnv, TransferConfig, TransferEnv, TransferModelConfig,
+    TransferModelEnv,
+};
 use mogt_envs::vec_env::{Parallelism, SeedSpec};
+use mogt_envs::world::{GraspWorld, SceneConfig};
 use mogt_envs::{VecEnv, VecEnvConfig};
+use rapier3d::prelude::PhysicsWorld;
 
 fn quick(c: &mut Criterion) -> &mut Criterion {
     c
@@ -106,5 +114,151 @@ fn break_even(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, transfer_model, break_even);
+/// A copy of the world's rapier state (the sets are `Clone`; `PhysicsWorld` is not).
+fn clone_physics(src: &PhysicsWorld) -> PhysicsWorld {
+    let mut w = PhysicsWorld::new();
+    w.gravity = src.gravity;
+    w.integration_parameters = src.integration_parameters;
+    w.islands = src.islands.clone();
+    w.broad_phase = src.broad_phase.clone();
+    w.narrow_phase = src.narrow_phase.clone();
+    w.bodies = src.bodies.clone();
+    w.colliders = src.colliders.clone();
+    w.impulse_joints = src.impulse_joints.clone();
+    w.multibody_joints = src.multibody_joints.clone();
+    w
+}
+
+/// Physics-backed envs: steps/s alone and in vector envs (1 and 2 threads), and the env layer's
+/// overhead over the bare rapier steps each env step contains (same run).
+fn physics_envs(c: &mut Criterion) {
+    let c = quick(c);
+    let mut g = c.benchmark_group("physics_envs");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    g.throughput(Throughput::Elements(1));
+
+    // Transfer-v0 on the default scene (30 balls, n = 10): one step = one MOGT action.
+    let tcfg = TransferConfig {
+        max_steps: 1_000_000,
+        ..TransferConfig::default()
+    };
+    let mut env = TransferEnv::new(tcfg.clone()).expect("transfer env");
+    env.reset(Some(1), None).expect("reset");
+    let s0 = env.world().total_steps();
+    let mut probe_steps = 0;
+    for a in 0..8 {
+        if env.step(&(a % 5)).expect("step").done() {
+            env.reset(None, None).expect("reset");
+        }
+        probe_steps += 1;
+    }
+    let per_action = (env.world().total_steps() - s0) as f64 / f64::from(probe_steps);
+    eprintln!("transfer_v0: {per_action:.0} rapier steps per env step (mean of 8)");
+    g.bench_function("transfer_v0_step", |b| {
+        let mut a = 0usize;
+        b.iter(|| {
+            a = (a + 1) % 5;
+            if env.step(&a).expect("step").done() {
+                env.reset(None, None).expect("reset");
+            }
+        });
+    });
+    // Bare rapier steps on a copy of a mid-grasp state (hand pressed into the pile).
+    let mut w = GraspWorld::new(SceneConfig::default(), 0).expect("world");
+    w.reset(5).expect("reset");
+    let pre = mogt_envs::world::PreGrasp::from_degrees(60.0, 45.0, 45.0);
+    w.approach(&pre, None).expect("approach");
+    let mut bare = clone_physics(w.physics());
+    g.bench_function("bare_rapier_step_30_balls", |b| b.iter(|| bare.step()));
+
+    // Lift-v0 (one tick per step) alone, and its bare ticks.
+    let mut lift = LiftEnv::new(LiftConfig {
+        max_steps: 1_000_000,
+        ..LiftConfig::default()
+    })
+    .expect("lift env");
+    lift.reset(Some(1), None).expect("reset");
+    let s0 = lift.world().total_steps();
+    for _ in 0..20 {
+        lift.step(&0).expect("step");
+    }
+    eprintln!(
+        "lift_v0: {:.1} rapier steps per env step (mean of 20)",
+        (lift.world().total_steps() - s0) as f64 / 20.0
+    );
+    g.bench_function("lift_v0_step", |b| {
+        let mut t = 0u32;
+        b.iter(|| {
+            t += 1;
+            // Continue 30 ticks, then re-open, so the hand stays in the pile.
+            let a = if t % 31 == 0 { 2 } else { 0 };
+            if lift.step(&a).expect("step").done() {
+                lift.reset(None, None).expect("reset");
+            }
+        });
+    });
+    // Grasp-v0: pick cppg2 then flex; lift every 40 steps.
+    let mut grasp = GraspEnv::new(GraspConfig {
+        max_steps: 1_000_000,
+        ..GraspConfig::default()
+    })
+    .expect("grasp env");
+    grasp.reset(Some(1), None).expect("reset");
+    g.bench_function("grasp_v0_step", |b| {
+        let mut t = 0u32;
+        b.iter(|| {
+            t += 1;
+            let a = if t % 40 == 0 {
+                [1.0, 0.0, 0.0, 0.0]
+            } else {
+                [0.0, -0.2, 0.3, 0.3]
+            };
+            if grasp.step(&a).expect("step").done() {
+                grasp.reset(None, None).expect("reset");
+            }
+        });
+    });
+
+    // Vector envs of Lift-v0 on 1 and 2 threads (2-thread scaling).
+    for threads in [1usize, 2] {
+        let p = pool(threads);
+        for n in [1usize, 2, 8, 32] {
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(
+                BenchmarkId::new(format!("lift_v0_vec_{threads}t"), n),
+                &n,
+                |b, &n| {
+                    let mut v = VecEnv::from_fn(n, VecEnvConfig::default(), |_| {
+                        LiftEnv::new(LiftConfig::default())
+                    })
+                    .expect("vec env");
+                    v.reset(SeedSpec::Hash(1), None, None).expect("reset");
+                    let actions = vec![0usize; n];
+                    p.install(|| b.iter(|| v.step(&actions).expect("step")));
+                },
+            );
+        }
+        for n in [2usize, 8] {
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(
+                BenchmarkId::new(format!("transfer_v0_vec_{threads}t"), n),
+                &n,
+                |b, &n| {
+                    let mut v = VecEnv::from_fn(n, VecEnvConfig::default(), |_| {
+                        TransferEnv::new(tcfg.clone())
+                    })
+                    .expect("vec env");
+                    v.reset(SeedSpec::Hash(1), None, None).expect("reset");
+                    let actions: Vec<usize> = (0..n).map(|i| i % 5).collect();
+                    p.install(|| b.iter(|| v.step(&actions).expect("step")));
+                },
+            );
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, transfer_model, break_even, physics_envs);
 criterion_main!(benches);

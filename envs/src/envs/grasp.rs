@@ -156,6 +156,12 @@ impl GraspEnv {
         })
     }
 
+    /// The world (read-only).
+    #[must_use]
+    pub fn world(&self) -> &GraspWorld {
+        &self.world
+    }
+
     fn choose(&mut self, u: [f32; 3]) -> EnvResult<()> {
         let pre = match self.cfg.pregrasp_mode {
             PreGraspMode::Set => {

@@ -192,6 +192,12 @@ impl LiftEnv {
         })
     }
 
+    /// The world (read-only).
+    #[must_use]
+    pub fn world(&self) -> &GraspWorld {
+        &self.world
+    }
+
     fn phase(&self) -> f32 {
         let w = self.synergy.waypoints().max(1);
         (self.synergy.steps().min(w) as f32) / w as f32
