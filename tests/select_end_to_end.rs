@@ -54,3 +54,34 @@ fn sweep_then_select_writes_grasps_model_table_and_plots() {
         assert_eq!(&bytes[1..4], b"PNG");
     }
 }
+
+#[test]
+fn run_with_a_grasp_stage_builds_the_mdp_from_measured_outcomes() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let cfg = serde_json::json!({
+        "grasps": {
+            "sweep": {
+                "grid": {
+                    "spread": {"start_deg": 0.0, "stop_deg": 60.0, "step_deg": 60.0},
+                    "f12": {"start_deg": 45.0, "stop_deg": 60.0, "step_deg": 15.0},
+                    "f3": {"start_deg": 30.0, "stop_deg": 60.0, "step_deg": 30.0}
+                },
+                "trials": 1,
+                "scene": {"pile": {"count": 10, "cache_size": 2}}
+            },
+            "select": {"eval_trials": 5}
+        },
+        "mdp": {"episodes": 200}
+    });
+    let path = tmp.path().join("run.json");
+    std::fs::write(&path, cfg.to_string()).expect("write");
+    let out = tmp.path().join("out");
+    run_ok(&["run", "--config", s(&path), "--out", s(&out)]);
+    let model: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("grasps/model.json")).expect("model")).expect("json");
+    let used: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("config.json")).expect("config")).expect("json");
+    assert_eq!(used["mdp"]["model"]["actions"][0]["name"], model["actions"][0]["name"]);
+    assert_eq!(used["mdp"]["model"]["actions"].as_array().map(Vec::len), Some(4));
+    assert!(out.join("report.json").exists() && out.join("sweep/trials.csv").exists());
+}

@@ -34,6 +34,58 @@ pub struct SelectArgs {
     pub threads: Option<usize>,
 }
 
+/// The optional `grasps` stage of `mogt run`: a sweep, the selection, and (when
+/// `use_for_mdp`) the measured outcome distributions as the MDP's actions.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GraspStage {
+    /// The sweep. Default: the small grid (480 pre-grasps) with 2 trials each.
+    pub sweep: mogt_agents::sweep::SweepConfig,
+    /// The selection. Default: `SelectConfig` with 20 evaluation trials per pre-grasp.
+    pub select: SelectConfig,
+    /// Replace the MDP model's actions by the measured BEPG and CPPG distributions. Default true.
+    pub use_for_mdp: bool,
+}
+
+impl Default for GraspStage {
+    fn default() -> Self {
+        Self {
+            sweep: mogt_agents::sweep::SweepConfig {
+                grid: mogt_envs::grasp::PreGraspGrid::small(),
+                trials: 2,
+                ..mogt_agents::sweep::SweepConfig::default()
+            },
+            select: SelectConfig { eval_trials: 20, ..SelectConfig::default() },
+            use_for_mdp: true,
+        }
+    }
+}
+
+/// Runs the grasp stage into `out/sweep` (resumable) and `out/grasps/`; returns the measured
+/// MDP actions (BEPG, CPPG1..) for a target of `n`.
+///
+/// # Errors
+/// Sweep, selection or I/O failures.
+pub fn run_grasp_stage(stage: &GraspStage, out: &Path, n: u32) -> anyhow::Result<Vec<mogt_mdp::GraspAction>> {
+    let sweep_dir = out.join("sweep");
+    let runner = WorldRunner::of(&stage.sweep);
+    let bar = indicatif::ProgressBar::new(0);
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let opts = mogt_agents::sweep::RunOptions { progress: Some(&progress), ..Default::default() };
+    let shard = mogt_agents::sweep::Shard::WHOLE;
+    mogt_agents::sweep::run_sweep(&sweep_dir, &stage.sweep, shard, &runner, &opts)?;
+    bar.finish_and_clear();
+    let data = SweepData::load(&sweep_dir)?;
+    let (types, report) = select(&data, &runner, &stage.select)?;
+    write_outputs(&out.join("grasps").join("grasps.json"), &types, &report, &data, n)?;
+    let model = model_json(&types, n);
+    let mdp = mogt_mdp::MogtMdp::from_json_str(&model.to_string()).context("measured model")?;
+    Ok(mdp.spec().actions.clone())
+}
+
 /// Table I (BEPG vs MCPG) as Markdown.
 #[must_use]
 pub fn table1(bepg: &GraspOutcome, mcpg: &GraspOutcome) -> String {
