@@ -35,6 +35,10 @@ pub struct RunArgs {
 pub struct RunConfig {
     /// The MDP stage: model, solver and policy comparison.
     pub mdp: MdpStage,
+    /// Optional grasp stage (sweep -> select, docs/selection.md): when present it runs first
+    /// and, if its `use_for_mdp` is true, its measured distributions replace `mdp.model.actions`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grasps: Option<super::select::GraspStage>,
 }
 
 /// The MDP stage of a run.
@@ -200,7 +204,13 @@ pub fn chart(report: &MdpRunReport, n: u32) -> BarChart {
 
 /// Runs `mogt run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
-    let config = RunConfig::load(args.config.as_deref())?;
+    let mut config = RunConfig::load(args.config.as_deref())?;
+    if let Some(stage) = config.grasps.clone() {
+        let actions = super::select::run_grasp_stage(&stage, &args.out, config.mdp.model.n)?;
+        if stage.use_for_mdp {
+            config.mdp.model.actions = actions;
+        }
+    }
     let report = run_mdp(&config.mdp)?;
     print!("{}", table(&report));
     let out = &args.out;
