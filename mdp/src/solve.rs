@@ -244,36 +244,69 @@ pub fn contraction_modulus<M: MdpView>(m: &M) -> f64 {
 /// <= the tolerance.
 pub fn value_iteration<M: MdpView>(m: &M, opts: &SolveOptions) -> Result<Solution> {
     let n = m.num_states();
-    let beta = contraction_modulus(m);
-    let factor = if beta < 1.0 { beta / (1.0 - beta) } else { 1.0 };
+    let g = m.discount();
     let mut values = vec![0.0; n];
     let mut policy = vec![0usize; n];
+    let mut rows = vec![(0.0, 0.0, 0.0); m.num_actions()];
+    let mut beta: f64 = 0.0;
     let mut iterations = 0;
-    loop {
+    let residual = loop {
         iterations += 1;
-        let mut delta: f64 = 0.0;
-        let mut vmax: f64 = 0.0;
+        let first = iterations == 1;
+        let (mut delta, mut vmax, mut sweep_residual): (f64, f64, f64) = (0.0, 0.0, 0.0);
         for s in (0..n).rev() {
             if m.kind(s) != StateKind::Transient {
                 continue;
             }
-            let (q, a, _) = greedy(m, &values, s);
-            delta = delta.max(gap(q, values[s]));
-            if q.is_finite() {
-                vmax = vmax.max(q.abs());
+            let (mut best, mut best_a) = (f64::NEG_INFINITY, 0);
+            for (a, row) in rows.iter_mut().enumerate() {
+                let (sum, acc) = m.expect(s, a, &values);
+                *row = (sum.reward, sum.p_self, acc);
+                let denom = 1.0 - g * sum.p_self;
+                let q = if denom > 0.0 {
+                    if first {
+                        // The contraction modulus is gathered during the first sweep.
+                        beta = beta.max(g * (sum.mass - sum.p_self) / denom);
+                    }
+                    (sum.reward + g * acc) / denom
+                } else if sum.reward < 0.0 {
+                    f64::NEG_INFINITY
+                } else {
+                    0.0
+                };
+                if a == 0 || q > best {
+                    best = q;
+                    best_a = a;
+                }
             }
-            values[s] = q;
-            policy[s] = a;
+            delta = delta.max(gap(best, values[s]));
+            if best.is_finite() {
+                vmax = vmax.max(best.abs());
+            }
+            values[s] = best;
+            policy[s] = best_a;
+            let mut plain = f64::NEG_INFINITY;
+            for &(r, p_self, acc) in &rows {
+                let x = r + g * (p_self * best + acc);
+                if x > plain {
+                    plain = x;
+                }
+            }
+            sweep_residual = sweep_residual.max(gap(plain, best));
         }
+        let factor = if beta < 1.0 { beta / (1.0 - beta) } else { 1.0 };
         let tol = opts.tolerance.max(8.0 * f64::EPSILON * vmax);
-        if factor * delta <= tol || delta == 0.0 {
-            break;
+        let done = factor * delta <= tol || delta == 0.0 || iterations >= opts.max_iterations;
+        if done {
+            // A sweep that changed nothing saw the final values everywhere: its in-sweep
+            // residual is the residual of the result. Otherwise recompute it.
+            break if delta == 0.0 {
+                sweep_residual
+            } else {
+                bellman_residual(m, &values)
+            };
         }
-        if iterations >= opts.max_iterations {
-            break;
-        }
-    }
-    let residual = bellman_residual(m, &values);
+    };
     Ok(Solution {
         values,
         policy,

@@ -98,6 +98,9 @@ pub fn policy_values<M: MdpView>(m: &M, policy: &[usize]) -> Result<Vec<f64>> {
 /// Expected lifts, transfers and success probability of `policy` from every state.
 pub fn policy_stats<M: MdpView>(m: &M, policy: &[usize]) -> Result<PolicyStats> {
     check_policy(m, policy)?;
+    if m.is_monotone() {
+        return Ok(backward_stats(m, policy));
+    }
     Ok(PolicyStats {
         expected_lifts: chain(m, policy, Quantity::Lifts)?,
         expected_transfers: chain(m, policy, Quantity::Transfers)?,
@@ -134,6 +137,42 @@ fn backward<M: MdpView>(m: &M, policy: &[usize], q: Quantity) -> Vec<f64> {
     }
     q.clamp(&mut x);
     x
+}
+
+/// The three statistics in one backward pass (one row walk per state).
+fn backward_stats<M: MdpView>(m: &M, policy: &[usize]) -> PolicyStats {
+    let n = m.num_states();
+    let mut lifts = vec![0.0; n];
+    let mut transfers = vec![0.0; n];
+    let mut success = vec![0.0; n];
+    for s in (0..n).rev() {
+        let kind = m.kind(s);
+        if kind.is_absorbing() {
+            success[s] = Quantity::Success.absorbing(kind);
+            continue;
+        }
+        let (mut al, mut at, mut asu) = (0.0, 0.0, 0.0);
+        let sum = m.row(s, policy[s], |t, p, _| {
+            al += p * lifts[t];
+            at += p * transfers[t];
+            asu += p * success[t];
+        });
+        let denom = 1.0 - sum.p_self;
+        if denom > 0.0 {
+            lifts[s] = (1.0 + al) / denom;
+            transfers[s] = (sum.transfer_prob + at) / denom;
+            success[s] = ((asu) / denom).clamp(0.0, 1.0);
+        } else {
+            lifts[s] = Quantity::Lifts.unabsorbed(&sum);
+            transfers[s] = Quantity::Transfers.unabsorbed(&sum);
+            success[s] = 0.0;
+        }
+    }
+    PolicyStats {
+        expected_lifts: lifts,
+        expected_transfers: transfers,
+        success_probability: success,
+    }
 }
 
 /// States from which the absorbing set is reachable with positive probability, and those from
