@@ -137,7 +137,14 @@ pub struct GraspTypes {
     pub grasps: Vec<GraspType>,
 }
 
-fn builtin(name: &str, role: GraspRole, pre: [f64; 3], end: JointVector) -> GraspType {
+fn builtin(
+    name: &str,
+    role: GraspRole,
+    pre: [f64; 3],
+    end: JointVector,
+    counts: &[u32],
+    volume: f64,
+) -> GraspType {
     GraspType {
         name: name.to_string(),
         role,
@@ -148,39 +155,63 @@ fn builtin(name: &str, role: GraspRole, pre: [f64; 3], end: JointVector) -> Gras
         },
         end_grasp_deg: end,
         synergy: SynergyConfig::default(),
-        sfr_outcome: GraspOutcome::default(),
-        volume_m3: 0.0,
+        sfr_outcome: GraspOutcome::from_counts(counts.to_vec()),
+        volume_m3: volume,
     }
 }
 
 impl Default for GraspTypes {
-    /// The built-in grasp types, used when no `grasps.json` is given: hand-picked Barrett
-    /// pre-grasps (spread, F1=F2, F3 in degrees) with end-grasps that close each finger by
-    /// 40-60 deg; they carry no measured outcomes (`trials` = 0). Run `mogt sweep` and
-    /// `mogt select` for measured ones (see docs/selection.md).
+    /// The built-in grasp types, used when no `grasps.json` is given: the selection measured by
+    /// `mogt sweep --grid small --trials 10 --seed 0` (4,800 SFR trials, 30 spheres) then
+    /// `mogt select` (100 SFR trials per evaluated pre-grasp), recorded in docs/selection.md.
+    /// Angles in degrees; `sfr_outcome` holds those 100-trial outcome counts.
     fn default() -> Self {
         let role = |t| GraspRole::Cppg { target: t };
-        let end =
-            |s: f64, a: f64, b: f64| [s, a, a, b, a / 3.0 + 10.0, a / 3.0 + 10.0, b / 3.0 + 10.0];
         Self {
             version: SCHEMA_VERSION,
-            source: "builtin".to_string(),
+            source: "builtin (mogt sweep --grid small --trials 10 --seed 0; mogt select)"
+                .to_string(),
             objects: 30,
             grasps: vec![
-                builtin("cppg1", role(1), [0.0, 60.0, 60.0], end(0.0, 100.0, 100.0)),
-                builtin("cppg2", role(2), [60.0, 45.0, 45.0], end(60.0, 95.0, 95.0)),
-                builtin("cppg3", role(3), [60.0, 36.0, 36.0], end(60.0, 90.0, 90.0)),
+                builtin(
+                    "cppg1",
+                    role(1),
+                    [180.0, 71.6, 74.4],
+                    [180.0, 63.9, 65.2, 66.7, 23.8, 24.0, 27.0],
+                    &[14, 32, 36, 12, 6],
+                    0.0,
+                ),
+                builtin(
+                    "cppg2",
+                    role(2),
+                    [0.0, 66.462, 77.077],
+                    [0.0, 61.4, 60.7, 64.4, 23.0, 23.2, 31.8],
+                    &[11, 26, 42, 16, 4, 1],
+                    0.0,
+                ),
+                builtin(
+                    "cppg3",
+                    role(3),
+                    [0.0, 73.714, 89.143],
+                    [0.0, 62.1, 60.2, 72.9, 23.8, 22.7, 42.3],
+                    &[2, 19, 44, 27, 7, 1],
+                    0.0,
+                ),
                 builtin(
                     "bepg",
                     GraspRole::Bepg,
-                    [60.0, 36.0, 24.0],
-                    end(60.0, 90.0, 84.0),
+                    [0.0, 73.333, 89.333],
+                    [0.0, 62.8, 64.6, 79.9, 23.6, 24.8, 42.8],
+                    &[2, 22, 36, 33, 7],
+                    0.0,
                 ),
                 builtin(
                     "mcpg",
                     GraspRole::Mcpg,
-                    [180.0, 30.0, 0.0],
-                    end(180.0, 90.0, 60.0),
+                    [60.0, 30.0, 132.0],
+                    [60.0, 54.6, 42.4, 136.6, 27.8, 26.9, 46.9],
+                    &[97, 3],
+                    0.001_068_5,
                 ),
             ],
         }
@@ -277,6 +308,10 @@ mod tests {
         }
         assert!(g.by_role(GraspRole::Bepg).is_some() && g.by_role(GraspRole::Mcpg).is_some());
         assert!(g.get("bepg").unwrap().synergy().is_ok());
+        // Measured: BEPG beats MCPG (the paper's Table I finding) and each outcome has 100 trials.
+        assert!(g.get("bepg").unwrap().sfr_outcome.mean > 2.0);
+        assert!(g.get("mcpg").unwrap().sfr_outcome.mean < 0.5);
+        assert!(g.grasps.iter().all(|x| x.sfr_outcome.trials == 100));
     }
 
     #[test]

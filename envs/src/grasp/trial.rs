@@ -190,3 +190,72 @@ pub fn run_synergy_trial(
     };
     finish(world, s0, steps, ticks, stop)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grasp::{SynergyConfig, clamp_to_limits};
+    use crate::world::SceneConfig;
+
+    fn world() -> GraspWorld {
+        let mut c = SceneConfig::default();
+        c.pile.count = 12;
+        c.pile.cache_size = 1;
+        GraspWorld::new(c, 4).unwrap()
+    }
+
+    #[test]
+    fn sfr_trial_is_deterministic_and_consistent() {
+        let p = PreGrasp::from_degrees(0.0, 72.0, 90.0);
+        let cfg = SfrConfig::default();
+        let seeds = TrialSeeds::derive(1, p.key(), 0);
+        let mut frames = Vec::new();
+        let mut w = world();
+        let a = run_sfr_trial(&mut w, &p, &cfg, seeds, &mut |f| frames.push(*f)).unwrap();
+        assert!(a.steps >= 1 && a.steps as usize <= cfg.max_steps);
+        assert!(a.ticks >= a.steps);
+        assert_eq!(frames.len(), a.steps as usize);
+        assert!(a.held + a.spilled <= 12);
+        let c = clamp_to_limits(a.end_grasp);
+        assert!(
+            c.iter()
+                .zip(&a.end_grasp)
+                .all(|(x, y)| (x - y).abs() < 1e-6),
+            "{:?}",
+            a.end_grasp
+        );
+        assert!((a.end_grasp[0] - p.spread).abs() < 1e-5, "spread is held");
+        // Same seeds on a world with another history: the same trial, frame for frame.
+        let other = TrialSeeds::derive(1, p.key(), 5);
+        run_sfr_trial(&mut w, &p, &cfg, other, &mut |_| {}).unwrap();
+        let mut frames2 = Vec::new();
+        let b = run_sfr_trial(&mut w, &p, &cfg, seeds, &mut |f| frames2.push(*f)).unwrap();
+        assert_eq!(a.held, b.held);
+        assert_eq!(a.end_grasp, b.end_grasp);
+        assert_eq!(frames, frames2);
+    }
+
+    #[test]
+    fn synergy_trial_walks_to_the_end_grasp() {
+        let p = PreGrasp::from_degrees(0.0, 40.0, 40.0);
+        let mut end = p.joints();
+        end[1] += 0.5;
+        end[2] += 0.5;
+        end[3] += 0.5;
+        let syn = Synergy::new(SynergyConfig::default(), &p.joints(), &end).unwrap();
+        let mut w = world();
+        let t = run_synergy_trial(&mut w, &p, &syn, 7, &mut |_| {}).unwrap();
+        assert!(t.steps >= 1 && t.steps as usize <= syn.waypoints() + 3);
+        // Fingers closed from the pre-grasp (unless objects stopped them at once).
+        assert!(t.end_grasp[1] > p.f12 || t.stop == StopReason::Stalled);
+    }
+
+    #[test]
+    fn closing_progress_counts_only_closing() {
+        let a = HandConfig::default();
+        let mut b = a;
+        b.proximal[0] = 0.01;
+        b.distal[1] = -0.01;
+        assert_eq!(closing_progress(&a, &b), [true, false, false]);
+    }
+}
