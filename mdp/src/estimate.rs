@@ -68,6 +68,7 @@ impl EstimatedPmf {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
 

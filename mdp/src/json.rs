@@ -227,6 +227,7 @@ fn last_key_before(text: &str, line: usize, column: usize) -> Option<String> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
 

@@ -4,6 +4,9 @@
 //! Start with [`MogtMdp::from_json_str`], then [`solve`] / [`solve_json`], [`policy_stats`],
 //! [`simulate`], and the [`Policy`] implementations. See docs/mdp.md.
 
+// Loops over state indices address several per-state arrays at once; index loops read clearer.
+#![allow(clippy::needless_range_loop)]
+
 pub mod error;
 pub mod estimate;
 mod json;

@@ -299,6 +299,14 @@ impl MogtMdp {
     pub fn action_index(&self, name: &str) -> Option<usize> {
         self.spec.actions.iter().position(|a| a.name == name)
     }
+    /// The name of action `a`, or an error naming the bad index.
+    pub fn action_name_or_err(&self, a: usize) -> Result<String> {
+        self.spec
+            .actions
+            .get(a)
+            .map(|x| x.name.clone())
+            .ok_or_else(|| MdpError::UnknownAction(format!("index {a}")))
+    }
     /// The overshoot rule.
     #[must_use]
     pub fn semantics(&self) -> Semantics {
@@ -677,6 +685,7 @@ impl MdpView for MogtMdp {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
 

@@ -163,6 +163,7 @@ pub fn simulate<M: MdpView>(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
 

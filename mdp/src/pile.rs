@@ -523,6 +523,7 @@ impl PileSolutionReport {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
     use crate::{MogtMdp, SolveOptions, SolverKind, solve};

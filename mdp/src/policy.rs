@@ -389,6 +389,7 @@ pub fn tabulate(model: &MogtMdp, policy: &dyn Policy) -> Result<Vec<usize>> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
 

@@ -35,12 +35,22 @@ impl SolutionReport {
     /// Builds the report of a solved MOGT model.
     pub fn new(model: &MogtMdp, solution: &Solution) -> Result<Self> {
         let n = model.n() as usize;
+        if solution.values.len() != n + 2 || solution.policy.len() != n + 2 {
+            return Err(crate::MdpError::invalid(
+                "solution",
+                format!(
+                    "has {} states; the model has {}",
+                    solution.values.len(),
+                    n + 2
+                ),
+            ));
+        }
         let stats = policy_stats(model, &solution.policy)?;
         Ok(Self {
             policy: solution.policy[..n]
                 .iter()
-                .map(|&a| model.actions()[a].name.clone())
-                .collect(),
+                .map(|&a| model.action_name_or_err(a))
+                .collect::<Result<_>>()?,
             values: solution.values[..n].to_vec(),
             expected_lifts: stats.expected_lifts[0],
             expected_transfers: stats.expected_transfers[0],

@@ -37,6 +37,7 @@ pub fn rng_from_seed(seed: u64) -> Rng {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
     use rand::Rng as _;

@@ -365,6 +365,7 @@ pub fn policy_iteration<M: MdpView>(m: &M, opts: &SolveOptions) -> Result<Soluti
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
     use crate::model::MogtMdp;
@@ -415,8 +416,8 @@ mod tests {
         let e = exact(&m).unwrap();
         let g: f64 = 0.95;
         // BEPG at 9: self = 0.06 + 0.16 + 0.42 + 0.20 (k=0,2,3,4), reward self -1, goal 0.16.
-        let bepg: f64 = (0.16 * 1e5 + 0.84 * -1.0) / (1.0 - g * 0.84);
-        let cppg1 = (0.8 * 1e5 + 0.2 * -1.0) / (1.0 - g * 0.2);
+        let bepg: f64 = (0.16 * 1e5 - 0.84) / (1.0 - g * 0.84);
+        let cppg1 = (0.8 * 1e5 - 0.2) / (1.0 - g * 0.2);
         assert!((e.values[9] - bepg.max(cppg1)).abs() < 1e-9);
         assert_eq!(e.policy[9], 1);
     }

@@ -76,7 +76,7 @@ impl TabularMdp {
                     "absorbing states have no transitions",
                 ));
             }
-            if !(t.prob.is_finite() && t.prob >= 0.0) || !t.reward.is_finite() {
+            if !(t.prob.is_finite() && t.prob >= 0.0 && t.reward.is_finite()) {
                 return Err(MdpError::invalid(
                     field,
                     "probability and reward must be finite, p >= 0",

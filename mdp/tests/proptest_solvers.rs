@@ -1,4 +1,5 @@
 //! Property tests of the solvers, the policy statistics and the model parser (issue 2).
+#![allow(clippy::unwrap_used)]
 
 use mogt_mdp::view::StateKind;
 use mogt_mdp::*;
