@@ -244,6 +244,9 @@ pub struct MotionSpec {
     /// within this radius (a camera's pick of the densest spot) instead of the bin centre, m.
     /// Default 0.06.
     pub aim_radius: f32,
+    /// The approach point is clamped to stay this far inside the source bin's walls, m, so the
+    /// fingers do not rake the walls. Default 0.07.
+    pub wall_margin: f32,
     /// Random hand yaw range when approaching, degrees (uniform in +-yaw). Default 180.
     pub yaw_jitter_deg: f32,
     /// Control ticks without joint progress after which a close-to-stop ends. Default 3.
@@ -256,6 +259,9 @@ pub struct MotionSpec {
     /// than `min_palm_height`) until the palm force exceeds `press_force`, so the fingertips
     /// scoop along the floor. Default true.
     pub press_while_closing: bool,
+    /// Keep the finger motors closing (under the breakaway and stop rules) while lifting and
+    /// carrying, as the Barrett motors do unless put in hold mode. Default true.
+    pub squeeze_while_lifting: bool,
 }
 
 impl Default for MotionSpec {
@@ -271,10 +277,12 @@ impl Default for MotionSpec {
             release_time: 0.5,
             target_jitter: 0.01,
             aim_radius: 0.06,
+            wall_margin: 0.07,
             yaw_jitter_deg: 180.0,
             stall_ticks: 3,
             held_speed: 0.3,
             press_while_closing: true,
+            squeeze_while_lifting: true,
         }
     }
 }
@@ -451,6 +459,7 @@ impl SceneConfig {
         non_negative("motion.release_time", m.release_time)?;
         non_negative("motion.target_jitter", m.target_jitter)?;
         non_negative("motion.aim_radius", m.aim_radius)?;
+        non_negative("motion.wall_margin", m.wall_margin)?;
         non_negative("motion.yaw_jitter_deg", m.yaw_jitter_deg)?;
         positive("motion.held_speed", m.held_speed)?;
         if m.stall_ticks == 0 {

@@ -324,15 +324,7 @@ impl GraspWorld {
     }
 
     fn build_pile(&mut self, index: usize) -> Snapshot {
-        Self::restore(&mut self.pw, &self.base);
-        let mut rng = rng_from_seed(substream(substream(self.seed, 0), index as u64));
-        let poses = scene::drop_poses(&self.cfg.pile, &self.source, &mut rng);
-        for ((b, _), pose) in self.objects.iter().zip(poses) {
-            let body = &mut self.pw.bodies[*b];
-            body.set_position(pose, true);
-            body.set_linvel(Vector::ZERO, true);
-            body.set_angvel(Vector::ZERO, true);
-        }
+        self.redrop(index, 0);
         let max = self.cfg.pile.max_settle_steps;
         for i in 0..max {
             self.pw.step();
@@ -357,7 +349,37 @@ impl GraspWorld {
         self.snapshot(top + r)
     }
 
-    /// Makes sure pile `index` (0..cache_size) is settled and cached.
+    /// Re-drops pile `index` from its seeded poses and runs `steps` physics steps of the bare
+    /// pile settling (hand parked, no sensors). Leaves the world parked on that unsettled pile;
+    /// for benchmarks of the bare pile's step cost and for pictures of the drop.
+    pub fn redrop(&mut self, index: usize, steps: u32) {
+        Self::restore(&mut self.pw, &self.base);
+        let mut rng = rng_from_seed(substream(substream(self.seed, 0), index as u64));
+        let poses = scene::drop_poses(&self.cfg.pile, &self.source, &mut rng);
+        for ((b, _), pose) in self.objects.iter().zip(poses) {
+            let body = &mut self.pw.bodies[*b];
+            body.set_position(pose, true);
+            body.set_linvel(Vector::ZERO, true);
+            body.set_angvel(Vector::ZERO, true);
+        }
+        for _ in 0..steps {
+            self.pw.step();
+            self.steps += 1;
+        }
+        self.phase = Phase::Parked;
+    }
+
+    /// Runs `steps` bare physics steps with the hand held where it is (no breakaway rule, no
+    /// sensor update, no phase change); for benchmarks and for letting a scene settle.
+    pub fn step_idle(&mut self, steps: u32) {
+        for _ in 0..steps {
+            self.pw.step();
+            self.steps += 1;
+        }
+    }
+
+    /// Makes sure pile `index` (0..cache_size) is settled and cached. Building a pile that is
+    /// not cached yet discards the current scene: call [`Self::reset`] afterwards.
     pub fn prepare_pile(&mut self, index: usize) -> Result<()> {
         if index >= self.cache.len() {
             return Err(Error::config(
@@ -547,7 +569,7 @@ impl GraspWorld {
     /// allocation. Stands in for the paper's camera choosing where to insert the hand.
     pub fn densest_point(&self, radius: f32) -> [f32; 2] {
         let r2 = radius * radius;
-        let margin = 0.07;
+        let margin = self.cfg.motion.wall_margin;
         let mut best = (0usize, self.source.centre);
         let mut found = false;
         for (i, (bi, _)) in self.objects.iter().enumerate() {
@@ -599,7 +621,7 @@ impl GraspWorld {
             xy[1] += s * gauss(&mut self.rng);
         }
         // Keep the palm centre well inside the bin so fingers do not rake the walls.
-        let margin = 0.07;
+        let margin = self.cfg.motion.wall_margin;
         for a in 0..2 {
             let lo = self.source.centre[a] - (self.source.half[a] - margin).max(0.0);
             let hi = self.source.centre[a] + (self.source.half[a] - margin).max(0.0);
@@ -869,14 +891,14 @@ impl GraspWorld {
     /// Moves the palm in a straight line to `goal` at `speed` (joints held), then holds still
     /// for up to `hold` s, ending early once every object above the rim moves slower than
     /// `motion.held_speed`. Returns physics steps taken.
-    fn move_palm(&mut self, goal: Vector, speed: f32, hold: f32) -> u32 {
+    fn move_palm(&mut self, goal: Vector, speed: f32, hold: f32, squeeze: bool) -> u32 {
         let start = self.hand_pose.translation;
         let dist = (goal - start).length();
         let n = (dist / (speed * self.dt)).ceil().max(1.0) as u32;
-        let q = self.q;
         for i in 1..=n {
             let mut pose = self.hand_pose;
             pose.translation = start + (goal - start) * (i as f32 / n as f32);
+            let q = if squeeze { self.squeeze_q() } else { self.q };
             self.step_to(q, pose);
         }
         let hold_steps = (hold / self.dt).ceil() as u32;
@@ -884,6 +906,7 @@ impl GraspWorld {
         let mut steps = n;
         for i in 0..hold_steps {
             let pose = self.hand_pose;
+            let q = if squeeze { self.squeeze_q() } else { self.q };
             self.step_to(q, pose);
             steps += 1;
             if i + 1 >= min_hold && i % 3 == 2 && self.airborne_settled() {
@@ -891,6 +914,31 @@ impl GraspWorld {
             }
         }
         steps
+    }
+
+    /// The motors stay on while the hand moves: one physics step of the coupled closing drive
+    /// at full speed under the breakaway and distal stop rules (no floor check: the hand is
+    /// leaving the bin).
+    fn squeeze_q(&mut self) -> HandConfig {
+        let spec = &self.cfg.hand;
+        let vp = spec.proximal_speed * self.dt;
+        let vd = spec.distal_speed * self.dt;
+        let f = self.forces;
+        let mut q = self.q;
+        for k in 0..NUM_FINGERS {
+            if !self.broke[k] && f.proximal[k] > spec.breakaway_force {
+                self.broke[k] = true;
+            }
+            let distal_free = f.distal[k] <= spec.distal_stop_force;
+            let (dp, dd) = if self.broke[k] {
+                (0.0, if distal_free { vd.min(vp) } else { 0.0 })
+            } else {
+                (vp, if distal_free { vp / 3.0 } else { 0.0 })
+            };
+            q.proximal[k] = (q.proximal[k] + dp).min(self.limits.proximal_max);
+            q.distal[k] = (q.distal[k] + dd).min(self.limits.distal_max);
+        }
+        q
     }
 
     /// True when every object above the rim moves slower than `held_speed`.
@@ -909,7 +957,8 @@ impl GraspWorld {
         let goal = self.hand_pose.translation + Vector::new(0.0, 0.0, self.cfg.motion.lift_height);
         let m = &self.cfg.motion;
         let (speed, hold) = (m.lift_speed, m.hold_time);
-        let steps = self.move_palm(goal, speed, hold);
+        let squeeze = self.cfg.motion.squeeze_while_lifting;
+        let steps = self.move_palm(goal, speed, hold, squeeze);
         self.phase = Phase::Lifted;
         self.update_sensors();
         let counts = self.counts();
@@ -939,7 +988,7 @@ impl GraspWorld {
         let hold = self.cfg.motion.release_time;
         let speed = self.cfg.motion.lift_speed;
         let here = self.hand_pose.translation;
-        steps += self.move_palm(here, speed, hold);
+        steps += self.move_palm(here, speed, hold, false);
         steps
     }
 
@@ -951,10 +1000,11 @@ impl GraspWorld {
         let rim = self.source.height;
         let mut goal = self.hand_pose.translation;
         goal.z = goal.z.max(rim + 0.2);
-        let up = self.move_palm(goal, self.cfg.motion.lift_speed, 0.0);
+        let squeeze = self.cfg.motion.squeeze_while_lifting;
+        let up = self.move_palm(goal, self.cfg.motion.lift_speed, 0.0, squeeze);
         let d = self.destination.centre;
         let goal = Vector::new(d[0], d[1], goal.z);
-        let carry = self.move_palm(goal, self.cfg.motion.lift_speed, 0.0);
+        let carry = self.move_palm(goal, self.cfg.motion.lift_speed, 0.0, squeeze);
         let open = self.open_and_wait();
         self.phase = Phase::Parked;
         self.hand_pose = self.park_pose(self.source.centre);

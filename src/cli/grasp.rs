@@ -1,0 +1,141 @@
+//! `mogt grasp [--spread DEG --f12 DEG --f3 DEG] [--objects N] [--trials K] [--seed S]
+//! [--domain sim|real] [--render PNG]`: K close-to-stop-and-lift trials from one pre-grasp,
+//! printed as JSON (per trial: count lifted, spilled, final joints, peak taxel force; and the
+//! outcome histogram).
+
+use anyhow::Context as _;
+use mogt_envs::world::{Domain, GraspWorld, PreGrasp, SceneConfig, run_close_lift_trial};
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Arguments of `mogt grasp`.
+#[derive(Debug, clap::Args)]
+pub struct GraspArgs {
+    /// Spread of F1/F2, degrees (0-180).
+    #[arg(long, default_value_t = 0.0)]
+    pub spread: f32,
+    /// Proximal angle of F1 and F2, degrees (0-140).
+    #[arg(long, default_value_t = 55.0)]
+    pub f12: f32,
+    /// Proximal angle of F3, degrees (0-140).
+    #[arg(long, default_value_t = 75.0)]
+    pub f3: f32,
+    /// Number of objects in the pile.
+    #[arg(long, default_value_t = 30)]
+    pub objects: usize,
+    /// Number of trials.
+    #[arg(long, default_value_t = 10)]
+    pub trials: u64,
+    /// Root seed (world and trial seeds derive from it).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Domain: sim or real (the perturbed stand-in for the real system).
+    #[arg(long, default_value = "sim")]
+    pub domain: String,
+    /// Write a PNG of the scene after the last trial's lift.
+    #[arg(long)]
+    pub render: Option<PathBuf>,
+}
+
+/// One trial in the JSON output.
+#[derive(Debug, Serialize)]
+pub struct TrialJson {
+    /// Trial index.
+    pub trial: u64,
+    /// Objects held after the lift.
+    pub lifted: usize,
+    /// Objects outside both bins after the lift.
+    pub spilled: usize,
+    /// Final joints [spread, proximal F1..F3, distal F1..F3], degrees.
+    pub final_joints_deg: [f32; 7],
+    /// Largest taxel force at the end of the close, N.
+    pub peak_taxel_force: f32,
+}
+
+/// The JSON printed by `mogt grasp`.
+#[derive(Debug, Serialize)]
+pub struct GraspReport {
+    /// Pre-grasp used [spread, f12, f3], degrees.
+    pub pregrasp_deg: [f32; 3],
+    /// Objects in the pile.
+    pub objects: usize,
+    /// Number of trials.
+    pub trials: u64,
+    /// Root seed.
+    pub seed: u64,
+    /// Domain name.
+    pub domain: String,
+    /// Per-trial outcomes.
+    pub results: Vec<TrialJson>,
+    /// histogram[i] = number of trials that lifted i objects (i = 0..=max lifted).
+    pub histogram: Vec<u64>,
+    /// Mean count lifted.
+    pub mean_lifted: f64,
+}
+
+fn check_deg(name: &str, v: f32, max: f32) -> anyhow::Result<()> {
+    if !(v.is_finite() && (0.0..=max).contains(&v)) {
+        anyhow::bail!("--{name} must be a number of degrees in [0, {max}], got {v}");
+    }
+    Ok(())
+}
+
+/// Runs the trials and builds the report (no printing).
+pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
+    check_deg("spread", args.spread, 180.0)?;
+    check_deg("f12", args.f12, 140.0)?;
+    check_deg("f3", args.f3, 140.0)?;
+    if args.trials == 0 {
+        anyhow::bail!("--trials must be at least 1");
+    }
+    let domain: Domain = args
+        .domain
+        .parse()
+        .with_context(|| "--domain must be sim or real".to_string())?;
+    let mut cfg = SceneConfig::default();
+    cfg.pile.count = args.objects;
+    cfg.domain = domain;
+    let mut world =
+        GraspWorld::new(cfg, args.seed).context("building the grasp world (--objects?)")?;
+    let pg = PreGrasp::from_degrees(args.spread, args.f12, args.f3);
+    let mut results = Vec::with_capacity(args.trials as usize);
+    for t in 0..args.trials {
+        let pile_seed = mogt_mdp::seed::substream(args.seed, t);
+        let o = run_close_lift_trial(&mut world, &pg, pile_seed, 60)?;
+        results.push(TrialJson {
+            trial: t,
+            lifted: o.lifted,
+            spilled: o.spilled,
+            final_joints_deg: o.final_joints.map(f32::to_degrees),
+            peak_taxel_force: o.peak_taxel,
+        });
+    }
+    if let Some(path) = &args.render {
+        world
+            .write_png(path, 640, 480)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    let max = results.iter().map(|r| r.lifted).max().unwrap_or(0);
+    let mut histogram = vec![0u64; max + 1];
+    for r in &results {
+        histogram[r.lifted] += 1;
+    }
+    let mean_lifted = results.iter().map(|r| r.lifted as f64).sum::<f64>() / results.len() as f64;
+    Ok(GraspReport {
+        pregrasp_deg: [args.spread, args.f12, args.f3],
+        objects: args.objects,
+        trials: args.trials,
+        seed: args.seed,
+        domain: args.domain.clone(),
+        results,
+        histogram,
+        mean_lifted,
+    })
+}
+
+/// Runs `mogt grasp`.
+pub fn run(args: &GraspArgs) -> anyhow::Result<()> {
+    let r = report(args)?;
+    println!("{}", serde_json::to_string_pretty(&r)?);
+    Ok(())
+}
