@@ -2,6 +2,7 @@
 use clap::{Parser, Subcommand};
 
 pub mod evaluate;
+pub mod grasp;
 pub mod run;
 pub mod select;
 pub mod solve;
@@ -29,6 +30,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Select CPPG (1, 2, 3), BEPG, MCPG and their synergies from a sweep (grasps.json).
     Select(select::SelectArgs),
+    /// Close-to-stop-and-lift grasp trials from one pre-grasp in the physics world (JSON).
+    Grasp(grasp::GraspArgs),
 }
 
 /// Runs a parsed command line.
@@ -39,5 +42,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Select(args) => select::run(&args),
+        Command::Grasp(args) => grasp::run(&args),
     }
 }

@@ -339,7 +339,10 @@ mod tests {
 
     #[test]
     fn distal_offset_and_coupling() {
-        let spec = HandSpec::default();
+        let spec = HandSpec {
+            distal_offset_deg: 42.0,
+            ..HandSpec::default()
+        };
         let pg = PreGrasp::from_degrees(0.0, 60.0, 30.0);
         let q = HandConfig::from_pregrasp(&pg);
         assert!((q.distal[0] - 20f32.to_radians()).abs() < 1e-6);
