@@ -1,6 +1,9 @@
 //! Solve time of the MOGT model with 4 actions and q = 5, for n = 10, 1e3 and 1e6, per solver.
 //! `cargo bench --bench solve` (figures in benchmarks/RESULTS.md).
 
+// criterion_group! generates an undocumented public function.
+#![allow(missing_docs)]
+
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use mogt_mdp::{MogtMdp, SolveOptions, SolverKind, solve};
 use std::hint::black_box;

@@ -1,4 +1,5 @@
 //! `mogt solve` / `mogt evaluate` through the built binary: the CLI contract of issue 2.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

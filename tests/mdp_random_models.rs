@@ -5,6 +5,7 @@
 //! expanded into dense matrices straight from the rules and solved by Howard's policy
 //! iteration with Gaussian elimination.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 use mogt_mdp::seed::{rng_from_seed, substream};
 use rand::Rng as _;
 use serde_json::{Value, json};

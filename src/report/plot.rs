@@ -354,9 +354,7 @@ fn nice_step(raw: f64) -> f64 {
 fn fmt_tick(v: f64) -> String {
     if !v.is_finite() {
         "inf".into()
-    } else if v.fract() == 0.0 && v.abs() < 1e9 {
-        format!("{v:.0}")
-    } else if v.abs() >= 100.0 {
+    } else if (v.fract() == 0.0 && v.abs() < 1e9) || v.abs() >= 100.0 {
         format!("{v:.0}")
     } else {
         format!("{v:.2}")
@@ -370,6 +368,7 @@ fn esc(s: &str) -> String {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
