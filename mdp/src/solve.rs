@@ -241,7 +241,9 @@ pub fn contraction_modulus<M: MdpView>(m: &M) -> f64 {
 /// (beta = [`contraction_modulus`]), so after a sweep that changed no value by more than delta,
 /// max_s |V(s) - V*(s)| <= beta / (1 - beta) * delta. It stops once that bound is <= the
 /// tolerance. When beta = 1 (discount 1) no such bound exists; it then stops when delta itself is
-/// <= the tolerance.
+/// <= the tolerance. beta is gathered during the first sweep, and the plain Bellman residual
+/// during every sweep: when the last sweep changed nothing it is the result's exact residual,
+/// so no extra pass is needed.
 pub fn value_iteration<M: MdpView>(m: &M, opts: &SolveOptions) -> Result<Solution> {
     let n = m.num_states();
     let g = m.discount();
