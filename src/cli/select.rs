@@ -163,10 +163,10 @@ fn write_outputs(
         .iter()
         .map(|g| (g.name.to_uppercase(), &g.sfr_outcome))
         .collect();
-    plots::outcome_chart("SFR OUTCOMES OF THE SELECTED PRE-GRASPS", &all)
+    plots::outcome_chart("SFR OUTCOMES (LEGEND: MEAN HELD)", &all)
         .write(&plots.join("outcomes"))?;
     let t1 = [("BEPG".to_string(), &b), ("MCPG".to_string(), &m)];
-    plots::outcome_chart("TABLE I IN SIMULATION: BEPG VS MCPG", &t1)
+    plots::outcome_chart("TABLE I IN SIMULATION (LEGEND: MEAN HELD)", &t1)
         .write(&plots.join("table1"))?;
     Ok(())
 }

@@ -189,7 +189,8 @@ pub fn elbow_chart(title: &str, curves: &ElbowCurves) -> Canvas {
     c
 }
 
-/// Outcome histograms (percent of trials holding 0, 1, ... objects), one series per grasp.
+/// Outcome histograms (percent of trials holding 0, 1, ... objects), one series per grasp; the
+/// legend gives each grasp's mean count held.
 #[must_use]
 pub fn outcome_chart(title: &str, grasps: &[(String, &GraspOutcome)]) -> BarChart {
     let len = grasps.iter().map(|(_, o)| o.probs.len()).max().unwrap_or(1);
@@ -200,7 +201,7 @@ pub fn outcome_chart(title: &str, grasps: &[(String, &GraspOutcome)]) -> BarChar
         series: grasps
             .iter()
             .map(|(n, o)| Series {
-                name: format!("{n} (mean {:.2})", o.mean),
+                name: format!("{n} {:.2}", o.mean),
                 values: (0..len)
                     .map(|i| 100.0 * o.probs.get(i).copied().unwrap_or(0.0))
                     .collect(),
