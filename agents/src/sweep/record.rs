@@ -208,3 +208,42 @@ mod tests {
         assert!(parse_csv("a,b\n", Path::new("t.csv")).is_err());
     }
 }
+
+#[cfg(test)]
+mod proptests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn any_record_round_trips(
+            id in 0u32..9000, trial in 0u32..1000, held in 0u32..40, spilled in 0u32..40,
+            steps in 0u32..100_000, ticks in 0u32..100_000, stalled in any::<bool>(),
+            pre in proptest::array::uniform3(0.0f64..180.0),
+            end in proptest::array::uniform7(0.0f64..180.0),
+            off in 16u64..u64::MAX / 2, len in 0u32..u32::MAX,
+        ) {
+            let r = TrialRecord {
+                pregrasp_id: id, trial, held, spilled, steps, ticks,
+                pregrasp_deg: pre.map(|v| round(v, 3)),
+                stop: if stalled { StopReason::Stalled } else { StopReason::Completed },
+                end_grasp_deg: end.map(|v| round(v, 6)),
+                trace_offset: off, trace_len: len,
+            };
+            let mut line = String::new();
+            r.write_csv(&mut line);
+            let text = format!("{HEADER}\n{line}");
+            let (back, n) = parse_csv(&text, Path::new("p.csv")).unwrap();
+            prop_assert_eq!(n, text.len());
+            let mut again = String::new();
+            back[0].write_csv(&mut again);
+            prop_assert_eq!(again, line);
+        }
+
+        #[test]
+        fn arbitrary_text_never_panics(text in "\\PC{0,300}") {
+            let _ = parse_csv(&text, Path::new("p.csv"));
+            let _ = parse_csv(&format!("{HEADER}\n{text}\n"), Path::new("p.csv"));
+        }
+    }
+}

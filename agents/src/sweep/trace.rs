@@ -220,3 +220,44 @@ mod tests {
         assert!(TraceScale::from_header(b"nope").is_err());
     }
 }
+
+#[cfg(test)]
+mod proptests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn arbitrary_blocks_decode_or_fail_cleanly(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+            let scale = TraceScale { taxel_full_scale: 10.0, strain_full_scale: 1.0 };
+            let _ = decode_block(&bytes, scale, [0.0; 7]);
+        }
+
+        #[test]
+        fn encoded_frames_decode_within_quantisation(
+            joints in proptest::array::uniform7(0.0f32..3.14),
+            strain in proptest::array::uniform3(-1.0f32..1.0),
+            taxels in proptest::collection::vec((0usize..96, 0.0f32..10.0), 0..20),
+        ) {
+            let scale = TraceScale { taxel_full_scale: 10.0, strain_full_scale: 1.0 };
+            let mut f = SensorFrame { joints, strain, ..SensorFrame::default() };
+            for (i, v) in taxels {
+                f.taxels[i] = v;
+            }
+            let mut e = TraceEncoder::new(scale);
+            e.clear();
+            e.push(&f);
+            let back = decode_block(e.block(), scale, [0.0; 7]).unwrap();
+            prop_assert_eq!(back.len(), 1);
+            for (a, b) in back[0].joints.iter().zip(&f.joints) {
+                prop_assert!((a - b).abs() < 5e-5);
+            }
+            for (a, b) in back[0].taxels.iter().zip(&f.taxels) {
+                prop_assert!((a - b).abs() < 2e-4);
+            }
+            for (a, b) in back[0].strain.iter().zip(&f.strain) {
+                prop_assert!((a - b).abs() < 5e-5);
+            }
+        }
+    }
+}
