@@ -55,7 +55,10 @@ impl Default for GraspStage {
                 trials: 2,
                 ..mogt_agents::sweep::SweepConfig::default()
             },
-            select: SelectConfig { eval_trials: 20, ..SelectConfig::default() },
+            select: SelectConfig {
+                eval_trials: 20,
+                ..SelectConfig::default()
+            },
             use_for_mdp: true,
         }
     }
@@ -66,7 +69,11 @@ impl Default for GraspStage {
 ///
 /// # Errors
 /// Sweep, selection or I/O failures.
-pub fn run_grasp_stage(stage: &GraspStage, out: &Path, n: u32) -> anyhow::Result<Vec<mogt_mdp::GraspAction>> {
+pub fn run_grasp_stage(
+    stage: &GraspStage,
+    out: &Path,
+    n: u32,
+) -> anyhow::Result<Vec<mogt_mdp::GraspAction>> {
     let sweep_dir = out.join("sweep");
     let runner = WorldRunner::of(&stage.sweep);
     let bar = indicatif::ProgressBar::new(0);
@@ -74,13 +81,22 @@ pub fn run_grasp_stage(stage: &GraspStage, out: &Path, n: u32) -> anyhow::Result
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let opts = mogt_agents::sweep::RunOptions { progress: Some(&progress), ..Default::default() };
+    let opts = mogt_agents::sweep::RunOptions {
+        progress: Some(&progress),
+        ..Default::default()
+    };
     let shard = mogt_agents::sweep::Shard::WHOLE;
     mogt_agents::sweep::run_sweep(&sweep_dir, &stage.sweep, shard, &runner, &opts)?;
     bar.finish_and_clear();
     let data = SweepData::load(&sweep_dir)?;
     let (types, report) = select(&data, &runner, &stage.select)?;
-    write_outputs(&out.join("grasps").join("grasps.json"), &types, &report, &data, n)?;
+    write_outputs(
+        &out.join("grasps").join("grasps.json"),
+        &types,
+        &report,
+        &data,
+        n,
+    )?;
     let model = model_json(&types, n);
     let mdp = mogt_mdp::MogtMdp::from_json_str(&model.to_string()).context("measured model")?;
     Ok(mdp.spec().actions.clone())
@@ -158,6 +174,29 @@ fn write_outputs(
             &plots::elbow_chart(&title, &e.curves),
         )?;
     }
+    let mut series = vec![crate::report::plot::Series {
+        name: "mean AGP".into(),
+        values: report.spread_mean_agp.clone(),
+        errors: None,
+    }];
+    for c in &report.cppg {
+        series.push(crate::report::plot::Series {
+            name: format!("mean {}", c.criterion.to_uppercase()),
+            values: c.spread_means.clone(),
+            errors: None,
+        });
+    }
+    crate::report::plot::BarChart {
+        title: "PER-SPREAD MEANS OVER THE SWEEP".into(),
+        y_label: "mean over the spread's pre-grasps".into(),
+        categories: report
+            .spreads_deg
+            .iter()
+            .map(|s| format!("{s:.0} deg"))
+            .collect(),
+        series,
+    }
+    .write(&plots.join("spreads"))?;
     let all: Vec<(String, &GraspOutcome)> = types
         .grasps
         .iter()
