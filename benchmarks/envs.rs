@@ -1,7 +1,7 @@
 //! Environment throughput (issue 5): steps/s of each env alone and in a `VecEnv` of
 //! N = 1, 2, 8, 32, 64, 128 on 1 and 2 threads (physics envs: smaller N); serial vs parallel
 //! stepping of large batches (where rayon starts to pay off); physics envs' step time next to
-//! the bare rapier step time (env-layer overhead). Figures and commands: benchmarks/RESULTS.md, "Environments".
+//! the same world calls made directly (env-layer overhead). Figures and commands: benchmarks/RESULTS.md, "Environments".
 //!
 //! Run: `cargo bench --bench envs` (add a filter, e.g. `-- transfer_model`, to run one group).
 
@@ -10,16 +10,19 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mogt_envs::api::Env;
 use mogt_envs::envs::{
     GraspConfig, GraspEnv, LiftConfig, LiftEnv, TransferConfig, TransferEnv, TransferModelConfig,
     TransferModelEnv,
 };
+use mogt_envs::grasp::trial::drive_routine;
+use mogt_envs::grasp::{GraspRoutine, GraspTypes, RoutineStep, from_hand_config, to_hand_config};
 use mogt_envs::vec_env::{Parallelism, SeedSpec};
 use mogt_envs::world::{GraspWorld, SceneConfig};
 use mogt_envs::{VecEnv, VecEnvConfig};
-use rapier3d::prelude::PhysicsWorld;
+use mogt_mdp::seed::rng_from_seed;
+use rand::RngCore;
 
 fn quick(c: &mut Criterion) -> &mut Criterion {
     c
@@ -114,23 +117,8 @@ fn break_even(c: &mut Criterion) {
     g.finish();
 }
 
-/// A copy of the world's rapier state (the sets are `Clone`; `PhysicsWorld` is not).
-fn clone_physics(src: &PhysicsWorld) -> PhysicsWorld {
-    let mut w = PhysicsWorld::new();
-    w.gravity = src.gravity;
-    w.integration_parameters = src.integration_parameters;
-    w.islands = src.islands.clone();
-    w.broad_phase = src.broad_phase.clone();
-    w.narrow_phase = src.narrow_phase.clone();
-    w.bodies = src.bodies.clone();
-    w.colliders = src.colliders.clone();
-    w.impulse_joints = src.impulse_joints.clone();
-    w.multibody_joints = src.multibody_joints.clone();
-    w
-}
-
 /// Physics-backed envs: steps/s alone and in vector envs (1 and 2 threads), and the env layer's
-/// overhead over the bare rapier steps each env step contains (same run).
+/// overhead over the same world calls made directly from the same state (same run).
 fn physics_envs(c: &mut Criterion) {
     let c = quick(c);
     let mut g = c.benchmark_group("physics_envs");
@@ -156,6 +144,7 @@ fn physics_envs(c: &mut Criterion) {
     }
     let per_action = (env.world().total_steps() - s0) as f64 / f64::from(probe_steps);
     eprintln!("transfer_v0: {per_action:.0} rapier steps per env step (mean of 8)");
+    env.reset(Some(1), None).expect("reset");
     g.bench_function("transfer_v0_step", |b| {
         let mut a = 0usize;
         b.iter(|| {
@@ -165,13 +154,37 @@ fn physics_envs(c: &mut Criterion) {
             }
         });
     });
-    // Bare rapier steps on a copy of a mid-grasp state (hand pressed into the pile).
+    // The same MOGT actions made directly on a GraspWorld (approach, synergy, lift, carry or
+    // drop back): the env layer's overhead is transfer_v0_step / world_action - 1.
+    let types = GraspTypes::default();
+    let ready: Vec<_> = types
+        .grasps
+        .iter()
+        .map(|g| (g.pre_grasp().to_world(), g.synergy().expect("synergy")))
+        .collect();
+    // Same world and pile as the env's `reset(Some(1))`, same action sequence.
     let mut w = GraspWorld::new(SceneConfig::default(), 0).expect("world");
-    w.reset(5).expect("reset");
-    let pre = mogt_envs::world::PreGrasp::from_degrees(60.0, 45.0, 45.0);
-    w.approach(&pre, None).expect("approach");
-    let mut bare = clone_physics(w.physics());
-    g.bench_function("bare_rapier_step_30_balls", |b| b.iter(|| bare.step()));
+    w.reset(rng_from_seed(1).next_u64()).expect("reset");
+    g.bench_function("world_action_direct", |b| {
+        let mut a = 0usize;
+        b.iter(|| {
+            a = (a + 1) % 5;
+            let (pre, syn) = &ready[a];
+            w.approach(pre, None).expect("approach");
+            let mut syn = syn.clone();
+            drive_routine(&mut w, &mut syn, &mut |_| {}).expect("synergy");
+            let k = w.lift().expect("lift").in_hand;
+            let t = w.counts().destination;
+            if t + k > 10 {
+                w.drop_back().expect("drop");
+            } else {
+                w.carry_and_release().expect("carry");
+            }
+            if w.counts().destination >= 10 || w.counts().source < 10 {
+                w.reset(a as u64).expect("reset");
+            }
+        });
+    });
 
     // Lift-v0 (one tick per step) alone, and its bare ticks.
     let mut lift = LiftEnv::new(LiftConfig {
@@ -188,6 +201,39 @@ fn physics_envs(c: &mut Criterion) {
         "lift_v0: {:.1} rapier steps per env step (mean of 20)",
         (lift.world().total_steps() - s0) as f64 / 20.0
     );
+    lift.reset(Some(1), None).expect("reset");
+    // The same ticks made directly on a GraspWorld (synergy waypoint -> command_joints; re-open
+    // every 31 ticks): the env layer's overhead is lift_v0_step / world_tick_direct - 1.
+    // Same world, pile and approach as the env's `reset(Some(1))`, so both follow the same
+    // trajectory (continue x30, re-open).
+    let mut w2 = GraspWorld::new(SceneConfig::default(), 0).expect("world");
+    w2.reset(rng_from_seed(1).next_u64()).expect("reset");
+    let cppg2 = types.get("cppg2").expect("cppg2");
+    let pre2 = cppg2.pre_grasp().to_world();
+    let syn2 = cppg2.synergy().expect("synergy");
+    w2.approach(&pre2, None).expect("approach");
+    g.bench_function("world_tick_direct", |b| {
+        let mut syn = syn2.clone();
+        let mut progressed = [true; 3];
+        let mut t = 0u32;
+        b.iter(|| {
+            t += 1;
+            if t % 31 == 0 {
+                w2.reopen().expect("reopen");
+                syn = syn2.clone();
+                progressed = [true; 3];
+                return;
+            }
+            let measured = from_hand_config(&w2.hand_config());
+            let q = match syn.next_step(&measured, progressed) {
+                RoutineStep::Command(q) => q,
+                _ => measured,
+            };
+            let r = w2.command_joints(&to_hand_config(&q)).expect("tick");
+            progressed = r.progress.map(|m| m > 1e-4);
+            black_box(w2.sensors().features());
+        });
+    });
     g.bench_function("lift_v0_step", |b| {
         let mut t = 0u32;
         b.iter(|| {

@@ -123,14 +123,21 @@ impl LoadedModel {
     }
 }
 
+/// What a step never touches, kept out of line so the per-env state of a vector env stays
+/// about one cache line (the config and spaces are ~250 bytes).
+#[derive(Debug)]
+struct Cold {
+    cfg: TransferModelConfig,
+    obs_space: Space,
+    act_space: Space,
+}
+
 /// The model-backed transfer env (`mogt/TransferModel-v0`).
 #[derive(Clone, Debug)]
 pub struct TransferModelEnv {
-    cfg: TransferModelConfig,
     model: Arc<CompiledModel>,
+    cold: Arc<Cold>,
     max_steps: u32,
-    obs_space: Space,
-    act_space: Space,
     rng: Rng,
     t: u32,
     m: u32,
@@ -187,11 +194,13 @@ impl TransferModelEnv {
         )?);
         let act_space = Space::Discrete(Discrete::new(model.num_actions() as u64)?);
         Ok(Self {
-            cfg,
             model,
+            cold: Arc::new(Cold {
+                cfg,
+                obs_space,
+                act_space,
+            }),
             max_steps,
-            obs_space,
-            act_space,
             rng: rng_from_seed(0),
             t: 0,
             m: 0,
@@ -353,11 +362,11 @@ impl Env for TransferModelEnv {
     }
 
     fn observation_space(&self) -> &Space {
-        &self.obs_space
+        &self.cold.obs_space
     }
 
     fn action_space(&self) -> &Space {
-        &self.act_space
+        &self.cold.act_space
     }
 
     #[inline]
@@ -399,7 +408,7 @@ impl Env for TransferModelEnv {
     }
 
     fn config_json(&self) -> serde_json::Value {
-        serde_json::to_value(&self.cfg).unwrap_or(serde_json::Value::Null)
+        serde_json::to_value(&self.cold.cfg).unwrap_or(serde_json::Value::Null)
     }
 }
 
