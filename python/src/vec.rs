@@ -1,10 +1,13 @@
 //! `_mogt.VecEnv`: a Rust `DynVecEnv` writing straight into numpy arrays this object owns.
 //!
-//! Three flat numpy arrays hold every output (f32: obs and final obs; f64: rewards, info values,
-//! final info values; bool: terminated, truncated, info masks, final mask, final info masks).
-//! The Python side takes views of them once; a step borrows each array once (three checked
-//! borrows plus one for the actions), releases the GIL and lets the Rust vector env write its
-//! results in place: no allocation and no Python object per step.
+//! One flat uint8 numpy array holds every output, in three regions: f64 (rewards, info values,
+//! final info values), f32 (obs, final obs) and bool (terminated, truncated, info masks, final
+//! mask, final info masks). The Python side takes typed views of the regions once. A step makes
+//! one checked borrow of it (plus one for the actions), casts the number regions with bytemuck
+//! (no copy), releases the GIL and lets the Rust vector env write its results in place. The bool
+//! flags go through a Rust-side `bool` scratch buffer copied into the bool region (a few hundred
+//! bytes), since bytes cannot be borrowed as `bool` without `unsafe`. No allocation and no
+//! Python object per step.
 use std::sync::Mutex;
 
 use mogt_envs::api::registry;
@@ -12,6 +15,11 @@ use mogt_envs::vec_env::{
     AutoresetMode, BatchMut, DynVecEnv, FinalMut, InfoMut, Parallelism, SeedSpec, VecEnvConfig,
 };
 use numpy::{PyArray1, PyArrayMethods, PyReadwriteArray1};
+
+/// Byte lengths of the three regions of the output buffer for `n` envs, `d` obs, `k` info keys.
+fn region_lens(n: usize, d: usize, k: usize) -> (usize, usize, usize) {
+    (8 * (n + 2 * n * k), 4 * (2 * n * d), 3 * n + 2 * n * k)
+}
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
@@ -39,6 +47,12 @@ fn borrow_err(e: numpy::BorrowError) -> PyErr {
     ))
 }
 
+fn cast_err(e: bytemuck::PodCastError) -> PyErr {
+    MogtError::new_err(format!(
+        "an output buffer of the vector env is misaligned: {e:?}"
+    ))
+}
+
 fn slice_err(e: numpy::AsSliceError) -> PyErr {
     MogtError::new_err(format!(
         "an output buffer of the vector env is not contiguous: {e}"
@@ -58,12 +72,12 @@ pub struct PyVecEnv {
     detach: bool,
     /// Stepping is serial (built in, or switched for, a forked child).
     serial: bool,
-    /// `[obs N*D | final_obs N*D]`.
-    f32s: Py<PyArray1<f32>>,
-    /// `[rewards N | info N*K | final_info N*K]`.
-    f64s: Py<PyArray1<f64>>,
-    /// `[terminated N | truncated N | info_present N*K | has_final N | final_present N*K]`.
-    bools: Py<PyArray1<bool>>,
+    /// `f64 [rewards N | info N*K | final_info N*K]`, then `f32 [obs N*D | final_obs N*D]`,
+    /// then `bool [terminated N | truncated N | info_present N*K | has_final N |
+    /// final_present N*K]`, as bytes.
+    bytes: Py<PyArray1<u8>>,
+    /// Where the Rust env writes the bool region (copied into `bytes` after each call).
+    flags: Vec<bool>,
 }
 
 /// The `BatchMut` over the three flat buffers.
@@ -117,18 +131,21 @@ impl PyVecEnv {
         py: Python<'py>,
         f: impl FnOnce(&mut Box<dyn DynVecEnv>, BatchMut<'_>) -> R + Send,
     ) -> PyResult<R> {
-        let mut f32s: PyReadwriteArray1<'py, f32> =
-            self.f32s.bind(py).try_readwrite().map_err(borrow_err)?;
-        let mut f64s: PyReadwriteArray1<'py, f64> =
-            self.f64s.bind(py).try_readwrite().map_err(borrow_err)?;
-        let mut bools: PyReadwriteArray1<'py, bool> =
-            self.bools.bind(py).try_readwrite().map_err(borrow_err)?;
+        let mut bytes: PyReadwriteArray1<'py, u8> =
+            self.bytes.bind(py).try_readwrite().map_err(borrow_err)?;
         let (n, d, k, same, detach) = (self.n, self.d, self.k, self.same_step, self.detach);
-        let a = f32s.as_slice_mut().map_err(slice_err)?;
-        let b = f64s.as_slice_mut().map_err(slice_err)?;
-        let c = bools.as_slice_mut().map_err(slice_err)?;
+        let (l64, l32, _) = region_lens(n, d, k);
+        let all = bytes.as_slice_mut().map_err(slice_err)?;
+        let (b64, rest) = all.split_at_mut(l64);
+        let (b32, region) = rest.split_at_mut(l32);
+        let a: &mut [f32] = bytemuck::try_cast_slice_mut(b32).map_err(cast_err)?;
+        let b: &mut [f64] = bytemuck::try_cast_slice_mut(b64).map_err(cast_err)?;
+        let c = &mut self.flags;
         let forked = in_forked_child() && !self.serial;
-        let env = self.env();
+        let env = match self.inner.get_mut() {
+            Ok(e) => e,
+            Err(p) => p.into_inner(),
+        };
         if forked {
             // Built before a fork: rayon's pool died with the parent's threads.
             env.set_parallelism(Parallelism::Serial);
@@ -139,6 +156,10 @@ impl PyVecEnv {
         } else {
             f(env, out)
         };
+        // The bool region mirrors the flags (written whole, so it never drifts from them).
+        for (dst, &src) in region.iter_mut().zip(self.flags.iter()) {
+            *dst = u8::from(src);
+        }
         self.serial |= forked;
         Ok(r)
     }
@@ -182,9 +203,11 @@ impl PyVecEnv {
             same_step: autoreset == AutoresetMode::SameStep,
             detach,
             serial,
-            f32s: PyArray1::zeros(py, 2 * n * d, false).unbind(),
-            f64s: PyArray1::zeros(py, n + 2 * n * k, false).unbind(),
-            bools: PyArray1::from_vec(py, vec![false; 3 * n + 2 * n * k]).unbind(),
+            bytes: {
+                let (l64, l32, lb) = region_lens(n, d, k);
+                PyArray1::zeros(py, l64 + l32 + lb, false).unbind()
+            },
+            flags: vec![false; 3 * n + 2 * n * k],
         })
     }
 
@@ -222,17 +245,18 @@ impl PyVecEnv {
         self.env().env_config_json().to_string()
     }
 
-    /// The three flat output buffers `(f32s, f64s, bools)` and `(N, D, K, info_keys)`; the
-    /// Python side slices its views from them once.
+    /// The output buffer (uint8), the byte lengths of its f64, f32 and bool regions, and
+    /// `(N, D, K, info_keys)`; the Python side takes typed views of the regions once.
     fn raw_buffers<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let keys = PyList::new(py, self.env().info_keys())?;
+        let (l64, l32, lb) = region_lens(self.n, self.d, self.k);
         let dims = (self.n, self.d, self.k, keys).into_pyobject(py)?;
+        let lens = (l64, l32, lb).into_pyobject(py)?;
         PyTuple::new(
             py,
             [
-                self.f32s.bind(py).clone().into_any(),
-                self.f64s.bind(py).clone().into_any(),
-                self.bools.bind(py).clone().into_any(),
+                self.bytes.bind(py).clone().into_any(),
+                lens.into_any(),
                 dims.into_any(),
             ],
         )

@@ -18,6 +18,9 @@ from conftest import ALL_IDS, MODEL_ID, assert_same, sample_actions, make_kwargs
 ADVICE = [
     # Box action spaces outside [-1, 1]: a recommendation for agents, not an API rule.
     r".*symmetric and normalized.*",
+    # Unbounded sensor features (Grasp-v0 / Lift-v0): infinite Box bounds are valid; Gymnasium
+    # only suggests finite ones.
+    r".*Box observation space (minimum|maximum) value is -?infinity.*",
 ]
 
 

@@ -62,12 +62,7 @@ class VecEnv:
     def config_json(self) -> str: ...
     def raw_buffers(
         self,
-    ) -> tuple[
-        npt.NDArray[np.float32],
-        npt.NDArray[np.float64],
-        npt.NDArray[np.bool_],
-        tuple[int, int, int, list[str]],
-    ]: ...
+    ) -> tuple[npt.NDArray[np.uint8], tuple[int, int, int], tuple[int, int, int, list[str]]]: ...
     def reset(
         self,
         seeds: list[int | None] | None = None,

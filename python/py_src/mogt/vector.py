@@ -159,7 +159,10 @@ class MogtVectorEnv(VectorEnv):
 
     def _views(self) -> None:
         """Slices the views the Python API returns out of the Rust-owned flat buffers (once)."""
-        f32s, f64s, bools, (n, d, k, keys) = self._vec.raw_buffers()
+        raw, (l64, l32, _), (n, d, k, keys) = self._vec.raw_buffers()
+        f64s = raw[:l64].view(np.float64)
+        f32s = raw[l64 : l64 + l32].view(np.float32)
+        bools = raw[l64 + l32 :].view(np.bool_)
         nd, nk = n * d, n * k
         self._obs_flat = f32s[:nd].reshape(n, d)
         self._obs = self._unflatten.batch(self._obs_flat)
