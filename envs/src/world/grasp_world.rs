@@ -5,7 +5,8 @@ use rapier3d::prelude::*;
 
 use super::config::{Domain, SceneConfig};
 use super::hand::{
-    HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, PreGrasp, forward_kinematics,
+    HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, PreGrasp, finger_poses,
+    forward_kinematics,
 };
 use super::scene::{self, BinBox, HandBodies};
 use super::sensors::{NUM_TAXELS, SensorFrame, TAXELS_PER_PAD, palm_cell_index};
@@ -511,10 +512,10 @@ impl GraspWorld {
     /// Lowest world z of finger `k`'s links (box corners at the link ends) for `q`.
     fn finger_lowest_z(&self, q: &HandConfig, k: usize) -> f32 {
         let spec = &self.cfg.hand;
-        let p = forward_kinematics(spec, q);
+        let (prox, dist) = finger_poses(spec, q, k);
         let t = spec.finger_thickness;
         let mut low = f32::INFINITY;
-        for (pose, len) in [(p.proximal[k], spec.a2), (p.distal[k], spec.a3)] {
+        for (pose, len) in [(prox, spec.a2), (dist, spec.a3)] {
             for (y, z) in [(0.0, 0.0), (0.0, len), (-t, len), (-t, 0.0)] {
                 let w = self
                     .hand_pose

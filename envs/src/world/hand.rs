@@ -200,17 +200,25 @@ pub fn knuckle_pose(spec: &HandSpec, k: usize, spread: f32) -> Pose {
     Pose::from_parts(pivot, rot)
 }
 
+/// Proximal and distal link frames of finger `k` (0..3) for `q` (hand frame H).
+pub fn finger_poses(spec: &HandSpec, q: &HandConfig, k: usize) -> (Pose, Pose) {
+    let k = k.min(NUM_FINGERS - 1);
+    let offset = spec.distal_offset_deg.to_radians();
+    let (joint, close) = finger_base(spec, k, q.spread);
+    let p = link_frame(joint, close, q.proximal[k]);
+    let tip = joint + p.rotation * Vector::new(0.0, 0.0, spec.a2);
+    (
+        p,
+        link_frame(tip, close, q.proximal[k] + q.distal[k] + offset),
+    )
+}
+
 /// Forward kinematics of all links for `q` (hand frame H).
 pub fn forward_kinematics(spec: &HandSpec, q: &HandConfig) -> HandPoses {
-    let offset = spec.distal_offset_deg.to_radians();
     let mut proximal = [Pose::IDENTITY; 3];
     let mut distal = [Pose::IDENTITY; 3];
     for k in 0..NUM_FINGERS {
-        let (joint, close) = finger_base(spec, k, q.spread);
-        let p = link_frame(joint, close, q.proximal[k]);
-        let tip = joint + p.rotation * Vector::new(0.0, 0.0, spec.a2);
-        proximal[k] = p;
-        distal[k] = link_frame(tip, close, q.proximal[k] + q.distal[k] + offset);
+        (proximal[k], distal[k]) = finger_poses(spec, q, k);
     }
     HandPoses {
         knuckle: [

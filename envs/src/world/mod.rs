@@ -19,7 +19,7 @@ pub use grasp_world::{
     TickReport,
 };
 pub use hand::{
-    HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, NUM_JOINTS, PreGrasp,
+    HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, NUM_JOINTS, PreGrasp, finger_poses,
     forward_kinematics, grasp_surface_points,
 };
 pub use sensors::{FEATURE_LEN, FINGER_GRID, NUM_TAXELS, PALM_GRID, SensorFrame};
