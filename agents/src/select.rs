@@ -183,6 +183,52 @@ pub struct SelectionReport {
     pub mcpg: McpgChoice,
     /// End-grasp selections, one per grasp type.
     pub end_grasps: Vec<EndGraspChoice>,
+    /// Each CPPG(k) against every pre-grasp evaluated anywhere in the selection (all targets'
+    /// centroids, BEPG's, MCPG): its P(k) and the best P(k) seen.
+    pub cppg_cross_check: Vec<CrossCheck>,
+}
+
+/// A CPPG's P(k) next to the best P(k) of every evaluated pre-grasp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CrossCheck {
+    /// The target k.
+    pub target: u32,
+    /// The CPPG's P(k).
+    pub cppg_p: f64,
+    /// The best P(k) over all evaluated pre-grasps.
+    pub best_p: f64,
+    /// Where the best was measured (`<selection>:<candidate index>` or `mcpg`).
+    pub best_at: String,
+}
+
+fn cross_check(
+    cppg: &[PreGraspChoice],
+    bepg: &PreGraspChoice,
+    mcpg: &McpgChoice,
+    targets: &[u32],
+) -> Vec<CrossCheck> {
+    targets
+        .iter()
+        .zip(cppg)
+        .map(|(&k, c)| {
+            let mut best = (prob(&mcpg.outcome, k as usize), "mcpg".to_string());
+            for sel in cppg.iter().chain(std::iter::once(bepg)) {
+                for (i, cand) in sel.candidates.iter().enumerate() {
+                    let p = prob(&cand.outcome, k as usize);
+                    if p > best.0 {
+                        best = (p, format!("{}:{i}", sel.name));
+                    }
+                }
+            }
+            let cppg_p = prob(&c.candidates[c.chosen].outcome, k as usize);
+            CrossCheck {
+                target: k,
+                cppg_p,
+                best_p: best.0,
+                best_at: best.1,
+            }
+        })
+        .collect()
 }
 
 fn deg(p: &PreGrasp) -> PreGraspDeg {
@@ -451,7 +497,9 @@ pub fn select<R: TrialRunner>(
         grasps,
     };
     types.validate()?;
+    let cppg_cross_check = cross_check(&cppg, &bepg, &mcpg, &cfg.targets);
     let report = SelectionReport {
+        cppg_cross_check,
         config: cfg.clone(),
         spreads_deg: data.set.spreads_deg().to_vec(),
         spread_mean_agp,
