@@ -50,41 +50,54 @@ def _time_loop(step, actions: list, steps: int) -> float:
     return time.perf_counter() - start
 
 
-def _best(step, actions: list, seconds: float, repeats: int) -> tuple[float, int]:
-    """Best seconds-per-call over `repeats` loops sized to last about `seconds` each."""
-    probe = _time_loop(step, actions, 50) / 50
-    steps = _steps_for(seconds, probe)
-    best = min(_time_loop(step, actions, steps) for _ in range(repeats))
-    return best / steps, steps
-
-
 def _ring(space: gym.Space, seed: int) -> list:
     space.seed(seed)
     return [space.sample() for _ in range(RING)]
 
 
-def bench_mogt(n: int, seconds: float, repeats: int, env_id: str = MODEL_ID, **cfg) -> float:
-    venv = gym.make_vec(env_id, num_envs=n, **cfg)
+class _Loop:
+    """One timed variant: a step function and its ring of action batches."""
+
+    def __init__(self, step, actions: list, steps: int, prepare=None) -> None:
+        self.step, self.actions, self.steps, self.prepare = step, actions, steps, prepare
+        self.best = float("inf")
+
+    def run(self) -> None:
+        if self.prepare is not None:
+            self.prepare()  # untimed, as the Rust loop's reset
+        self.best = min(self.best, _time_loop(self.step, self.actions, self.steps) / self.steps)
+
+
+def _sized(step, actions: list, seconds: float) -> int:
+    probe = _time_loop(step, actions, 50) / 50
+    return _steps_for(seconds, probe)
+
+
+def mogt_loop(n: int, seconds: float, env_id: str = MODEL_ID, mode: str | None = None) -> _Loop:
+    if mode == "sync":
+        venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync")
+    else:
+        venv = gym.make_vec(env_id, num_envs=n)
     venv.reset(seed=0)
-    per_call, _ = _best(venv.step, _ring(venv.action_space, 1), seconds, repeats)
-    return per_call
+    ring = _ring(venv.action_space, 1)
+    return _Loop(venv.step, ring, _sized(venv.step, ring, seconds), lambda: venv.reset(seed=0))
 
 
-def bench_sync(n: int, seconds: float, repeats: int) -> float:
-    venv = gym.make_vec(MODEL_ID, num_envs=n, vectorization_mode="sync")
-    venv.reset(seed=0)
-    per_call, _ = _best(venv.step, _ring(venv.action_space, 1), seconds, repeats)
-    return per_call
+class _RustLoop(_Loop):
+    """The same vector env stepped by `_mogt.bench_rust_vec_step` (no Python in the loop): same
+    seeds (reset(seed=0) before each loop), same ring of action batches, same step count."""
+
+    def __init__(self, n: int, python: _Loop, env_id: str = MODEL_ID) -> None:
+        self.env_id, self.n = env_id, n
+        self.flat = np.concatenate([np.asarray(a) for a in python.actions], axis=0)
+        super().__init__(None, python.actions, python.steps)
+
+    def run(self) -> None:
+        t = _mogt.bench_rust_vec_step(self.env_id, None, self.n, self.steps, 0, self.flat)
+        self.best = min(self.best, t / self.steps)
 
 
-def bench_rust(n: int, seconds: float, repeats: int, env_id: str = MODEL_ID, **cfg) -> float:
-    cfg_json = json.dumps(cfg) if cfg else None
-    probe = _mogt.bench_rust_vec_step(env_id, cfg_json, n, 50) / 50
-    steps = _steps_for(seconds, probe)
-    return min(_mogt.bench_rust_vec_step(env_id, cfg_json, n, steps) for _ in range(repeats)) / steps
-
-
-def bench_envpool(n: int, seconds: float, repeats: int) -> float | None:
+def envpool_loop(n: int, seconds: float) -> _Loop | None:
     try:
         import envpool  # type: ignore[import-not-found]
     except ImportError:
@@ -93,11 +106,31 @@ def bench_envpool(n: int, seconds: float, repeats: int) -> float | None:
         warnings.simplefilter("ignore")
         env = envpool.make("CartPole-v1", env_type="gymnasium", num_envs=n, batch_size=n, seed=0)
         env.reset()
-        rng = np.random.default_rng(1)
-        actions = [rng.integers(0, 2, size=n).astype(np.int32) for _ in range(RING)]
-        per_call, _ = _best(env.step, actions, seconds, repeats)
-    env.close()
-    return per_call
+    rng = np.random.default_rng(1)
+    actions = [rng.integers(0, 2, size=n).astype(np.int32) for _ in range(RING)]
+    return _Loop(env.step, actions, _sized(env.step, actions, seconds))
+
+
+def measure(n: int, seconds: float, repeats: int) -> dict:
+    """Best seconds per call of each variant; the variants take turns in every round, so a load
+    change on the (shared) machine hits all of them alike."""
+    mogt_l = mogt_loop(n, seconds)
+    loops = {
+        "mogt": mogt_l,
+        "rust": _RustLoop(n, mogt_l),
+        "sync": mogt_loop(n, seconds / 4, mode="sync"),
+        "envpool": envpool_loop(n, seconds),
+    }
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for _ in range(repeats):
+            for loop in loops.values():
+                if loop is not None:
+                    loop.run()
+    return {
+        "num_envs": n,
+        **{f"{k}_s_per_call": (v.best if v is not None else None) for k, v in loops.items()},
+    }
 
 
 def _fmt_rate(per_call: float | None, n: int) -> str:
@@ -108,8 +141,8 @@ def _fmt_rate(per_call: float | None, n: int) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=0.5, help="length of one timed loop (s)")
-    ap.add_argument("--repeats", type=int, default=3, help="timed loops per figure (best kept)")
+    ap.add_argument("--seconds", type=float, default=0.3, help="length of one timed loop (s)")
+    ap.add_argument("--repeats", type=int, default=5, help="rounds per figure (best kept)")
     ap.add_argument("--sizes", type=int, nargs="*", default=list(SIZES))
     ap.add_argument("--physics", action="store_true", help="also time mogt/Transfer-v0")
     ap.add_argument("--physics-steps", type=int, default=20, help="steps per Transfer-v0 loop")
@@ -118,14 +151,7 @@ def main() -> int:
 
     rows = []
     for n in args.sizes:
-        row = {
-            "num_envs": n,
-            "mogt_s_per_call": bench_mogt(n, args.seconds, args.repeats),
-            "rust_s_per_call": bench_rust(n, args.seconds, args.repeats),
-            "sync_s_per_call": bench_sync(n, args.seconds, args.repeats),
-            "envpool_s_per_call": bench_envpool(n, args.seconds, args.repeats),
-        }
-        rows.append(row)
+        rows.append(measure(n, args.seconds, args.repeats))
         print(f"# measured num_envs={n}", file=sys.stderr)
 
     print(
@@ -166,13 +192,13 @@ def main() -> int:
         steps = args.physics_steps
         for n in (1, 2):
             venv = gym.make_vec("mogt/Transfer-v0", num_envs=n)
-            venv.reset(seed=0)
             ring = _ring(venv.action_space, 1)
-            py_t, ru_t = [], []
+            python = _Loop(venv.step, ring, steps, lambda v=venv: v.reset(seed=0))
+            rust = _RustLoop(n, python, env_id="mogt/Transfer-v0")
             for _ in range(3):
-                py_t.append(_time_loop(venv.step, ring, steps) / steps)
-                ru_t.append(_mogt.bench_rust_vec_step("mogt/Transfer-v0", None, n, steps) / steps)
-            py, ru = min(py_t), min(ru_t)
+                python.run()
+                rust.run()
+            py, ru = python.best, rust.best
             physics.append({"num_envs": n, "mogt_s_per_call": py, "rust_s_per_call": ru})
             print(
                 f"Transfer-v0 num_envs={n}: Python {n / py:.2f} env-steps/s, "

@@ -48,6 +48,12 @@ def test_rust_timing_helper() -> None:
     assert isinstance(seconds, float) and 0.0 < seconds < 5.0
     with pytest.raises(mogt.UnknownEnv):
         _mogt.bench_rust_vec_step("mogt/Nope-v0", None, 4, 10)
+    ring = np.tile(np.array([0, 1, 2, 3]), 3)  # 3 batches of 4 envs
+    assert _mogt.bench_rust_vec_step(MODEL_ID, None, 4, 30, 0, ring) > 0.0
+    with pytest.raises(mogt.InvalidAction):
+        _mogt.bench_rust_vec_step(MODEL_ID, None, 4, 30, 0, ring[:5])
+    with pytest.raises(mogt.InvalidAction):
+        _mogt.bench_rust_vec_step(MODEL_ID, None, 4, 30, 0, np.full(8, 9))
 
 
 @pytest.mark.parametrize("env_id", ALL_IDS)
