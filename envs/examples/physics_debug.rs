@@ -19,8 +19,13 @@ fn main() -> anyhow::Result<()> {
     if let Ok(n) = std::env::var("N") {
         cfg.pile.count = n.parse()?;
     }
-    if let Ok(n) = std::env::var("CACHE") { cfg.pile.cache_size = n.parse()?; }
-    let ws: u64 = std::env::var("WSEED").ok().and_then(|v| v.parse().ok()).unwrap_or(1);
+    if let Ok(n) = std::env::var("CACHE") {
+        cfg.pile.cache_size = n.parse()?;
+    }
+    let ws: u64 = std::env::var("WSEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1);
     let mut w = GraspWorld::new(cfg, ws)?;
     w.reset(seed)?;
     let zs: Vec<f32> = w.object_positions().iter().map(|p| p[2]).collect();
