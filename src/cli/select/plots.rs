@@ -248,7 +248,9 @@ mod tests {
             chosen_k: 2,
         };
         let c = elbow_chart("T", &curves);
-        let x = (60.0 + 560.0 / 3.0) as u32;
-        assert_eq!(c.pixel(x, 200), Some([214, 39, 40]));
+        let x = (60.0f64 + 560.0 / 3.0).round() as u32;
+        // The marker line at k = 2 (away from the curves' points there, at y = 200 and 260).
+        assert_eq!(c.pixel(x, 100), Some([214, 39, 40]));
+        assert_ne!(c.pixel(x + 40, 100), Some([214, 39, 40]));
     }
 }
