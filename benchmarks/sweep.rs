@@ -13,10 +13,15 @@ use mogt_envs::grasp::{PreGrasp, TrialSeeds};
 
 fn pregrasps() -> Vec<PreGrasp> {
     // A spread of pre-grasps from the paper grid (closing wide and narrow).
-    [(0.0, 45.0, 60.0), (60.0, 66.0, 96.0), (120.0, 36.0, 24.0), (180.0, 75.0, 120.0)]
-        .iter()
-        .map(|&(s, a, b)| PreGrasp::from_degrees(s, a, b))
-        .collect()
+    [
+        (0.0, 45.0, 60.0),
+        (60.0, 66.0, 96.0),
+        (120.0, 36.0, 24.0),
+        (180.0, 75.0, 120.0),
+    ]
+    .iter()
+    .map(|&(s, a, b)| PreGrasp::from_degrees(s, a, b))
+    .collect()
 }
 
 fn sfr_trial(c: &mut Criterion) {
@@ -27,14 +32,23 @@ fn sfr_trial(c: &mut Criterion) {
     }
     let ps = pregrasps();
     let mut g = c.benchmark_group("sweep");
-    g.sample_size(20).measurement_time(Duration::from_secs(8)).warm_up_time(Duration::from_secs(2));
+    g.sample_size(20)
+        .measurement_time(Duration::from_secs(8))
+        .warm_up_time(Duration::from_secs(2));
     g.throughput(Throughput::Elements(1));
     let mut k = 0u64;
     g.bench_function("sfr_trial_30_spheres", |b| {
         b.iter(|| {
             k += 1;
             let p = &ps[(k % ps.len() as u64) as usize];
-            let t = runner.run(&mut world, p, TrialSeeds::derive(0, p.key(), k), &mut |_| {}).expect("trial");
+            let t = runner
+                .run(
+                    &mut world,
+                    p,
+                    TrialSeeds::derive(0, p.key(), k),
+                    &mut |_| {},
+                )
+                .expect("trial");
             black_box(t.held)
         });
     });

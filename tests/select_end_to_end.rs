@@ -77,11 +77,20 @@ fn run_with_a_grasp_stage_builds_the_mdp_from_measured_outcomes() {
     std::fs::write(&path, cfg.to_string()).expect("write");
     let out = tmp.path().join("out");
     run_ok(&["run", "--config", s(&path), "--out", s(&out)]);
-    let model: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("grasps/model.json")).expect("model")).expect("json");
+    let model: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("grasps/model.json")).expect("model"),
+    )
+    .expect("json");
     let used: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("config.json")).expect("config")).expect("json");
-    assert_eq!(used["mdp"]["model"]["actions"][0]["name"], model["actions"][0]["name"]);
-    assert_eq!(used["mdp"]["model"]["actions"].as_array().map(Vec::len), Some(4));
+        serde_json::from_str(&std::fs::read_to_string(out.join("config.json")).expect("config"))
+            .expect("json");
+    assert_eq!(
+        used["mdp"]["model"]["actions"][0]["name"],
+        model["actions"][0]["name"]
+    );
+    assert_eq!(
+        used["mdp"]["model"]["actions"].as_array().map(Vec::len),
+        Some(4)
+    );
     assert!(out.join("report.json").exists() && out.join("sweep/trials.csv").exists());
 }
