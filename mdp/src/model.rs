@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 
 /// Tolerance on the sum of a pmf.
 pub const PMF_TOLERANCE: f64 = 1e-6;
-/// Largest accepted target quantity (values are stored per state).
-pub const MAX_N: u32 = 100_000_000;
+/// Largest accepted target quantity: values, policy and statistics are stored per state
+/// (about 40 bytes each), so 1e7 states stay well inside a laptop's memory.
+pub const MAX_N: u32 = 10_000_000;
 /// Largest accepted number of outcomes per pmf (q + 1).
 pub const MAX_OUTCOMES: usize = 1024;
 

@@ -21,7 +21,7 @@ use crate::view::{MdpView, RowSummary, StateKind};
 use serde::{Deserialize, Serialize};
 
 /// Largest accepted state count n * (source + 1).
-pub const MAX_PILE_STATES: u64 = 50_000_000;
+pub const MAX_PILE_STATES: u64 = 10_000_000;
 
 /// A pmf that replaces an action's default when few objects are left.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

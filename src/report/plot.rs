@@ -293,15 +293,17 @@ impl Canvas {
         let i = (y as usize * self.width as usize + x as usize) * 3;
         Some([self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]])
     }
-    /// Fills a rectangle (clipped to the canvas; non-finite input draws nothing).
+    /// Fills a rectangle: every pixel the rectangle [x, x + w) x [y, y + h) touches (floor of
+    /// the start, ceil of the end, so thin lines never vanish), at least one pixel wide and high;
+    /// clipped to the canvas; non-finite input draws nothing.
     pub fn fill_rect(&mut self, x: f64, y: f64, w: f64, h: f64, c: [u8; 3]) {
         if !(x.is_finite() && y.is_finite() && w.is_finite() && h.is_finite()) {
             return;
         }
-        let clampx = |v: f64| v.round().clamp(0.0, f64::from(self.width)) as usize;
-        let clampy = |v: f64| v.round().clamp(0.0, f64::from(self.height)) as usize;
-        let (x0, x1) = (clampx(x), clampx(x + w.max(1.0)));
-        let (y0, y1) = (clampy(y), clampy(y + h.max(1.0)));
+        let clampx = |v: f64| v.clamp(0.0, f64::from(self.width)) as usize;
+        let clampy = |v: f64| v.clamp(0.0, f64::from(self.height)) as usize;
+        let (x0, x1) = (clampx(x.floor()), clampx((x + w.max(1.0)).ceil()));
+        let (y0, y1) = (clampy(y.floor()), clampy((y + h.max(1.0)).ceil()));
         for yy in y0..y1 {
             for xx in x0..x1 {
                 let i = (yy * self.width as usize + xx) * 3;
@@ -312,6 +314,8 @@ impl Canvas {
     /// Draws `text` in the 5x7 bitmap font, top-left at (x, y), `scale` pixels per dot.
     pub fn text(&mut self, x: f64, y: f64, text: &str, scale: u32, c: [u8; 3]) {
         let s = f64::from(scale);
+        // Whole-pixel origin: dots at fractional positions would touch two pixels each.
+        let (x, y) = (x.round(), y.round());
         for (n, ch) in text.chars().enumerate() {
             let gx = x + n as f64 * 6.0 * s;
             for (r, row) in glyph(ch).iter().enumerate() {
