@@ -623,10 +623,10 @@ impl GraspWorld {
         }
         // Keep the palm centre well inside the bin so fingers do not rake the walls.
         let margin = self.cfg.motion.wall_margin;
-        for a in 0..2 {
+        for (a, v) in xy.iter_mut().enumerate() {
             let lo = self.source.centre[a] - (self.source.half[a] - margin).max(0.0);
             let hi = self.source.centre[a] + (self.source.half[a] - margin).max(0.0);
-            xy[a] = xy[a].clamp(lo, hi);
+            *v = v.clamp(lo, hi);
         }
         self.pregrasp = pg;
         self.q = pg;
@@ -847,11 +847,10 @@ impl GraspWorld {
             self.step_to(q, pose);
         }
         self.update_sensors();
-        let mut progress = [0.0; 3];
-        for k in 0..NUM_FINGERS {
-            progress[k] = (self.q.proximal[k] - start.proximal[k]).abs()
-                + (self.q.distal[k] - start.distal[k]).abs();
-        }
+        let progress: [f32; 3] = std::array::from_fn(|k| {
+            (self.q.proximal[k] - start.proximal[k]).abs()
+                + (self.q.distal[k] - start.distal[k]).abs()
+        });
         let stalled =
             progress.iter().all(|p| *p < 1e-6) && (self.q.spread - start.spread).abs() < 1e-6;
         TickReport {
@@ -1062,6 +1061,7 @@ impl GraspWorld {
         c
     }
 
+    #[allow(clippy::needless_range_loop)] // k indexes three parallel per-finger arrays
     fn update_sensors(&mut self) {
         let spec = &self.cfg.hand;
         let mut taxels = [0.0f32; NUM_TAXELS];

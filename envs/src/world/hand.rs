@@ -191,12 +191,11 @@ fn link_frame(origin: Vector, close: Vector, phi: f32) -> Pose {
 /// Frame of knuckle `k` (F1/F2): origin at the spread pivot, +z along the knuckle (outwards),
 /// +y = palm normal; its box spans z in [0, a1].
 pub fn knuckle_pose(spec: &HandSpec, k: usize, spread: f32) -> Pose {
-    let (joint, close) = finger_base(spec, k, spread);
+    let (_, close) = finger_base(spec, k, spread);
     let pivot = spread_pivot(spec, k);
     let out = -close;
     let x = Vector::Z.cross(out);
     let rot = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(x, Vector::Z, out));
-    let _ = joint;
     Pose::from_parts(pivot, rot)
 }
 
