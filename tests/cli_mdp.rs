@@ -236,3 +236,42 @@ fn pile_models_are_solved_too() {
     let s = v["success_probability"].as_f64().unwrap();
     assert!(s > 0.5 && s < 1.0, "{s}");
 }
+
+#[test]
+fn run_writes_the_report_and_rejects_bad_configs() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("run.json");
+    std::fs::write(&cfg, r#"{"mdp": {"episodes": 300, "seed": 3}}"#).unwrap();
+    let out = dir.path().join("out");
+    let o = mogt(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    for p in ["optimal", "naive", "single"] {
+        assert!(table.contains(p), "{table}");
+    }
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("config.json")).unwrap()).unwrap();
+    assert_eq!(written["mdp"]["episodes"], 300);
+    assert_eq!(
+        written["mdp"]["model"]["n"], 10,
+        "defaults are written out in full"
+    );
+    let png = std::fs::read(out.join("policies.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    std::fs::write(&cfg, r#"{"mdp": {"episodez": 3}}"#).unwrap();
+    let o = mogt(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("episodez"));
+}
