@@ -16,6 +16,10 @@ fn sweep_then_select_writes_grasps_model_table_and_plots() {
     for name in ["cppg1", "cppg2", "cppg3", "bepg", "mcpg"] {
         let g = types.get(name).unwrap_or_else(|| panic!("{name} missing"));
         assert_eq!(g.sfr_outcome.trials, 6, "{name}");
+        assert_eq!(
+            g.synergy_outcome.trials, 6,
+            "{name}: the synergy is replayed on the world"
+        );
         assert!(g.synergy().is_ok());
     }
     let dir = out.parent().expect("dir");

@@ -42,3 +42,36 @@ pub fn evaluate<R: TrialRunner>(
         })
         .collect()
 }
+
+/// Runs `trials` synergy trials from `pregrasp`, trial `i` on the pile of
+/// `TrialSeeds::derive(seed, pregrasp.key(), i).pile`; `None` if the runner has no synergy
+/// support.
+///
+/// # Errors
+/// A failed trial.
+pub fn evaluate_synergy<R: TrialRunner>(
+    runner: &R,
+    pregrasp: &PreGrasp,
+    synergy: &mogt_envs::grasp::Synergy,
+    trials: u32,
+    seed: u64,
+) -> Result<Option<Vec<SfrTrial>>> {
+    let pool: Mutex<Vec<R::Worker>> = Mutex::new(Vec::new());
+    let out: Result<Vec<Option<SfrTrial>>> = (0..trials)
+        .into_par_iter()
+        .map(|i| {
+            let got = pool.lock().map_or(None, |mut v| v.pop());
+            let mut w = match got {
+                Some(w) => w,
+                None => runner.worker()?,
+            };
+            let pile = TrialSeeds::derive(seed, pregrasp.key(), u64::from(i)).pile;
+            let r = runner.run_synergy(&mut w, pregrasp, synergy, pile);
+            if let Ok(mut v) = pool.lock() {
+                v.push(w);
+            }
+            r
+        })
+        .collect();
+    Ok(out?.into_iter().collect())
+}

@@ -17,7 +17,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, invalid};
-use crate::evaluate::evaluate;
+use crate::evaluate::{evaluate, evaluate_synergy};
 use crate::hull::hull_volume;
 use crate::kmeans::{ElbowCurves, choose_k};
 use crate::stats::{agp, group_means, outcome, ppg_by_pregrasp, prob};
@@ -448,15 +448,24 @@ pub fn select<R: TrialRunner>(
     let mut push =
         |name: &str, role, p: &PreGrasp, trials: &[SfrTrial], target, volume| -> Result<()> {
             let end = choose_end_grasp(name, trials, target, cfg)?;
-            grasps.push(GraspType {
+            let mut g = GraspType {
                 name: name.to_string(),
                 role,
                 pre_grasp: deg(p),
                 end_grasp_deg: end.clusters[end.chosen].centroid_deg,
                 synergy: SynergyConfig::default(),
                 sfr_outcome: outcome_of(trials),
+                synergy_outcome: GraspOutcome::default(),
                 volume_m3: volume,
-            });
+            };
+            // The synergy as stored (rounded pre-grasp and end-grasp), on the evaluation piles.
+            let syn = g.synergy()?;
+            if let Some(t) =
+                evaluate_synergy(runner, &g.pre_grasp(), &syn, cfg.eval_trials, eval_seed)?
+            {
+                g.synergy_outcome = outcome_of(&t);
+            }
+            grasps.push(g);
             end_grasps.push(end);
             Ok(())
         };

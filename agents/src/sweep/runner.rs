@@ -50,6 +50,21 @@ pub trait TrialRunner: Sync {
 
     /// Quantisation scales for the traces this runner produces.
     fn trace_scale(&self) -> TraceScale;
+
+    /// Runs one synergy trial (pre-grasp -> end-grasp) on pile `pile_seed`; `None` when the
+    /// runner cannot (the default).
+    ///
+    /// # Errors
+    /// The trial failed.
+    fn run_synergy(
+        &self,
+        _worker: &mut Self::Worker,
+        _pregrasp: &PreGrasp,
+        _synergy: &mogt_envs::grasp::Synergy,
+        _pile_seed: u64,
+    ) -> Result<Option<SfrTrial>> {
+        Ok(None)
+    }
 }
 
 /// A pool of workers shared by rayon threads (taken and returned per chunk).

@@ -4,7 +4,9 @@
 use super::runner::TrialRunner;
 use super::trace::TraceScale;
 use crate::error::{Error, Result};
-use mogt_envs::grasp::{PreGrasp, SfrConfig, SfrTrial, TrialSeeds, run_sfr_trial};
+use mogt_envs::grasp::{
+    PreGrasp, SfrConfig, SfrTrial, Synergy, TrialSeeds, run_sfr_trial, run_synergy_trial,
+};
 use mogt_envs::world::{GraspWorld, SceneConfig, SensorFrame};
 
 /// Runs SFR trials on `GraspWorld`s built from `scene` with world seed `seed` (so every worker
@@ -46,6 +48,22 @@ impl TrialRunner for WorldRunner {
         on_step: &mut dyn FnMut(&SensorFrame),
     ) -> Result<SfrTrial> {
         Ok(run_sfr_trial(worker, pregrasp, &self.sfr, seeds, on_step)?)
+    }
+
+    fn run_synergy(
+        &self,
+        worker: &mut GraspWorld,
+        pregrasp: &PreGrasp,
+        synergy: &Synergy,
+        pile_seed: u64,
+    ) -> Result<Option<SfrTrial>> {
+        Ok(Some(run_synergy_trial(
+            worker,
+            pregrasp,
+            synergy,
+            pile_seed,
+            &mut |_| {},
+        )?))
     }
 
     fn trace_scale(&self) -> TraceScale {

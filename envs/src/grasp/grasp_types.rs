@@ -92,6 +92,10 @@ pub struct GraspType {
     /// Outcome of the SFR from this pre-grasp (the re-evaluation trials).
     #[serde(default)]
     pub sfr_outcome: GraspOutcome,
+    /// Outcome of the synergy (pre-grasp -> end-grasp) from this pre-grasp (`trials` 0 when
+    /// not measured).
+    #[serde(default)]
+    pub synergy_outcome: GraspOutcome,
     /// Volume of the in-grasp convex hull at the pre-grasp, m^3 (0 if not computed).
     #[serde(default)]
     pub volume_m3: f64,
@@ -156,6 +160,7 @@ fn builtin(
         end_grasp_deg: end,
         synergy: SynergyConfig::default(),
         sfr_outcome: GraspOutcome::from_counts(counts.to_vec()),
+        synergy_outcome: GraspOutcome::default(),
         volume_m3: volume,
     }
 }
