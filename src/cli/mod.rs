@@ -10,7 +10,11 @@ pub mod sweep;
 
 /// The `mogt` command line.
 #[derive(Debug, Parser)]
-#[command(name = "mogt", version, about = "Multi-object grasping and transferring")]
+#[command(
+    name = "mogt",
+    version,
+    about = "Multi-object grasping and transferring"
+)]
 pub struct Cli {
     /// The subcommand to run.
     #[command(subcommand)]
