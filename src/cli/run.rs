@@ -238,7 +238,13 @@ mod tests {
     #[test]
     fn embedded_config_is_the_default_and_uses_the_paper_model() {
         let c = RunConfig::load(None).unwrap();
-        assert_eq!(c, RunConfig::default());
+        // The embedded default runs the whole pipeline: the grasp stage with its defaults.
+        assert_eq!(c.grasps, Some(super::super::select::GraspStage::default()));
+        let without_grasps = RunConfig {
+            grasps: None,
+            ..c.clone()
+        };
+        assert_eq!(without_grasps, RunConfig::default());
         assert_eq!(
             c.mdp.model,
             MogtMdp::from_json_str(PAPER_MODEL).unwrap().spec().clone()
