@@ -97,17 +97,37 @@ pub struct Solution {
 fn q_values<M: MdpView>(m: &M, v: &[f64], s: usize, a: usize) -> (f64, f64) {
     let g = m.discount();
     let (sum, acc) = m.expect(s, a, v);
-    let denom = 1.0 - g * sum.p_self;
-    let closed = if denom > 0.0 {
-        (sum.reward + g * acc) / denom
-    } else if sum.reward < 0.0 {
+    let closed = self_loop_value(sum.reward, sum.p_self, acc, g);
+    let plain = sum.reward + g * (sum.p_self * v[s] + acc);
+    (closed, plain)
+}
+
+/// The fixed point of V = R + g (p_self V + acc): the self-loop solved in closed form.
+#[inline(always)]
+fn self_loop_value(reward: f64, p_self: f64, acc: f64, g: f64) -> f64 {
+    let denom = 1.0 - g * p_self;
+    if denom > 0.0 {
+        (reward + g * acc) / denom
+    } else if reward < 0.0 {
         f64::NEG_INFINITY
     } else {
         // A reward-free certain self-loop at discount 1: any value is a fixed point; take 0.
         0.0
-    };
-    let plain = sum.reward + g * (sum.p_self * v[s] + acc);
-    (closed, plain)
+    }
+}
+
+/// The largest plain Bellman backup R + g (p_self V(s) + acc) over the actions' `rows`, with
+/// V(s) = `v`: compared with `v` it gives the Bellman residual of the state.
+#[inline(always)]
+fn max_plain_backup(rows: &[(f64, f64, f64)], g: f64, v: f64) -> f64 {
+    let mut plain = f64::NEG_INFINITY;
+    for &(r, p_self, acc) in rows {
+        let x = r + g * (p_self * v + acc);
+        if x > plain {
+            plain = x;
+        }
+    }
+    plain
 }
 
 /// The best action of state s under values v: (closed-form Q, action, plain backup of it).
@@ -181,14 +201,7 @@ pub fn exact<M: MdpView>(m: &M) -> Result<Solution> {
         for (a, row) in rows.iter_mut().enumerate() {
             let (sum, acc) = m.expect(s, a, &values);
             *row = (sum.reward, sum.p_self, acc);
-            let denom = 1.0 - g * sum.p_self;
-            let q = if denom > 0.0 {
-                (sum.reward + g * acc) / denom
-            } else if sum.reward < 0.0 {
-                f64::NEG_INFINITY
-            } else {
-                0.0
-            };
+            let q = self_loop_value(sum.reward, sum.p_self, acc, g);
             if a == 0 || q > best {
                 best = q;
                 best_a = a;
@@ -196,14 +209,7 @@ pub fn exact<M: MdpView>(m: &M) -> Result<Solution> {
         }
         values[s] = best;
         policy[s] = best_a;
-        let mut plain = f64::NEG_INFINITY;
-        for &(r, p_self, acc) in &rows {
-            let x = r + g * (p_self * best + acc);
-            if x > plain {
-                plain = x;
-            }
-        }
-        residual = residual.max(gap(plain, best));
+        residual = residual.max(gap(max_plain_backup(&rows, g, best), best));
     }
     Ok(Solution {
         values,
@@ -265,17 +271,11 @@ pub fn value_iteration<M: MdpView>(m: &M, opts: &SolveOptions) -> Result<Solutio
                 let (sum, acc) = m.expect(s, a, &values);
                 *row = (sum.reward, sum.p_self, acc);
                 let denom = 1.0 - g * sum.p_self;
-                let q = if denom > 0.0 {
-                    if first {
-                        // The contraction modulus is gathered during the first sweep.
-                        beta = beta.max(g * (sum.mass - sum.p_self) / denom);
-                    }
-                    (sum.reward + g * acc) / denom
-                } else if sum.reward < 0.0 {
-                    f64::NEG_INFINITY
-                } else {
-                    0.0
-                };
+                if first && denom > 0.0 {
+                    // The contraction modulus is gathered during the first sweep.
+                    beta = beta.max(g * (sum.mass - sum.p_self) / denom);
+                }
+                let q = self_loop_value(sum.reward, sum.p_self, acc, g);
                 if a == 0 || q > best {
                     best = q;
                     best_a = a;
@@ -287,14 +287,7 @@ pub fn value_iteration<M: MdpView>(m: &M, opts: &SolveOptions) -> Result<Solutio
             }
             values[s] = best;
             policy[s] = best_a;
-            let mut plain = f64::NEG_INFINITY;
-            for &(r, p_self, acc) in &rows {
-                let x = r + g * (p_self * best + acc);
-                if x > plain {
-                    plain = x;
-                }
-            }
-            sweep_residual = sweep_residual.max(gap(plain, best));
+            sweep_residual = sweep_residual.max(gap(max_plain_backup(&rows, g, best), best));
         }
         let factor = if beta < 1.0 { beta / (1.0 - beta) } else { 1.0 };
         let tol = opts.tolerance.max(8.0 * f64::EPSILON * vmax);
