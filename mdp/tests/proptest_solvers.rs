@@ -122,25 +122,10 @@ proptest! {
         prop_assert!(close(sa.success_probability[0], sb.success_probability[0], 1e-12));
     }
 
-    #[test]
-    fn exact_statistics_agree_with_monte_carlo(text in model_text(), seed in any::<u64>()) {
-        let m = MogtMdp::from_json_str(&text).unwrap();
-        let sol = solve(&m, SolverKind::Exact, &SolveOptions::default()).unwrap();
-        let st = policy_stats(&m, &sol.policy).unwrap();
-        prop_assume!(st.expected_lifts[0].is_finite() && st.expected_lifts[0] < 200.0);
-        let mc = simulate(&m, &sol.policy, 2000, seed, 1_000_000).unwrap();
-        prop_assert_eq!(mc.truncated, 0);
-        // A 95 % interval misses 1 time in 20 by design; 2.5 half-widths (about 4.9 sigma)
-        // makes a false alarm over all cases negligible while a real bias still shows.
-        let within = |e: &Estimate, x: f64| {
-            let h = (e.ci_high - e.ci_low) / 2.0;
-            (e.mean - x).abs() <= 2.5 * h + 1e-12
-        };
-        prop_assert!(within(&mc.lifts, st.expected_lifts[0]), "lifts {:?} vs {}", mc.lifts, st.expected_lifts[0]);
-        prop_assert!(within(&mc.transfers, st.expected_transfers[0]), "transfers {:?} vs {}", mc.transfers, st.expected_transfers[0]);
-        let p = st.success_probability[0];
-        prop_assert!(mc.success.ci_low - 0.01 <= p && p <= mc.success.ci_high + 0.01, "success {:?} vs {}", mc.success, p);
-    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
     fn invalid_pmfs_are_rejected_naming_the_field(
@@ -193,4 +178,55 @@ fn monte_carlo_is_bitwise_deterministic() {
     let c = simulate(&m, &sol.policy, 500, 12, 10_000).unwrap();
     assert_eq!(a, b);
     assert_ne!(a.lifts.mean.to_bits(), c.lifts.mean.to_bits());
+}
+
+/// The draw that once failed CI: 0.675 in 2000 episodes against p = 0.7068 is 3.1 sigma, and
+/// 10^6 episodes give 0.7068, so the model is right and the old bound was too tight.
+#[test]
+fn the_ci_flake_case_is_within_the_bound_and_unbiased() {
+    let text = r#"{"actions":[{"name":"a0","probs":[0.16546935834337578,0.0,0.5055509306299687,0.10071702345441645,0.22826268757223908]},{"name":"a1","probs":[0.0,0.4907368226456715,0.0,0.46816861519442016,0.04109456215990842]}],"discount":0.9407688856922686,"n":15,"overshoot_reward":"penalty","semantics":"terminal"}"#;
+    let m = MogtMdp::from_json_str(text).unwrap();
+    let sol = solve(&m, SolverKind::Exact, &SolveOptions::default()).unwrap();
+    let p = policy_stats(&m, &sol.policy).unwrap().success_probability[0];
+    let small = simulate(&m, &sol.policy, 2000, 3803804037822588145, 1_000_000).unwrap();
+    assert!(
+        (small.success.mean - p).abs()
+            <= 2.5 * (small.success.ci_high - small.success.ci_low) / 2.0
+    );
+    let big = simulate(&m, &sol.policy, 200_000, 1, 1_000_000).unwrap();
+    assert!(
+        big.success.ci_low - 1e-3 <= p && p <= big.success.ci_high + 1e-3,
+        "{:?} vs {p}",
+        big.success
+    );
+}
+
+proptest! {
+    // A fixed seed: this test is statistical, and CI must not turn red on a new draw.
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6d6f_6774),
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn exact_statistics_agree_with_monte_carlo(text in model_text(), seed in any::<u64>()) {
+        let m = MogtMdp::from_json_str(&text).unwrap();
+        let sol = solve(&m, SolverKind::Exact, &SolveOptions::default()).unwrap();
+        let st = policy_stats(&m, &sol.policy).unwrap();
+        prop_assume!(st.expected_lifts[0].is_finite() && st.expected_lifts[0] < 200.0);
+        let mc = simulate(&m, &sol.policy, 2000, seed, 1_000_000).unwrap();
+        prop_assert_eq!(mc.truncated, 0);
+        // A 95 % interval misses 1 time in 20 by design; 2.5 half-widths (about 4.9 sigma)
+        // makes a false alarm over all cases negligible while a real bias still shows.
+        let within = |e: &Estimate, x: f64| {
+            let h = (e.ci_high - e.ci_low) / 2.0;
+            (e.mean - x).abs() <= 2.5 * h + 1e-12
+        };
+        prop_assert!(within(&mc.lifts, st.expected_lifts[0]), "lifts {:?} vs {}", mc.lifts, st.expected_lifts[0]);
+        prop_assert!(within(&mc.transfers, st.expected_transfers[0]), "transfers {:?} vs {}", mc.transfers, st.expected_transfers[0]);
+        // The success check once used the bare interval widened by 0.01 (about 4 sigma in all,
+        // but only 1 sigma beyond the interval at p near 0.5); a 3.1 sigma fluke failed CI.
+        prop_assert!(within(&mc.success, st.success_probability[0]), "success {:?} vs {}", mc.success, st.success_probability[0]);
+    }
 }
