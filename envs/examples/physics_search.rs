@@ -3,7 +3,44 @@
 //! `cargo run --release -p mogt-envs --example physics_search -- [trials_per_pregrasp] [final_trials]`
 //! Prints, per candidate pre-grasp, the mean count lifted; then runs `final_trials` trials of the
 //! best one and prints the histogram, mean, share of 4+ and trials/s (one core).
-use mogt_envs::world::{GraspWorld, PreGrasp, SceneConfig, run_close_lift_trial};
+use mogt_envs::world::{GraspWorld, PreGrasp, SceneConfig};
+
+/// The scripted trial, or (env `CLOSE_SEQ=f3|f12`) one finger group closed to stop first.
+fn run_close_lift_trial(
+    world: &mut GraspWorld,
+    pg: &PreGrasp,
+    seed: u64,
+    max_ticks: u32,
+) -> mogt_envs::Result<mogt_envs::world::TrialOutcome> {
+    let first = match std::env::var("CLOSE_SEQ").as_deref() {
+        Ok("f3") => [0.0, 0.0, 1.0],
+        Ok("f12") => [1.0, 1.0, 0.0],
+        _ => return mogt_envs::world::run_close_lift_trial(world, pg, seed, max_ticks),
+    };
+    let s0 = world.total_steps();
+    world.reset(seed)?;
+    world.approach(pg, None)?;
+    let full = world.config().hand.proximal_speed
+        * world.dt()
+        * world.config().physics.steps_per_tick as f32;
+    let mut stall = 0;
+    for _ in 0..max_ticks {
+        let r = world.command_flex(first.map(|v| v * full))?;
+        stall = if r.stalled { stall + 1 } else { 0 };
+        if stall >= 3 {
+            break;
+        }
+    }
+    let close = world.close_to_stop(max_ticks)?;
+    let lift = world.lift()?;
+    Ok(mogt_envs::world::TrialOutcome {
+        lifted: lift.in_hand,
+        spilled: lift.counts.spilled,
+        final_joints: close.final_config.to_array(),
+        peak_taxel: world.sensors().peak_taxel(),
+        steps: world.total_steps() - s0,
+    })
+}
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
@@ -27,7 +64,37 @@ fn main() -> anyhow::Result<()> {
     if let Ok(v) = std::env::var("PRESS") {
         cfg.motion.press_force = v.parse()?;
     }
-    let mut world = GraspWorld::new(cfg, 1)?;
+    let pair = |v: String| -> anyhow::Result<[f32; 2]> {
+        let p: Vec<f32> = v
+            .split(',')
+            .map(|x| x.trim().parse())
+            .collect::<Result<_, _>>()?;
+        Ok([p[0], p[1]])
+    };
+    if let Ok(v) = std::env::var("FP_X") {
+        cfg.motion.footprint.row_x = pair(v)?;
+    }
+    if let Ok(v) = std::env::var("FP_Y") {
+        cfg.motion.footprint.row_y = pair(v)?;
+    }
+    if let Ok(v) = std::env::var("FP_R") {
+        cfg.motion.footprint.centre_radius = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("FP_ERR") {
+        cfg.motion.footprint.placement_error = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("CACHE") {
+        cfg.pile.cache_size = v.parse()?;
+    }
+    if let Ok(v) = std::env::var("JIT") {
+        cfg.motion.target_jitter = v.parse()?;
+    }
+    if std::env::var("AIM_DENSEST").is_ok() {
+        cfg.motion.aim = mogt_envs::world::AimMode::Densest;
+    }
+    // World seed (which 32 cached piles): `WSEED`, default 1.
+    let wseed: u64 = std::env::var("WSEED").map_or(Ok(1), |v| v.parse())?;
+    let mut world = GraspWorld::new(cfg, wseed)?;
     for i in 0..world.config().pile.cache_size {
         world.prepare_pile(i)?;
     }
@@ -52,6 +119,9 @@ fn main() -> anyhow::Result<()> {
             g
         }
     };
+    if std::env::var("MOGT_MAP").is_ok() {
+        return capture_map(&mut world, &grid[0], fin);
+    }
     let mut best = (f64::MIN, grid[0]);
     for pg in &grid {
         let mut sum = 0usize;
@@ -102,5 +172,58 @@ fn main() -> anyhow::Result<()> {
         steps as f64 / fin as f64,
         el * 1e6 / steps as f64
     );
+    Ok(())
+}
+
+/// Where, in the hand frame of the approach pose, the held objects lay before the approach: per 1 cm cell
+/// (hand x across, y along the F3 -> F1/F2 axis), objects seen and the share of them held.
+fn capture_map(world: &mut GraspWorld, pg: &PreGrasp, trials: u64) -> anyhow::Result<()> {
+    use rapier3d::math::Vector;
+    const NX: usize = 16;
+    const NY: usize = 20;
+    let mut seen = [[0u32; NX]; NY];
+    let mut held = [[0u32; NX]; NY];
+    let rim = world.bins().0.height;
+    for t in 0..trials {
+        world.reset(1_000_000 + t)?;
+        // Settled positions (what a camera sees), in the frame of the hand's approach pose.
+        let settled = world.object_positions();
+        world.approach(pg, None)?;
+        let pose = world.hand_pose();
+        let before: Vec<Vector> = settled
+            .iter()
+            .map(|p| pose.inverse_transform_point(Vector::new(p[0], p[1], p[2])))
+            .collect();
+        world.close_to_stop(40)?;
+        world.lift()?;
+        let after = world.object_positions();
+        for (b, a) in before.iter().zip(&after) {
+            let ix = ((b.x + 0.08) / 0.01).floor();
+            let iy = ((b.y + 0.10) / 0.01).floor();
+            if ix < 0.0 || iy < 0.0 || ix >= NX as f32 || iy >= NY as f32 {
+                continue;
+            }
+            let (ix, iy) = (ix as usize, iy as usize);
+            seen[iy][ix] += 1;
+            if a[2] > rim {
+                held[iy][ix] += 1;
+            }
+        }
+    }
+    println!(
+        "capture map: rows hand y from -0.10 (F3 side) to +0.10, cols x -0.08..0.08; held% (seen)"
+    );
+    for iy in 0..NY {
+        let mut line = format!("y {:+.2} ", -0.10 + 0.01 * iy as f32);
+        for ix in 0..NX {
+            let s = seen[iy][ix];
+            if s == 0 {
+                line.push_str("   .   ");
+            } else {
+                line.push_str(&format!("{:3}({:2})", 100 * held[iy][ix] / s, s.min(99)));
+            }
+        }
+        println!("{line}");
+    }
     Ok(())
 }

@@ -1,10 +1,10 @@
 //! Integration tests of the physics world (issue 3): pile settling, single-sphere lift, taxels,
 //! ground-truth counts over 1,000 seeded trials, determinism across threads, exact resets,
-//! domains, rendering and input errors.
+//! domains, rendering and input errors, the footprint aim planner and multi-object lifts.
 
 use mogt_envs::Error;
 use mogt_envs::world::{
-    Domain, FEATURE_LEN, GraspWorld, HandConfig, NUM_TAXELS, Phase, PreGrasp, SceneConfig,
+    AimMode, Domain, FEATURE_LEN, GraspWorld, HandConfig, NUM_TAXELS, Phase, PreGrasp, SceneConfig,
     run_close_lift_trial,
 };
 
@@ -275,4 +275,93 @@ fn render_shows_the_scene() {
     w.write_png(&path, 32, 24).expect("png");
     let bytes = std::fs::read(&path).expect("read");
     assert_eq!(&bytes[1..4], b"PNG");
+}
+
+/// Objects (settled positions `pts`) inside the configured capture footprint of the hand
+/// posed at `pose`, averaged over the 3 x 3 placement offsets, counted through the hand pose
+/// itself (independent of the planner's maths).
+fn in_footprint(w: &GraspWorld, pose: &rapier3d::math::Pose, pts: &[[f32; 3]]) -> f32 {
+    let fp = &w.config().motion.footprint;
+    let d = fp.placement_error;
+    let rim = w.bins().0.height;
+    let mut n = 0;
+    for p in pts.iter().filter(|p| p[2] <= rim) {
+        let h = pose.inverse_transform_point(rapier3d::math::Vector::new(p[0], p[1], p[2]));
+        for ox in [-d, 0.0, d] {
+            for oy in [-d, 0.0, d] {
+                let (x, y) = (h.x - ox, h.y - oy);
+                let centre = x.hypot(y) <= fp.centre_radius;
+                let row = (fp.row_x[0]..=fp.row_x[1]).contains(&x)
+                    && (fp.row_y[0]..=fp.row_y[1]).contains(&y);
+                n += usize::from(centre || row);
+            }
+        }
+    }
+    n as f32 / 9.0
+}
+
+#[test]
+fn footprint_aim_maximises_the_objects_in_the_hand_footprint() {
+    let mut cfg = SceneConfig::default();
+    cfg.pile.cache_size = 3;
+    let mut w = GraspWorld::new(cfg, 5).expect("world");
+    let pg = best_pregrasp();
+    for pile in 0..3u64 {
+        w.reset(pile).expect("reset");
+        let pts = w.object_positions();
+        let plan = w.plan_footprint_aim();
+        assert!(plan.count >= 2.0, "pile {pile}: {plan:?}");
+        // Other candidate poses (every object as the centre, 7 odd yaws) never hold more.
+        for (i, c) in pts.iter().enumerate() {
+            let yaw = 0.37 + 0.9 * i as f32;
+            w.reset(pile).expect("reset");
+            let r = w.approach_pose(&pg, [c[0], c[1]], yaw).expect("approach");
+            if (r.target[0] - c[0]).abs() > 1e-6 || (r.target[1] - c[1]).abs() > 1e-6 {
+                continue; // clamped by the wall margin: not a planner candidate
+            }
+            let n = in_footprint(&w, &w.hand_pose(), &pts);
+            assert!(
+                n <= plan.count,
+                "pile {pile}: object {i} yaw {yaw} has {n} > {plan:?}"
+            );
+        }
+        // The planned pose, posed for real, has exactly the planned count.
+        w.reset(pile).expect("reset");
+        let [x, y, yaw] = plan.target;
+        w.approach_pose(&pg, [x, y], yaw).expect("approach");
+        assert_eq!(
+            in_footprint(&w, &w.hand_pose(), &pts),
+            plan.count,
+            "pile {pile}"
+        );
+    }
+}
+
+#[test]
+fn footprint_aim_grasps_several_spheres_and_sometimes_four() {
+    // Default scene (30 spheres), best pre-grasp: the issue's multi-object criterion in small.
+    let mut cfg = SceneConfig::default();
+    let run = |cfg: SceneConfig| {
+        let mut w = GraspWorld::new(cfg, 1).expect("world");
+        let pg = PreGrasp::from_degrees(0.0, 55.0, 85.0);
+        (0..64u64)
+            .map(|t| {
+                run_close_lift_trial(&mut w, &pg, 100 + t, 40)
+                    .expect("trial")
+                    .lifted
+            })
+            .collect::<Vec<_>>()
+    };
+    let planned = run(cfg.clone());
+    cfg.motion.aim = AimMode::Densest;
+    let densest = run(cfg);
+    let mean = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len() as f64;
+    assert!(mean(&planned) >= 2.0, "mean lifted {}", mean(&planned));
+    assert!(planned.iter().any(|n| *n >= 4), "no 4+ grasp: {planned:?}");
+    assert!(
+        mean(&planned) > mean(&densest),
+        "footprint {} vs densest {}",
+        mean(&planned),
+        mean(&densest)
+    );
 }

@@ -244,10 +244,15 @@ pub struct MotionSpec {
     /// within this radius (a camera's pick of the densest spot) instead of the bin centre, m.
     /// Default 0.06.
     pub aim_radius: f32,
+    /// How an approach without a target picks its point and yaw. Default `footprint`.
+    pub aim: AimMode,
+    /// The planner's model of where the hand captures objects (used by `aim = footprint`).
+    pub footprint: FootprintSpec,
     /// The approach point is clamped to stay this far inside the source bin's walls, m, so the
     /// fingers do not rake the walls. Default 0.07.
     pub wall_margin: f32,
-    /// Random hand yaw range when approaching, degrees (uniform in +-yaw). Default 180.
+    /// Random hand yaw range when approaching with `aim = densest`, degrees (uniform in +-yaw);
+    /// with `aim = footprint` the yaw is planned and this is not used. Default 180.
     pub yaw_jitter_deg: f32,
     /// Control ticks without joint progress after which a close-to-stop ends. Default 3.
     pub stall_ticks: u32,
@@ -277,12 +282,61 @@ impl Default for MotionSpec {
             release_time: 0.5,
             target_jitter: 0.01,
             aim_radius: 0.06,
+            aim: AimMode::default(),
+            footprint: FootprintSpec::default(),
             wall_margin: 0.07,
             yaw_jitter_deg: 180.0,
             stall_ticks: 3,
             held_speed: 0.3,
             press_while_closing: true,
             squeeze_while_lifting: true,
+        }
+    }
+}
+
+/// How [`super::GraspWorld::approach`] picks the approach point and hand yaw when no target
+/// is given (a camera's view of the settled pile stands behind both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AimMode {
+    /// The object with the most neighbours within `aim_radius` (the bin centre when
+    /// `aim_radius` is 0), random yaw in +-`yaw_jitter_deg`.
+    Densest,
+    /// The object position and yaw (10 deg steps) that put the most settled objects inside the
+    /// hand's capture footprint ([`FootprintSpec`]).
+    #[default]
+    Footprint,
+}
+
+/// Where the hand captures objects, in the hand frame of the approach pose (x across, y from
+/// F3's side (-) to the F1/F2 side (+)): a disc under the palm centre and a row in front of F3.
+/// Defaults measured for the default hand with pre-grasp spread 0 / f12 55 / f3 85 deg (capture
+/// map of `physics_search` with `MOGT_MAP=1`, docs/physics.md): objects there were held in
+/// 70-100 % of trials, objects elsewhere in under 10 %.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FootprintSpec {
+    /// Radius of the disc around the palm centre, m. Default 0.02.
+    pub centre_radius: f32,
+    /// Hand-frame x range of the row in front of F3 [min, max], m. Default [-0.035, 0.035].
+    pub row_x: [f32; 2],
+    /// Hand-frame y range of the row in front of F3 [min, max], m. Default [-0.065, -0.025].
+    pub row_y: [f32; 2],
+    /// Yaw candidates tried per object (evenly over 360 deg). Default 36.
+    pub yaw_steps: u32,
+    /// Placement error the plan is made robust to, m: a pose is scored by its mean count over
+    /// the palm centre shifted by 0 and +-this value along hand x and y (3 x 3). Default 0.005.
+    pub placement_error: f32,
+}
+
+impl Default for FootprintSpec {
+    fn default() -> Self {
+        Self {
+            centre_radius: 0.02,
+            row_x: [-0.035, 0.035],
+            row_y: [-0.065, -0.025],
+            yaw_steps: 36,
+            placement_error: 0.005,
         }
     }
 }
@@ -461,6 +515,23 @@ impl SceneConfig {
         non_negative("motion.aim_radius", m.aim_radius)?;
         non_negative("motion.wall_margin", m.wall_margin)?;
         non_negative("motion.yaw_jitter_deg", m.yaw_jitter_deg)?;
+        let fp = &m.footprint;
+        non_negative("motion.footprint.centre_radius", fp.centre_radius)?;
+        for (name, r) in [
+            ("motion.footprint.row_x", fp.row_x),
+            ("motion.footprint.row_y", fp.row_y),
+        ] {
+            if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
+                return Err(Error::config(name, "must be finite with min <= max"));
+            }
+        }
+        non_negative("motion.footprint.placement_error", fp.placement_error)?;
+        if fp.yaw_steps == 0 || fp.yaw_steps > 3600 {
+            return Err(Error::config(
+                "motion.footprint.yaw_steps",
+                "must be in 1..=3600",
+            ));
+        }
         positive("motion.held_speed", m.held_speed)?;
         if m.stall_ticks == 0 {
             return Err(Error::config("motion.stall_ticks", "must be >= 1"));

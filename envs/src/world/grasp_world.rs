@@ -3,7 +3,7 @@
 use rand::Rng as _;
 use rapier3d::prelude::*;
 
-use super::config::{Domain, SceneConfig};
+use super::config::{AimMode, Domain, SceneConfig};
 use super::hand::{
     HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, PreGrasp, finger_poses,
     forward_kinematics,
@@ -55,6 +55,16 @@ pub struct ApproachReport {
     pub steps: u32,
     /// Approach point [x, y], m, and hand yaw, rad, actually used.
     pub target: [f32; 3],
+}
+
+/// Result of [`GraspWorld::plan_footprint_aim`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootprintAim {
+    /// Approach point [x, y], m, and hand yaw, rad.
+    pub target: [f32; 3],
+    /// Settled objects inside the capture footprint at that pose, averaged over the 3 x 3
+    /// placement offsets.
+    pub count: f32,
 }
 
 /// Result of one control tick.
@@ -550,15 +560,24 @@ impl GraspWorld {
             }
             None => {
                 let j = m.target_jitter;
-                let c = if m.aim_radius > 0.0 {
-                    self.densest_point(m.aim_radius)
-                } else {
-                    self.source.centre
+                let (c, yaw) = match m.aim {
+                    AimMode::Footprint => {
+                        let [x, y, yaw] = self.plan_footprint_aim().target;
+                        ([x, y], Some(yaw))
+                    }
+                    AimMode::Densest if m.aim_radius > 0.0 => {
+                        (self.densest_point(m.aim_radius), None)
+                    }
+                    AimMode::Densest => (self.source.centre, None),
                 };
-                [
+                let xy = [
                     c[0] + j * (2.0 * self.rng.random::<f32>() - 1.0),
                     c[1] + j * (2.0 * self.rng.random::<f32>() - 1.0),
-                ]
+                ];
+                if let Some(yaw) = yaw {
+                    return self.approach_pose(pregrasp, xy, yaw);
+                }
+                xy
             }
         };
         let yaw = m.yaw_jitter_deg.to_radians() * (2.0 * self.rng.random::<f32>() - 1.0);
@@ -595,6 +614,68 @@ impl GraspWorld {
             }
         }
         best.1
+    }
+
+    /// The approach that puts the most settled objects inside the hand's capture footprint
+    /// (`motion.footprint`): every object resting in the source bin (inside the wall margin) is
+    /// tried as the palm centre with `yaw_steps` yaws; the first best wins. Falls back to the
+    /// densest spot with yaw 0 (count 0) when no object qualifies. Reads only object positions
+    /// (what a camera gives); O(N^2 * yaw_steps), no allocation.
+    pub fn plan_footprint_aim(&self) -> FootprintAim {
+        let m = &self.cfg.motion;
+        let fp = &m.footprint;
+        let rim = self.source.height;
+        let margin = m.wall_margin;
+        let r2 = fp.centre_radius * fp.centre_radius;
+        let d = fp.placement_error;
+        let mut best: Option<(u32, [f32; 3])> = None;
+        for (bi, _) in &self.objects {
+            let c = self.pw.bodies[*bi].translation();
+            if !self.source.contains_xy(c.x, c.y, -margin) || c.z > rim {
+                continue;
+            }
+            for k in 0..fp.yaw_steps {
+                let yaw = std::f32::consts::TAU * k as f32 / fp.yaw_steps as f32;
+                let (sn, cs) = yaw.sin_cos();
+                let mut n = 0u32;
+                for (bj, _) in &self.objects {
+                    let p = self.pw.bodies[*bj].translation();
+                    if p.z > rim {
+                        continue;
+                    }
+                    let (dx, dy) = (p.x - c.x, p.y - c.y);
+                    // Hand frame of `down_pose(.., yaw)`: world xy = Rz(yaw) (x_h, -y_h).
+                    let (xh, yh) = (cs * dx + sn * dy, sn * dx - cs * dy);
+                    // Robust to the placement error: the palm centre shifted by each of
+                    // the 3 x 3 offsets in +-`placement_error` (hand frame).
+                    for ox in [-d, 0.0, d] {
+                        for oy in [-d, 0.0, d] {
+                            let (x, y) = (xh - ox, yh - oy);
+                            let in_centre = x * x + y * y <= r2;
+                            let in_row = (fp.row_x[0]..=fp.row_x[1]).contains(&x)
+                                && (fp.row_y[0]..=fp.row_y[1]).contains(&y);
+                            n += u32::from(in_centre || in_row);
+                        }
+                    }
+                }
+                if best.is_none_or(|(b, _)| n > b) {
+                    best = Some((n, [c.x, c.y, yaw]));
+                }
+            }
+        }
+        match best {
+            Some((n, target)) => FootprintAim {
+                target,
+                count: n as f32 / 9.0,
+            },
+            None => {
+                let c = self.densest_point(m.aim_radius.max(1e-3));
+                FootprintAim {
+                    target: [c[0], c[1], 0.0],
+                    count: 0.0,
+                }
+            }
+        }
     }
 
     /// [`Self::approach`] with an explicit point and yaw (rad).

@@ -11,12 +11,12 @@ pub mod sensors;
 pub mod trial;
 
 pub use config::{
-    BinSpec, Domain, HandSpec, MotionSpec, PhysicsParams, PileSpec, RealPerturbation, SceneConfig,
-    ShapeKind,
+    AimMode, BinSpec, Domain, FootprintSpec, HandSpec, MotionSpec, PhysicsParams, PileSpec,
+    RealPerturbation, SceneConfig, ShapeKind,
 };
 pub use grasp_world::{
-    ApproachReport, CloseReport, GraspWorld, LiftReport, ObjectCounts, Phase, ReleaseReport,
-    TickReport,
+    ApproachReport, CloseReport, FootprintAim, GraspWorld, LiftReport, ObjectCounts, Phase,
+    ReleaseReport, TickReport,
 };
 pub use hand::{
     HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, NUM_JOINTS, PreGrasp, finger_poses,
