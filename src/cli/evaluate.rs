@@ -33,6 +33,6 @@ pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
     };
     let report = mogt_mdp::evaluate(&model, &choice, &opts)
         .with_context(|| format!("evaluating policy `{}`", args.policy))?;
-    println!("{}", serde_json::to_string_pretty(&report)?);
+    emitln!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())
 }

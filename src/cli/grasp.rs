@@ -136,6 +136,6 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
 /// Runs `mogt grasp`.
 pub fn run(args: &GraspArgs) -> anyhow::Result<()> {
     let r = report(args)?;
-    println!("{}", serde_json::to_string_pretty(&r)?);
+    emitln!("{}", serde_json::to_string_pretty(&r)?);
     Ok(())
 }

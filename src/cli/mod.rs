@@ -1,6 +1,14 @@
 //! Command-line interface: one module per subcommand, each with its clap `Args` and `run`.
 use clap::{Parser, Subcommand};
 
+/// `println!` for command output that returns an error instead of panicking, and treats a
+/// reader that closed the pipe (`mogt evaluate ... | head`) as the end of the output.
+macro_rules! emitln {
+    ($($t:tt)*) => {
+        $crate::cli::emit(format_args!("{}\n", format_args!($($t)*)))?
+    };
+}
+
 pub mod evaluate;
 pub mod grasp;
 pub mod run;
@@ -47,5 +55,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(args) => sweep::run(&args),
         Command::Select(args) => select::run(&args),
         Command::Grasp(args) => grasp::run(&args),
+    }
+}
+
+/// Writes command output to stdout (see `emitln!`); a closed pipe is not an error.
+pub(crate) fn emit(text: std::fmt::Arguments<'_>) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_fmt(text).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other,
     }
 }

@@ -212,7 +212,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         }
     }
     let report = run_mdp(&config.mdp)?;
-    print!("{}", table(&report));
+    crate::cli::emit(format_args!("{}", table(&report)))?;
     let out = &args.out;
     write_atomic(
         &out.join("config.json"),
@@ -223,7 +223,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
     chart(&report, config.mdp.model.n).write(&out.join("policies"))?;
-    println!(
+    emitln!(
         "wrote {}/{{report.json, config.json, policies.svg, policies.png}}",
         out.display()
     );

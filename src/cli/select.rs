@@ -258,7 +258,7 @@ pub fn run(args: &SelectArgs) -> anyhow::Result<()> {
             })
         })
         .collect();
-    println!(
+    emitln!(
         "{}",
         serde_json::json!({"out": args.out.display().to_string(), "grasps": summary})
     );

@@ -53,7 +53,7 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     };
     match &args.out {
         Some(path) => crate::report::write_atomic(path, format!("{json}\n").as_bytes())?,
-        None => println!("{json}"),
+        None => emitln!("{json}"),
     }
     Ok(())
 }

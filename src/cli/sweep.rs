@@ -128,7 +128,7 @@ pub fn config_of(args: &SweepArgs) -> anyhow::Result<SweepConfig> {
 pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(SweepCommand::Merge { inputs, out }) = &args.command {
         let n = merge_shards(inputs, out)?;
-        println!(
+        emitln!(
             "{}",
             serde_json::json!({"merged_trials": n, "out": out.display().to_string()})
         );
@@ -175,7 +175,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let summary = result?;
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let new = summary.done.saturating_sub(summary.resumed);
-    println!(
+    emitln!(
         "{}",
         serde_json::json!({
             "out": args.out.display().to_string(),
