@@ -80,6 +80,20 @@ fn main() -> anyhow::Result<()> {
     if let Ok(v) = std::env::var("FP_R") {
         cfg.motion.footprint.centre_radius = v.parse()?;
     }
+    if std::env::var("DRIVE").as_deref() == Ok("motor") {
+        cfg.hand.drive = mogt_envs::world::HandDrive::Motor;
+    }
+    for (name, field) in [
+        ("M_MASS", &mut cfg.hand.link_mass),
+        ("M_STIFF", &mut cfg.hand.motor_stiffness),
+        ("M_DAMP", &mut cfg.hand.motor_damping),
+        ("M_TORQUE", &mut cfg.hand.motor_max_torque),
+        ("M_LEAD", &mut cfg.hand.motor_lead),
+    ] {
+        if let Ok(v) = std::env::var(name) {
+            *field = v.parse()?;
+        }
+    }
     if let Ok(v) = std::env::var("FP_ERR") {
         cfg.motion.footprint.placement_error = v.parse()?;
     }
@@ -217,10 +231,9 @@ fn capture_map(world: &mut GraspWorld, pg: &PreGrasp, trials: u64) -> anyhow::Re
         let mut line = format!("y {:+.2} ", -0.10 + 0.01 * iy as f32);
         for ix in 0..NX {
             let s = seen[iy][ix];
-            if s == 0 {
-                line.push_str("   .   ");
-            } else {
-                line.push_str(&format!("{:3}({:2})", 100 * held[iy][ix] / s, s.min(99)));
+            match (100 * held[iy][ix]).checked_div(s) {
+                None => line.push_str("   .   "),
+                Some(p) => line.push_str(&format!("{p:3}({:2})", s.min(99))),
             }
         }
         println!("{line}");

@@ -1,11 +1,12 @@
 //! Integration tests of the physics world (issue 3): pile settling, single-sphere lift, taxels,
 //! ground-truth counts over 1,000 seeded trials, determinism across threads, exact resets,
-//! domains, rendering and input errors, the footprint aim planner and multi-object lifts.
+//! domains, rendering and input errors, the footprint aim planner and multi-object lifts, and
+//! the motor-driven finger variant.
 
 use mogt_envs::Error;
 use mogt_envs::world::{
-    AimMode, Domain, FEATURE_LEN, GraspWorld, HandConfig, NUM_TAXELS, Phase, PreGrasp, SceneConfig,
-    run_close_lift_trial,
+    AimMode, Domain, FEATURE_LEN, GraspWorld, HandConfig, HandDrive, NUM_TAXELS, Phase, PreGrasp,
+    SceneConfig, run_close_lift_trial,
 };
 
 /// A cheap scene: few objects, few cached piles.
@@ -364,4 +365,47 @@ fn footprint_aim_grasps_several_spheres_and_sometimes_four() {
         mean(&planned),
         mean(&densest)
     );
+}
+
+#[test]
+fn motor_drive_tracks_commands_reads_link_angles_and_is_deterministic() {
+    let mut cfg = small(1);
+    cfg.hand.drive = HandDrive::Motor;
+    let run = |cfg: SceneConfig| {
+        let mut w = GraspWorld::new(cfg, 1).expect("world");
+        w.reset(0).expect("reset");
+        // Approach the bin corner farthest from the single ball: no contact while closing.
+        let b = w.object_positions()[0];
+        let xy = [-b[0].signum() * 0.1, -b[1].signum() * 0.1];
+        let pg = PreGrasp::from_degrees(0.0, 30.0, 30.0);
+        w.approach_pose(&pg, xy, 0.0).expect("approach");
+        let q0 = w.hand_config();
+        for k in 0..3 {
+            let target = if k < 2 { pg.f12 } else { pg.f3 };
+            assert!((q0.proximal[k] - target).abs() < 0.1, "{q0:?}");
+        }
+        let mut commanded = 0.0;
+        for _ in 0..12 {
+            let r = w.command_flex([0.05; 3]).expect("tick");
+            assert!(r.proximal_force.iter().all(|f| *f == 0.0), "{r:?}");
+            commanded += 0.05;
+        }
+        // Let the motors settle on the last set-point, then read the link angles.
+        for _ in 0..6 {
+            w.command_flex([0.0; 3]).expect("tick");
+        }
+        let q = w.hand_config();
+        for k in 0..3 {
+            let start = if k < 2 { pg.f12 } else { pg.f3 };
+            let moved = q.proximal[k] - start;
+            assert!(
+                (moved - commanded).abs() < 0.1,
+                "finger {k}: moved {moved} rad for {commanded} commanded ({q:?})"
+            );
+            assert!((q.distal[k] - q.proximal[k] / 3.0).abs() < 0.1, "{q:?}");
+        }
+        w.state_hash()
+    };
+    let a = run(cfg.clone());
+    assert_eq!(a, run(cfg), "motor drive must be deterministic");
 }

@@ -187,6 +187,36 @@ pub struct HandSpec {
     pub taxel_max_force: f32,
     /// Clamp of the strain gauge torque readings, N*m. Default 1.0.
     pub strain_max_torque: f32,
+    /// How the finger links are driven. Default `kinematic` (measured to grasp as well at a
+    /// higher trial rate, see docs/physics.md).
+    pub drive: HandDrive,
+    /// Mass of each proximal and distal link with `drive = motor`, kg. Default 0.03.
+    pub link_mass: f32,
+    /// Stiffness of each finger joint's position motor (`drive = motor`), N*m/rad. Default 10.
+    pub motor_stiffness: f32,
+    /// Damping of each finger joint's position motor (`drive = motor`), N*m*s/rad.
+    /// Default 0.1.
+    pub motor_damping: f32,
+    /// Torque limit of each finger joint motor (`drive = motor`), N*m. Default 1.5 (about
+    /// 12 N at the fingertip; the BH8 data sheet gives 15 N).
+    pub motor_max_torque: f32,
+    /// How far a motor set-point may run ahead of its measured joint angle (`drive = motor`),
+    /// rad: a blocked link stalls its drive instead of winding up. Default 0.15.
+    pub motor_lead: f32,
+}
+
+/// How the finger links move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum HandDrive {
+    /// Kinematic links posed by forward kinematics of the commanded joints every step, with
+    /// the contact-force stop rules (breakaway, distal stop).
+    #[default]
+    Kinematic,
+    /// Dynamic links on revolute impulse joints, each driven by a torque-limited position
+    /// motor towards the commanded joint (same stop rules on the set-points); the encoders read
+    /// the links' actual angles.
+    Motor,
 }
 
 impl Default for HandSpec {
@@ -212,6 +242,12 @@ impl Default for HandSpec {
             friction: 1.2,
             taxel_max_force: 10.0,
             strain_max_torque: 1.0,
+            drive: HandDrive::default(),
+            link_mass: 0.03,
+            motor_stiffness: 10.0,
+            motor_damping: 0.1,
+            motor_max_torque: 1.5,
+            motor_lead: 0.15,
         }
     }
 }
@@ -490,12 +526,17 @@ impl SceneConfig {
             ("hand.distal_stop_force", h.distal_stop_force),
             ("hand.taxel_max_force", h.taxel_max_force),
             ("hand.strain_max_torque", h.strain_max_torque),
+            ("hand.link_mass", h.link_mass),
+            ("hand.motor_stiffness", h.motor_stiffness),
+            ("hand.motor_max_torque", h.motor_max_torque),
+            ("hand.motor_lead", h.motor_lead),
         ] {
             positive(name, v)?;
         }
         non_negative("hand.pivot_offset", h.pivot_offset)?;
         non_negative("hand.f3_offset", h.f3_offset)?;
         non_negative("hand.friction", h.friction)?;
+        non_negative("hand.motor_damping", h.motor_damping)?;
         if !h.distal_offset_deg.is_finite() {
             return Err(Error::config("hand.distal_offset_deg", "must be finite"));
         }

@@ -153,6 +153,8 @@ pub struct GraspWorld {
     cache: Vec<Option<Snapshot>>,
     phase: Phase,
     q: HandConfig,
+    /// Measured joints: `q` for kinematic links, the links' joint angles for motor links.
+    qm: HandConfig,
     pregrasp: HandConfig,
     broke: [bool; 3],
     hand_pose: Pose,
@@ -226,6 +228,7 @@ impl GraspWorld {
             cache,
             phase: Phase::Parked,
             q: HandConfig::default(),
+            qm: HandConfig::default(),
             pregrasp: HandConfig::default(),
             broke: [false; 3],
             hand_pose: Pose::IDENTITY,
@@ -236,6 +239,12 @@ impl GraspWorld {
             pile_top: 0.0,
             steps: 0,
         };
+        if w.hand.motors.is_some() {
+            // Dynamic links must start jointed, not heaped at the build position.
+            w.hand_pose = w.park_pose(w.source.centre);
+            w.teleport_hand();
+            w.base = w.snapshot(0.0);
+        }
         w.reset(0)?;
         Ok(w)
     }
@@ -293,7 +302,7 @@ impl GraspWorld {
 
     /// Current (true) joint configuration, rad. The noisy encoder read-out is in `sensors()`.
     pub fn hand_config(&self) -> HandConfig {
-        self.q
+        self.qm
     }
 
     /// World pose of the hand frame (palm face centre, +z out of the palm).
@@ -476,6 +485,73 @@ impl GraspWorld {
             set(hb.proximal[k].0, h * p.proximal[k]);
             set(hb.distal[k].0, h * p.distal[k]);
         }
+        if hb.motors.is_some() {
+            for k in 0..NUM_FINGERS {
+                for b in [hb.proximal[k].0, hb.distal[k].0] {
+                    let body = &mut self.pw.bodies[b];
+                    body.set_linvel(Vector::ZERO, true);
+                    body.set_angvel(Vector::ZERO, true);
+                }
+            }
+            self.set_motor_targets(&self.q.clone());
+        }
+        self.qm = self.q;
+    }
+
+    /// Motor set-points of the finger joints (`drive = motor`; no-op otherwise).
+    fn set_motor_targets(&mut self, q: &HandConfig) {
+        let Some(motors) = self.hand.motors else {
+            return;
+        };
+        let (stiff, damp) = (self.cfg.hand.motor_stiffness, self.cfg.hand.motor_damping);
+        for (k, pair) in motors.iter().enumerate() {
+            for (j, target) in pair.iter().zip([q.proximal[k], q.distal[k]]) {
+                if let Some(joint) = self.pw.impulse_joints.get_mut(*j, true) {
+                    joint
+                        .data
+                        .set_motor_position(JointAxis::AngX, -target, stiff, damp);
+                }
+            }
+        }
+    }
+
+    /// Joint angles of the motor-driven links (the encoders); `q` for kinematic links.
+    fn measured_joints(&self) -> HandConfig {
+        let Some(motors) = self.hand.motors else {
+            return self.q;
+        };
+        let mut m = self.q;
+        for (k, pair) in motors.iter().enumerate() {
+            let mut a = [0.0f32; 2];
+            for (v, j) in a.iter_mut().zip(pair) {
+                if let Some(joint) = self.pw.impulse_joints.get(*j) {
+                    let r1 = *self.pw.bodies[joint.body1()].rotation();
+                    let r2 = *self.pw.bodies[joint.body2()].rotation();
+                    let rel = (r1 * joint.data.local_frame1.rotation).inverse()
+                        * (r2 * joint.data.local_frame2.rotation);
+                    let s = if rel.w < 0.0 { -1.0 } else { 1.0 };
+                    *v = -2.0 * (s * rel.x).clamp(-1.0, 1.0).asin();
+                }
+            }
+            m.proximal[k] = a[0];
+            m.distal[k] = a[1];
+        }
+        m
+    }
+
+    /// Keeps motor set-points within `motor_lead` of the measured joints, so a blocked link
+    /// stalls its drive (`drive = motor`; identity otherwise).
+    fn lead_clamped(&self, mut q: HandConfig) -> HandConfig {
+        if self.hand.motors.is_none() {
+            return q;
+        }
+        let lead = self.cfg.hand.motor_lead;
+        for k in 0..NUM_FINGERS {
+            let (p, d) = (self.qm.proximal[k], self.qm.distal[k]);
+            q.proximal[k] = q.proximal[k].clamp(p - lead, p + lead);
+            q.distal[k] = q.distal[k].clamp(d - lead, d + lead);
+        }
+        q
     }
 
     /// One physics step moving the hand to (`q`, `hand_pose`) by the end of the step.
@@ -489,12 +565,17 @@ impl GraspWorld {
         for k in 0..2 {
             bodies[hb.knuckle[k]].set_next_kinematic_position(h * p.knuckle[k]);
         }
-        for k in 0..NUM_FINGERS {
-            bodies[hb.proximal[k].0].set_next_kinematic_position(h * p.proximal[k]);
-            bodies[hb.distal[k].0].set_next_kinematic_position(h * p.distal[k]);
+        if hb.motors.is_some() {
+            self.set_motor_targets(&q);
+        } else {
+            for k in 0..NUM_FINGERS {
+                bodies[hb.proximal[k].0].set_next_kinematic_position(h * p.proximal[k]);
+                bodies[hb.distal[k].0].set_next_kinematic_position(h * p.distal[k]);
+            }
         }
         self.pw.step();
         self.steps += 1;
+        self.qm = self.measured_joints();
         self.forces = self.measure_forces();
     }
 
@@ -826,7 +907,7 @@ impl GraspWorld {
         }
         Ok(CloseReport {
             ticks,
-            final_config: self.q,
+            final_config: self.qm,
         })
     }
 
@@ -925,6 +1006,7 @@ impl GraspWorld {
                     .max(0.0);
                 pose.translation.z -= dz;
             }
+            let q = self.lead_clamped(q);
             self.step_to(q, pose);
         }
         self.update_sensors();
@@ -1019,7 +1101,7 @@ impl GraspWorld {
             q.proximal[k] = (q.proximal[k] + dp).min(self.limits.proximal_max);
             q.distal[k] = (q.distal[k] + dd).min(self.limits.distal_max);
         }
-        q
+        self.lead_clamped(q)
     }
 
     /// True when every object above the rim moves slower than `held_speed`.
@@ -1218,7 +1300,7 @@ impl GraspWorld {
         for s in strain.iter_mut() {
             *s = s.clamp(-maxt, maxt);
         }
-        let mut joints = self.q.to_array();
+        let mut joints = self.qm.to_array();
         if real {
             for j in joints.iter_mut() {
                 *j += noise.encoder_noise * gauss(&mut self.rng);
@@ -1295,7 +1377,7 @@ impl GraspWorld {
                 mix(v);
             }
         }
-        for v in self.q.to_array() {
+        for v in self.q.to_array().into_iter().chain(self.qm.to_array()) {
             mix(v);
         }
         h

@@ -11,8 +11,8 @@ pub mod sensors;
 pub mod trial;
 
 pub use config::{
-    AimMode, BinSpec, Domain, FootprintSpec, HandSpec, MotionSpec, PhysicsParams, PileSpec,
-    RealPerturbation, SceneConfig, ShapeKind,
+    AimMode, BinSpec, Domain, FootprintSpec, HandDrive, HandSpec, MotionSpec, PhysicsParams,
+    PileSpec, RealPerturbation, SceneConfig, ShapeKind,
 };
 pub use grasp_world::{
     ApproachReport, CloseReport, FootprintAim, GraspWorld, LiftReport, ObjectCounts, Phase,

@@ -3,8 +3,8 @@
 use rand::Rng as _;
 use rapier3d::prelude::*;
 
-use super::config::{BinSpec, HandSpec, PileSpec, ShapeKind};
-use super::hand::NUM_FINGERS;
+use super::config::{BinSpec, HandDrive, HandSpec, PileSpec, ShapeKind};
+use super::hand::{HandConfig, NUM_FINGERS, forward_kinematics};
 use mogt_mdp::seed::Rng;
 
 /// What a collider is, stored in its `user_data` (the renderer colours by it).
@@ -205,6 +205,9 @@ pub struct HandBodies {
     pub proximal: [(RigidBodyHandle, ColliderHandle); NUM_FINGERS],
     /// Distal link bodies and colliders of F1..F3.
     pub distal: [(RigidBodyHandle, ColliderHandle); NUM_FINGERS],
+    /// With `drive = motor`: the [proximal, distal] revolute joint of each finger. Each joint's
+    /// angle about its local x is minus the [`HandConfig`] joint value.
+    pub motors: Option<[[ImpulseJointHandle; 2]; NUM_FINGERS]>,
 }
 
 /// Inserts the hand's kinematic links (parked far above the scene).
@@ -246,13 +249,74 @@ pub fn build_hand(world: &mut PhysicsWorld, spec: &HandSpec) -> HandBodies {
             len * 0.5,
         ))
     };
-    let proximal = [0, 1, 2].map(|_| kin(world, link(spec.a2), Part::Finger));
-    let distal = [0, 1, 2].map(|_| kin(world, link(spec.a3), Part::Finger));
+    let motor = spec.drive == HandDrive::Motor;
+    let finger = |w: &mut PhysicsWorld, len: f32| {
+        if !motor {
+            return kin(w, link(len), Part::Finger);
+        }
+        let b = w.insert_body(RigidBodyBuilder::dynamic().translation(park));
+        let c = w.insert_collider(
+            link(len)
+                .mass(spec.link_mass)
+                .friction(spec.friction)
+                .restitution(0.0)
+                .collision_groups(groups(HAND_GROUP))
+                .user_data(Part::Finger as u128),
+            Some(b),
+        );
+        (b, c)
+    };
+    let proximal = [0, 1, 2].map(|_| finger(world, spec.a2));
+    let distal = [0, 1, 2].map(|_| finger(world, spec.a3));
+    let motors = motor.then(|| {
+        // Joint frames from the open hand's forward kinematics: the child link's joint frame
+        // in its parent's frame is the same at every spread and joint value.
+        let p = forward_kinematics(spec, &HandConfig::default());
+        let lim = [
+            spec.proximal_max_deg.to_radians(),
+            spec.distal_max_deg.to_radians(),
+        ];
+        std::array::from_fn(|k| {
+            let (parent, parent_pose) = match k {
+                0 | 1 => (if k == 0 { k0 } else { k1 }, p.knuckle[k]),
+                _ => (palm.0, Pose::IDENTITY),
+            };
+            let pairs = [
+                (parent, parent_pose, proximal[k].0, p.proximal[k], lim[0]),
+                (
+                    proximal[k].0,
+                    p.proximal[k],
+                    distal[k].0,
+                    p.distal[k],
+                    lim[1],
+                ),
+            ];
+            pairs.map(|(b1, pose1, b2, pose2, max)| {
+                let mut j: GenericJoint = RevoluteJointBuilder::new(Vector::X)
+                    .contacts_enabled(false)
+                    .build()
+                    .into();
+                j.set_local_frame1(pose1.inverse() * pose2)
+                    .set_local_frame2(Pose::IDENTITY)
+                    .set_limits(JointAxis::AngX, [-max - 0.02, 0.02])
+                    .set_motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                    .set_motor_position(
+                        JointAxis::AngX,
+                        0.0,
+                        spec.motor_stiffness,
+                        spec.motor_damping,
+                    )
+                    .set_motor_max_force(JointAxis::AngX, spec.motor_max_torque);
+                world.impulse_joints.insert(b1, b2, j, true)
+            })
+        })
+    });
     HandBodies {
         palm,
         knuckle: [k0, k1],
         proximal,
         distal,
+        motors,
     }
 }
 
