@@ -1,38 +1,75 @@
 //! The finger flexion synergy: the joint path from a pre-grasp to its selected end-grasp,
 //! executed tick by tick.
 //!
-//! The path is the straight line in joint space, walked at most `max_step_deg` per tick on the
-//! joint that moves most (so all joints arrive together); after the last waypoint the target is
-//! held for `hold_steps` ticks so blocked fingers can finish their breakaway. The routine also
-//! ends early after `stall_steps` consecutive ticks with no finger progressing.
+//! The path is the straight line in joint space from the pre-grasp to the goal, walked at most
+//! `max_step_deg` per tick on the joint that moves most (so all joints arrive together). The
+//! goal is the end-grasp (with `closing_only`, no finger joint aims below its pre-grasp value).
+//! After the last waypoint the routine holds: it keeps commanding the goal, or `squeeze_deg`
+//! past it on every finger joint (closing), for at least `hold_steps` ticks and then until no
+//! finger has progressed (closed) for `stall_steps` ticks, at most `max_hold_steps` ticks. The
+//! world keeps the palm pressing and stops blocked links (proximal breakaway, distal stop force)
+//! meanwhile, so the hand ends, like the SFR, in a stalled grasp that has had time to settle.
+//! Stalls do not end the path itself: an end-grasp often has less proximal flexion than its
+//! pre-grasp, and opening towards it is not "progress" (closing) but is the synergy's motion.
+//! Measured choices (docs/selection.md, "Synergy replay"): lifting 1-3 ticks after arriving
+//! held far less than the SFR; the 10-tick hold brings it to the SFR's level; a squeeze margin
+//! and `closing_only` did not help.
 
 use serde::{Deserialize, Serialize};
 
-use super::{GraspRoutine, JointVector, Result, RoutineStep, clamp_to_limits, invalid};
+use super::{
+    DISTAL, GraspRoutine, JointVector, PROXIMAL, Result, RoutineStep, clamp_to_limits, invalid,
+};
 
 /// Parameters of the synergy routine.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SynergyConfig {
-    /// Largest joint change per tick, degrees. Default 3.5 (the SFR's mean step).
+    /// Largest joint change per tick along the path, degrees. Default 3.5 (the SFR's mean step).
     pub max_step_deg: f64,
-    /// Ticks the end-grasp target is held after reaching it. Default 3.
+    /// Fewest ticks the hold target is kept after the path (motors on, palm pressing: the SFR's
+    /// trials last 12-45 steps, and lifting 3 ticks after arriving holds far less). Default 10.
     pub hold_steps: usize,
-    /// Consecutive ticks with no finger progressing that end the routine early. Default 3.
+    /// After `hold_steps`, the hold ends once no finger has progressed (closed) for this many
+    /// consecutive ticks. Default 3.
     pub stall_steps: usize,
+    /// Most hold ticks in all (a finger still closing keeps the hold going until then).
+    /// Default 60.
+    pub max_hold_steps: usize,
+    /// How far past the goal every finger joint is commanded in the hold (closing), degrees; 0
+    /// holds the goal itself. Default 0 (margins of 10-30 measured slightly worse).
+    pub squeeze_deg: f64,
+    /// Whether finger joints never aim below their pre-grasp value (goal = max(pre, end) per
+    /// finger joint). Default false (measured far worse: the end-grasp's opened proximal links
+    /// are part of what holds).
+    pub closing_only: bool,
 }
 
 impl Default for SynergyConfig {
     fn default() -> Self {
         Self {
             max_step_deg: 3.5,
-            hold_steps: 3,
+            hold_steps: 10,
             stall_steps: 3,
+            max_hold_steps: 60,
+            squeeze_deg: 0.0,
+            closing_only: false,
         }
     }
 }
 
 impl SynergyConfig {
+    /// The first version's timing: the end-grasp held at most 3 ticks after the path (it holds
+    /// far fewer objects than the SFR, docs/selection.md).
+    #[must_use]
+    pub fn short_hold() -> Self {
+        Self {
+            hold_steps: 0,
+            max_hold_steps: 3,
+            ..Self::default()
+        }
+    }
+
     /// Checks every field.
     ///
     /// # Errors
@@ -44,6 +81,15 @@ impl SynergyConfig {
         if self.stall_steps == 0 {
             return Err(invalid("synergy.stall_steps", "must be >= 1"));
         }
+        if self.max_hold_steps > 100_000 {
+            return Err(invalid("synergy.max_hold_steps", "must be <= 100000"));
+        }
+        if self.hold_steps > self.max_hold_steps {
+            return Err(invalid("synergy.hold_steps", "must be <= max_hold_steps"));
+        }
+        if !(self.squeeze_deg.is_finite() && (0.0..=180.0).contains(&self.squeeze_deg)) {
+            return Err(invalid("synergy.squeeze_deg", "must be in [0, 180]"));
+        }
         Ok(())
     }
 }
@@ -54,6 +100,8 @@ pub struct Synergy {
     config: SynergyConfig,
     pre: JointVector,
     end: JointVector,
+    goal: JointVector,
+    squeeze: JointVector,
     waypoints: usize,
     steps: usize,
     stalled: usize,
@@ -70,9 +118,20 @@ impl Synergy {
             return Err(invalid("synergy.joints", "joint values must be finite"));
         }
         let (pre, end) = (clamp_to_limits(*pre), clamp_to_limits(*end));
+        let mut goal = end;
+        if config.closing_only {
+            for j in PROXIMAL..DISTAL + 3 {
+                goal[j] = goal[j].max(pre[j]);
+            }
+        }
+        let mut squeeze = goal;
+        for v in &mut squeeze[PROXIMAL..DISTAL + 3] {
+            *v += config.squeeze_deg.to_radians();
+        }
+        let squeeze = clamp_to_limits(squeeze);
         let span = pre
             .iter()
-            .zip(&end)
+            .zip(&goal)
             .map(|(a, b)| (b - a).abs())
             .fold(0.0, f64::max);
         let waypoints = ((span / config.max_step_deg.to_radians()).ceil() as usize).max(1);
@@ -80,24 +139,26 @@ impl Synergy {
             config,
             pre,
             end,
+            goal,
+            squeeze,
             waypoints,
             steps: 0,
             stalled: 0,
         })
     }
 
-    /// The joint target of waypoint `k` (1-based; `k >= waypoints` gives the end-grasp).
+    /// The joint target of waypoint `k` (1-based; `k >= waypoints` gives the goal).
     #[must_use]
     pub fn waypoint(&self, k: usize) -> JointVector {
         let t = (k as f64 / self.waypoints as f64).min(1.0);
         let mut q = self.pre;
-        for (qi, (a, b)) in q.iter_mut().zip(self.pre.iter().zip(&self.end)) {
+        for (qi, (a, b)) in q.iter_mut().zip(self.pre.iter().zip(&self.goal)) {
             *qi = a + (b - a) * t;
         }
         q
     }
 
-    /// Number of ticks to reach the end-grasp (before the hold).
+    /// Number of ticks to reach the goal (before the squeeze).
     #[must_use]
     pub fn waypoints(&self) -> usize {
         self.waypoints
@@ -108,24 +169,50 @@ impl Synergy {
     pub fn end(&self) -> &JointVector {
         &self.end
     }
+
+    /// The end of the path: the end-grasp, raised to the pre-grasp per finger joint under
+    /// `closing_only`, radians.
+    #[must_use]
+    pub fn goal(&self) -> &JointVector {
+        &self.goal
+    }
+
+    /// The target held after the path: the goal plus `squeeze_deg` on every finger joint,
+    /// clamped to the limits, radians.
+    #[must_use]
+    pub fn squeeze_target(&self) -> &JointVector {
+        &self.squeeze
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &SynergyConfig {
+        &self.config
+    }
 }
 
 impl GraspRoutine for Synergy {
     fn next_step(&mut self, _measured: &JointVector, progressed: [bool; 3]) -> RoutineStep {
-        if self.steps > 0 {
+        // Stalls count only in the hold (module doc).
+        if self.steps > self.waypoints {
             if progressed.iter().any(|&p| p) {
                 self.stalled = 0;
             } else {
                 self.stalled += 1;
             }
         }
-        if self.stalled >= self.config.stall_steps
-            || self.steps >= self.waypoints + self.config.hold_steps
+        let held = self.steps.saturating_sub(self.waypoints);
+        if (held >= self.config.hold_steps && self.stalled >= self.config.stall_steps)
+            || held >= self.config.max_hold_steps
         {
             return RoutineStep::Done;
         }
         self.steps += 1;
-        RoutineStep::Command(self.waypoint(self.steps))
+        if self.steps <= self.waypoints {
+            RoutineStep::Command(self.waypoint(self.steps))
+        } else {
+            RoutineStep::Command(self.squeeze)
+        }
     }
 
     fn steps(&self) -> usize {
@@ -138,39 +225,89 @@ mod tests {
     use super::*;
     use crate::grasp::PreGrasp;
 
+    /// Runs the routine against a world stand-in that reports `progress(k)` after command `k`.
+    fn drive(s: &mut Synergy, progress: impl Fn(usize) -> [bool; 3]) -> Vec<JointVector> {
+        let q = [0.0; 7];
+        let mut out = Vec::new();
+        let mut p = [true; 3];
+        while let RoutineStep::Command(t) = s.next_step(&q, p) {
+            out.push(t);
+            p = progress(out.len());
+            assert!(out.len() < 10_000, "never ends");
+        }
+        out
+    }
+
+    fn close(a: &JointVector, b: &JointVector) -> bool {
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
     #[test]
-    fn walks_the_straight_path_and_arrives() {
+    fn walks_the_straight_path_then_holds_the_end_grasp() {
         let pre = PreGrasp::from_degrees(20.0, 40.0, 30.0).joints();
         let mut end = pre;
         end[1] += 35f64.to_radians();
         end[3] += 14f64.to_radians();
-        let mut s = Synergy::new(SynergyConfig::default(), &pre, &end).unwrap();
+        end[5] -= 7f64.to_radians();
+        let cfg = SynergyConfig::default();
+        let mut s = Synergy::new(cfg, &pre, &end).unwrap();
         assert_eq!(s.waypoints(), 10);
-        let mut cmds = Vec::new();
-        while let RoutineStep::Command(t) = s.next_step(&pre, [true; 3]) {
-            cmds.push(t);
-        }
-        assert_eq!(cmds.len(), 13);
-        let first = cmds[0];
-        assert!(((first[1] - pre[1]).to_degrees() - 3.5).abs() < 1e-9);
-        assert!(((first[3] - pre[3]).to_degrees() - 1.4).abs() < 1e-9);
+        // Fingers stop closing at once: the path still runs whole, then the minimum hold.
+        let cmds = drive(&mut s, |_| [false; 3]);
+        assert_eq!(cmds.len(), 10 + cfg.hold_steps);
+        assert!(((cmds[0][1] - pre[1]).to_degrees() - 3.5).abs() < 1e-9);
+        assert!(((cmds[0][3] - pre[3]).to_degrees() - 1.4).abs() < 1e-9);
+        assert!(
+            ((cmds[0][5] - pre[5]).to_degrees() + 0.7).abs() < 1e-9,
+            "opens too"
+        );
         for c in &cmds[9..] {
-            assert!(c.iter().zip(&end).all(|(a, b)| (a - b).abs() < 1e-12));
+            assert!(close(c, &end), "{c:?}");
         }
     }
 
     #[test]
-    fn ends_early_when_all_fingers_are_blocked() {
-        let pre = PreGrasp::from_degrees(0.0, 30.0, 30.0).joints();
-        let end = PreGrasp::from_degrees(0.0, 120.0, 120.0).joints();
-        let mut s = Synergy::new(SynergyConfig::default(), &pre, &end).unwrap();
-        let mut n = 0;
-        while let RoutineStep::Command(_) = s.next_step(&pre, [n <= 2; 3]) {
-            n += 1;
+    fn keeps_pushing_while_a_finger_still_closes() {
+        let pre = PreGrasp::from_degrees(0.0, 40.0, 40.0).joints();
+        let end = PreGrasp::from_degrees(0.0, 60.0, 60.0).joints();
+        let cfg = SynergyConfig {
+            squeeze_deg: 20.0,
+            ..SynergyConfig::default()
+        };
+        let mut s = Synergy::new(cfg, &pre, &end).unwrap();
+        let w = s.waypoints();
+        // F3 keeps closing until command w + 25, then nothing moves.
+        let cmds = drive(&mut s, |k| [false, false, k <= w + 25]);
+        assert_eq!(cmds.len(), w + 25 + cfg.stall_steps);
+        let target = s.squeeze_target();
+        for j in PROXIMAL..DISTAL + 3 {
+            assert!(target[j] > end[j], "joint {j} pushed past the end-grasp");
         }
-        // Progress reported after commands 1 and 2 only; ticks 3, 4, 5 stall.
-        assert_eq!(n, 5);
-        assert!(n < s.waypoints());
+        assert!((target[1] - end[1] - 20f64.to_radians()).abs() < 1e-12);
+        assert!(target[DISTAL] <= crate::grasp::DISTAL_LIMIT_DEG.1.to_radians() + 1e-12);
+        assert!(cmds[w..].iter().all(|c| close(c, target)));
+        // A finger that never stops: the hold is capped.
+        let mut s = Synergy::new(cfg, &pre, &end).unwrap();
+        assert_eq!(drive(&mut s, |_| [true; 3]).len(), w + cfg.max_hold_steps);
+    }
+
+    #[test]
+    fn closing_only_never_aims_below_the_pre_grasp() {
+        let pre = PreGrasp::from_degrees(0.0, 70.0, 60.0).joints();
+        let end = PreGrasp::from_degrees(0.0, 60.0, 80.0).joints();
+        let cfg = SynergyConfig {
+            closing_only: true,
+            ..SynergyConfig::default()
+        };
+        let s = Synergy::new(cfg, &pre, &end).unwrap();
+        assert!((s.goal()[1] - pre[1]).abs() < 1e-12);
+        assert!((s.goal()[3] - end[3]).abs() < 1e-12);
+        for k in 1..=s.waypoints() {
+            let q = s.waypoint(k);
+            assert!(q[1] >= pre[1] - 1e-12 && q[4] >= pre[4] - 1e-12);
+        }
+        let plain = Synergy::new(SynergyConfig::default(), &pre, &end).unwrap();
+        assert!(close(plain.goal(), plain.end()));
     }
 
     #[test]
@@ -179,15 +316,49 @@ mod tests {
         let mut end = [0.0; 7];
         end[2] = f64::NAN;
         assert!(Synergy::new(SynergyConfig::default(), &pre, &end).is_err());
-        let cfg = SynergyConfig {
-            max_step_deg: 0.0,
-            ..SynergyConfig::default()
-        };
-        assert!(
-            Synergy::new(cfg, &pre, &pre)
-                .unwrap_err()
-                .to_string()
-                .contains("synergy.max_step_deg")
-        );
+        let bad = [
+            (
+                SynergyConfig {
+                    max_step_deg: 0.0,
+                    ..SynergyConfig::default()
+                },
+                "synergy.max_step_deg",
+            ),
+            (
+                SynergyConfig {
+                    squeeze_deg: -1.0,
+                    ..SynergyConfig::default()
+                },
+                "synergy.squeeze_deg",
+            ),
+            (
+                SynergyConfig {
+                    hold_steps: 61,
+                    ..SynergyConfig::default()
+                },
+                "synergy.hold_steps",
+            ),
+            (
+                SynergyConfig {
+                    stall_steps: 0,
+                    ..SynergyConfig::default()
+                },
+                "synergy.stall_steps",
+            ),
+        ];
+        for (cfg, field) in bad {
+            let e = Synergy::new(cfg, &pre, &pre).unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
+    }
+
+    #[test]
+    fn old_grasp_files_parse_with_the_new_defaults() {
+        let c: SynergyConfig =
+            serde_json::from_str(r#"{"max_step_deg": 3.5, "hold_steps": 3, "stall_steps": 3}"#)
+                .unwrap();
+        assert_eq!(c.hold_steps, 3);
+        assert_eq!(c.max_hold_steps, SynergyConfig::default().max_hold_steps);
+        assert!(serde_json::from_str::<SynergyConfig>(r#"{"hold": 3}"#).is_err());
     }
 }

@@ -167,7 +167,9 @@ pub fn run_sfr_trial(
     finish(world, s0, steps, ticks, stop)
 }
 
-/// One synergy trial: as [`run_sfr_trial`] with the synergy from `pregrasp` to its end-grasp.
+/// One synergy trial: as [`run_sfr_trial`] with the synergy from `pregrasp` to its end-grasp
+/// (the same pile and approach as the SFR trial with `pile_seed`). `stop` is `Completed` when
+/// the hold ran its `max_hold_steps`, else `Stalled`.
 ///
 /// # Errors
 /// A world error.
@@ -183,7 +185,7 @@ pub fn run_synergy_trial(
     world.reset(pile_seed)?;
     world.approach(&pregrasp.to_world(), None)?;
     let (steps, ticks) = drive_routine(world, &mut syn, on_step)?;
-    let stop = if (steps as usize) < syn.waypoints() {
+    let stop = if (steps as usize) < syn.waypoints() + syn.config().max_hold_steps {
         StopReason::Stalled
     } else {
         StopReason::Completed
@@ -245,9 +247,51 @@ mod tests {
         let syn = Synergy::new(SynergyConfig::default(), &p.joints(), &end).unwrap();
         let mut w = world();
         let t = run_synergy_trial(&mut w, &p, &syn, 7, &mut |_| {}).unwrap();
-        assert!(t.steps >= 1 && t.steps as usize <= syn.waypoints() + 3);
+        let cfg = syn.config();
+        let n = t.steps as usize;
+        assert!(
+            n >= syn.waypoints() + cfg.hold_steps,
+            "path and hold run whole"
+        );
+        assert!(n <= syn.waypoints() + cfg.max_hold_steps);
+        assert_eq!(
+            t.stop == StopReason::Stalled,
+            n < syn.waypoints() + cfg.max_hold_steps
+        );
         // Fingers closed from the pre-grasp (unless objects stopped them at once).
-        assert!(t.end_grasp[1] > p.f12 || t.stop == StopReason::Stalled);
+        assert!(t.end_grasp[1] > p.f12 + 0.01, "{t:?}");
+    }
+
+    /// The selected synergies hold about what the SFR holds from the same pre-grasps on the
+    /// same piles (docs/selection.md, "Synergy replay"); the first synergy (lift 1-3 ticks
+    /// after a straight path that stalls on its opening segment) held under 0.1 on average.
+    #[test]
+    fn synergy_holds_where_the_sfr_holds() {
+        let mut c = SceneConfig::default();
+        c.pile.cache_size = 3;
+        let mut w = GraspWorld::new(c, 0).unwrap();
+        let types = crate::grasp::GraspTypes::default();
+        let trials = 6;
+        for name in ["cppg2", "cppg3", "bepg"] {
+            let g = types.get(name).unwrap();
+            let (p, syn) = (g.pre_grasp(), g.synergy().unwrap());
+            let (mut sfr, mut synergy) = (0, 0);
+            for i in 0..trials {
+                let seeds = TrialSeeds::derive(3, p.key(), i);
+                let cfg = SfrConfig::default();
+                sfr += run_sfr_trial(&mut w, &p, &cfg, seeds, &mut |_| {})
+                    .unwrap()
+                    .held;
+                synergy += run_synergy_trial(&mut w, &p, &syn, seeds.pile, &mut |_| {})
+                    .unwrap()
+                    .held;
+            }
+            let n = trials as f64;
+            let (a, b) = (sfr as f64 / n, synergy as f64 / n);
+            assert!(a >= 1.0, "{name}: SFR mean {a}");
+            eprintln!("{name}: SFR mean {a}, synergy mean {b}");
+            assert!(b >= 1.0, "{name}: synergy mean {b} (SFR {a})");
+        }
     }
 
     #[test]
