@@ -93,18 +93,18 @@ pub(crate) fn sample(slots: &[AliasSlot], t: AliasRef, r: u64) -> u32 {
     slot ^ ((slot ^ s.alias) & !keep)
 }
 
-/// `if c { a } else { b }` without a branch.
+/// `if mask is all ones { a } else { b }` (`mask` all ones or 0) without a branch.
 #[inline(always)]
-pub(crate) fn sel_u32(c: bool, a: u32, b: u32) -> u32 {
-    let m = 0u32.wrapping_sub(u32::from(c));
-    (a & m) | (b & !m)
+pub(crate) fn pick_u32(mask: u64, a: u32, b: u32) -> u32 {
+    b ^ ((a ^ b) & mask as u32)
 }
 
-/// `if c { a } else { b }` without a branch (bitwise, so NaN payloads survive).
+/// `if mask is all ones { a } else { b }` (`mask` all ones or 0) without a branch (bitwise, so
+/// NaN payloads survive).
 #[inline(always)]
-pub(crate) fn sel_f64(c: bool, a: f64, b: f64) -> f64 {
-    let m = 0u64.wrapping_sub(u64::from(c));
-    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+pub(crate) fn pick_f64(mask: u64, a: f64, b: f64) -> f64 {
+    let (a, b) = (a.to_bits(), b.to_bits());
+    f64::from_bits(b ^ ((a ^ b) & mask))
 }
 
 #[cfg(test)]

@@ -26,7 +26,7 @@ use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use super::alias;
-use super::model_tables::CompiledModel;
+use super::model_tables::{CompiledModel, GOAL_SHIFT, OVERSHOOT_SHIFT, TERMINATED, TRANSFER_SHIFT};
 use crate::api::registry::RegisteredEnv;
 use crate::api::{
     ActionRef, BoxSpace, Discrete, Env, EnvError, EnvMetadata, EnvResult, Info, Space, Step,
@@ -231,6 +231,7 @@ impl TransferModelEnv {
         [self.t as f32, self.model.n as f32, self.m as f32]
     }
 
+    #[inline(never)]
     fn parse_options(&self, options: Option<&serde_json::Value>) -> EnvResult<u32> {
         let Some(opts) = options else { return Ok(0) };
         let map = opts.as_object().ok_or_else(|| EnvError::InvalidOptions {
@@ -276,12 +277,17 @@ impl Env for TransferModelEnv {
     type Obs = [f32; 3];
     type Action = usize;
 
+    // Inlined too: a vector env's autoreset calls it on ~1 row in 5.
+    #[inline]
     fn reset(
         &mut self,
         seed: Option<u64>,
         options: Option<&serde_json::Value>,
     ) -> EnvResult<([f32; 3], Info)> {
-        let t0 = self.parse_options(options)?;
+        let t0 = match options {
+            None => 0,
+            Some(_) => self.parse_options(options)?,
+        };
         if let Some(s) = seed {
             self.rng = rng_from_seed(s);
         }
@@ -313,45 +319,37 @@ impl Env for TransferModelEnv {
         let (n, t, m) = (md.n, self.t, self.m);
         let tab = md.lift[a * md.a_stride + m as usize * md.m_stride];
         let k = alias::sample(&md.slots, tab, self.rng.next_u64()).min(m);
-        let kept = if md.has_drops {
-            alias::sample(
+        // Everything that follows from the outcome is read from the outcome tables and picked
+        // bitwise, never branched on (outcomes are random, so branches on them would
+        // mispredict). Indices are in range by construction: t < n while an episode runs,
+        // k < the largest alias table, t2 <= n.
+        let (t2, m2, reward, flags) = if md.has_drops {
+            let kept = alias::sample(
                 &md.slots,
                 md.keep[a * md.keep_stride + k as usize],
                 self.rng.next_u64(),
-            )
+            );
+            md.out.with_drops(t, m, k, kept)
         } else {
-            k
+            // t + m is constant without drops, so (t, k) determines the outcome: one load.
+            let e = md.out.step[t as usize * md.out.k_len + k as usize];
+            (t + e.moved, m - e.moved, e.reward, e.flags)
         };
-        // Branch-free: every case is computed and selected with masks (outcomes are random,
-        // so branches on them would mispredict).
-        let over = t + k > n;
-        let t2 = alias::sel_u32(over, t, t + kept);
-        let m2 = alias::sel_u32(over, m, m - k);
-        let goal = t2 == n;
-        let exhausted = !goal & (t2 + m2 < n);
-        let plain = -f64::from(n - t2);
-        let r = alias::sel_f64(
-            goal,
-            md.goal_reward,
-            alias::sel_f64(exhausted, md.exhausted_penalty, plain),
-        );
-        let over_r = md.over_base + md.over_slope * f64::from(n - t);
-        let reward = alias::sel_f64(over, over_r, r) - md.cost[a];
-        let terminated = goal | exhausted | (over & md.over_terminal);
+        let reward = reward - md.cost[a];
+        let terminated = flags & TERMINATED != 0;
         self.steps += 1;
         let truncated = !terminated & (self.steps >= self.max_steps);
-        let moved = !over & (kept > 0);
-        self.transfers += u32::from(moved);
+        self.transfers += (flags >> TRANSFER_SHIFT) & 1;
         self.t = t2;
         self.m = m2;
         self.done = terminated | truncated;
         let mut info = Info::new(INFO_KEYS);
         info.set(0, f64::from(k));
-        info.set(1, f64::from(alias::sel_u32(over, 0, kept)));
-        info.set(2, f64::from(u8::from(over)));
+        info.set(1, f64::from(t2 - t));
+        info.set(2, f64::from((flags >> OVERSHOOT_SHIFT) & 1));
         info.set(3, f64::from(self.steps));
         info.set(4, f64::from(self.transfers));
-        info.set(5, f64::from(u8::from(goal)));
+        info.set(5, f64::from((flags >> GOAL_SHIFT) & 1));
         Ok(Step {
             obs: [t2 as f32, n as f32, m2 as f32],
             reward,

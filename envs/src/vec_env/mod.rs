@@ -9,6 +9,7 @@
 
 mod batch;
 mod dyn_vec;
+mod rows;
 
 use std::sync::Arc;
 
@@ -109,19 +110,20 @@ impl<E: Env> std::fmt::Debug for VecEnv<E> {
     }
 }
 
-/// Runs `f(global_index, slot, row)` for every env, serially or split over rayon.
+/// Runs `leaf(base, slots, out)` on the whole batch, or split over rayon into chunks of at
+/// least `grain` envs (`base` = the global index of `slots[0]`).
 fn run_rows<E, F>(
     slots: &mut [Slot<E>],
     base: usize,
-    mut out: BatchMut<'_>,
+    out: BatchMut<'_>,
     d: usize,
     k: usize,
     grain: Option<usize>,
-    f: &F,
+    leaf: &F,
 ) -> EnvResult<()>
 where
     E: Env,
-    F: Fn(usize, &mut Slot<E>, RowMut<'_>) -> EnvResult<()> + Sync,
+    F: Fn(usize, &mut [Slot<E>], BatchMut<'_>) -> EnvResult<()> + Sync,
 {
     match grain {
         Some(g) if slots.len() > g.max(1) => {
@@ -129,19 +131,34 @@ where
             let (s1, s2) = slots.split_at_mut(mid);
             let (o1, o2) = out.split_at(mid, d, k);
             let (r1, r2) = rayon::join(
-                || run_rows(s1, base, o1, d, k, grain, f),
-                || run_rows(s2, base + mid, o2, d, k, grain, f),
+                || run_rows(s1, base, o1, d, k, grain, leaf),
+                || run_rows(s2, base + mid, o2, d, k, grain, leaf),
             );
             // The leftmost error wins, whatever the scheduling.
             r1.and(r2)
         }
-        _ => {
-            for (i, slot) in slots.iter_mut().enumerate() {
-                f(base + i, slot, out.row(i, d, k)).map_err(|e| e.in_env(base + i))?;
-            }
-            Ok(())
-        }
+        _ => leaf(base, slots, out),
     }
+}
+
+/// Runs `f(global_index, slot, row)` for every env of a leaf, one row at a time.
+#[inline(always)]
+fn each_row<E, F>(
+    base: usize,
+    slots: &mut [Slot<E>],
+    mut out: BatchMut<'_>,
+    d: usize,
+    k: usize,
+    f: &F,
+) -> EnvResult<()>
+where
+    E: Env,
+    F: Fn(usize, &mut Slot<E>, RowMut<'_>) -> EnvResult<()>,
+{
+    for (i, slot) in slots.iter_mut().enumerate() {
+        f(base + i, slot, out.row(i, d, k)).map_err(|e| e.in_env(base + i))?;
+    }
+    Ok(())
 }
 
 impl<E: Env> VecEnv<E> {
@@ -254,19 +271,12 @@ impl<E: Env> VecEnv<E> {
 
     /// `Some(chunk)` when this call should run in parallel.
     fn grain(&self) -> Option<usize> {
-        let n = self.slots.len() as u64;
-        let parallel = match self.cfg.parallelism {
-            Parallelism::Serial => false,
-            Parallelism::Parallel => true,
-            Parallelism::Auto => {
-                n.saturating_mul(self.step_cost_ns) >= self.cfg.parallel_threshold_ns
-                    && match &self.pool {
-                        Some(p) => p.current_num_threads(),
-                        None => rayon::current_num_threads(),
-                    } > 1
-            }
-        };
-        parallel.then(|| (self.cfg.grain_ns.div_ceil(self.step_cost_ns)).max(1) as usize)
+        grain_of(
+            self.slots.len(),
+            &self.cfg,
+            self.step_cost_ns,
+            self.pool.as_ref(),
+        )
     }
 
     /// Runs `f` in the private pool when stepping in parallel; a serial call never touches
@@ -342,23 +352,74 @@ impl<E: Env> VecEnv<E> {
             row.clear_final();
             Ok(())
         };
+        let leaf = |base: usize, s: &mut [Slot<E>], o: BatchMut<'_>| each_row(base, s, o, d, k, &f);
         let slots = &mut self.slots;
         Self::in_pool(self.pool.as_ref(), grain.is_some(), || {
-            run_rows(slots, 0, out, d, k, grain, &f)
+            run_rows(slots, 0, out, d, k, grain, &leaf)
         })
     }
 
     /// Steps every env with `actions[i]` into the owned buffers.
     pub fn step(&mut self, actions: &[E::Action]) -> EnvResult<()> {
-        let mut bufs = std::mem::take(&mut self.bufs);
-        let r = self.step_into(actions, bufs.as_batch_mut());
-        self.bufs = bufs;
-        r
+        let (ctx, bufs) = self.split();
+        ctx.step(actions, bufs.as_batch_mut())
     }
 
     /// Steps every env with `actions[i]`, writing all rows of `out`. All actions are checked
     /// first: on an invalid action (or, with autoreset disabled, an ended env) no env moves.
     pub fn step_into(&mut self, actions: &[E::Action], out: BatchMut<'_>) -> EnvResult<()> {
+        self.split().0.step(actions, out)
+    }
+
+    /// The step context and the owned buffers, borrowed field by field (so `step` writes the
+    /// buffers in place instead of moving them out and back).
+    fn split(&mut self) -> (StepCtx<'_, E>, &mut VecBuffers) {
+        let ctx = StepCtx {
+            slots: &mut self.slots,
+            cfg: &self.cfg,
+            obs_dim: self.obs_dim,
+            k: self.info_keys.len(),
+            step_cost_ns: self.step_cost_ns,
+            pool: self.pool.as_ref(),
+        };
+        (ctx, &mut self.bufs)
+    }
+}
+
+/// `Some(chunk)` when a call over `n` envs of `step_cost_ns` should run in parallel.
+fn grain_of(
+    n: usize,
+    cfg: &VecEnvConfig,
+    step_cost_ns: u64,
+    pool: Option<&Arc<rayon::ThreadPool>>,
+) -> Option<usize> {
+    let parallel = match cfg.parallelism {
+        Parallelism::Serial => false,
+        Parallelism::Parallel => true,
+        Parallelism::Auto => {
+            (n as u64).saturating_mul(step_cost_ns) >= cfg.parallel_threshold_ns
+                && match pool {
+                    Some(p) => p.current_num_threads(),
+                    None => rayon::current_num_threads(),
+                } > 1
+        }
+    };
+    parallel.then(|| (cfg.grain_ns.div_ceil(step_cost_ns)).max(1) as usize)
+}
+
+/// What a step needs of a vector env, borrowed field by field.
+struct StepCtx<'a, E: Env> {
+    slots: &'a mut [Slot<E>],
+    cfg: &'a VecEnvConfig,
+    obs_dim: usize,
+    k: usize,
+    step_cost_ns: u64,
+    pool: Option<&'a Arc<rayon::ThreadPool>>,
+}
+
+impl<E: Env> StepCtx<'_, E> {
+    /// See [`VecEnv::step_into`].
+    fn step(self, actions: &[E::Action], out: BatchMut<'_>) -> EnvResult<()> {
         let n = self.slots.len();
         if actions.len() != n {
             return Err(EnvError::BufferSize {
@@ -367,27 +428,60 @@ impl<E: Env> VecEnv<E> {
                 got: actions.len(),
             });
         }
-        out.check(n, self.obs_dim, self.info_keys.len())?;
+        out.check(n, self.obs_dim, self.k)?;
         let mode = self.cfg.autoreset;
-        for (i, (slot, a)) in self.slots.iter().zip(actions).enumerate() {
-            let resets = mode == AutoresetMode::NextStep && slot.pending_reset;
-            if !resets {
-                if slot.env.needs_reset() {
-                    return Err(EnvError::NeedsReset.in_env(i));
-                }
-                slot.env.check_action(a).map_err(|e| e.in_env(i))?;
-            }
+        let next = mode == AutoresetMode::NextStep;
+        // One pass without early exit or branches on the (random) autoreset flags: a branch per
+        // env on them mispredicts about one env in five. A bad batch is then located, and its
+        // error built, by `first_bad`. (An out-of-range action of an env that autoresets this
+        // step is ignored, as before; only then does `check_action` build an error here.)
+        let mut bad = false;
+        for (slot, a) in self.slots.iter().zip(actions) {
+            let resets = next & slot.pending_reset;
+            bad |= !resets & (slot.env.needs_reset() | slot.env.check_action(a).is_err());
         }
-        let (d, k) = (self.obs_dim, self.info_keys.len());
-        let grain = self.grain();
-        let f = |i: usize, slot: &mut Slot<E>, mut row: RowMut<'_>| -> EnvResult<()> {
-            step_slot(mode, slot, &actions[i], &mut row)
+        if bad {
+            return Err(first_bad(self.slots, mode, actions));
+        }
+        let (d, k) = (self.obs_dim, self.k);
+        let grain = grain_of(n, self.cfg, self.step_cost_ns, self.pool);
+        let leaf = |base: usize, s: &mut [Slot<E>], o: BatchMut<'_>| -> EnvResult<()> {
+            let acts = &actions[base..base + s.len()];
+            if d == 0 {
+                // Rows of nothing: the row-at-a-time path (the chunked one needs d >= 1).
+                let f = |i: usize, slot: &mut Slot<E>, mut row: RowMut<'_>| {
+                    step_slot(mode, slot, &acts[i - base], &mut row)
+                };
+                each_row(base, s, o, d, k, &f)
+            } else {
+                rows::step_rows(mode, s, acts, o, d, k, base)
+            }
         };
-        let slots = &mut self.slots;
-        Self::in_pool(self.pool.as_ref(), grain.is_some(), || {
-            run_rows(slots, 0, out, d, k, grain, &f)
+        let slots = self.slots;
+        VecEnv::<E>::in_pool(self.pool, grain.is_some(), || {
+            run_rows(slots, 0, out, d, k, grain, &leaf)
         })
     }
+}
+
+/// The error of the first env whose action is invalid or that needs a reset it will not get
+/// this step (called only when there is one).
+#[cold]
+#[inline(never)]
+fn first_bad<E: Env>(slots: &[Slot<E>], mode: AutoresetMode, actions: &[E::Action]) -> EnvError {
+    let next = mode == AutoresetMode::NextStep;
+    for (i, (slot, a)) in slots.iter().zip(actions).enumerate() {
+        if next && slot.pending_reset {
+            continue;
+        }
+        if slot.env.needs_reset() {
+            return EnvError::NeedsReset.in_env(i);
+        }
+        if let Err(e) = slot.env.check_action(a) {
+            return e.in_env(i);
+        }
+    }
+    EnvError::invalid_action("an action changed while the batch was checked")
 }
 
 /// One env's part of a vector step.
