@@ -263,8 +263,9 @@ mod tests {
     }
 
     /// The selected synergies hold about what the SFR holds from the same pre-grasps on the
-    /// same piles (docs/selection.md, "Synergy replay"); the first synergy (lift 1-3 ticks
-    /// after a straight path that stalls on its opening segment) held under 0.1 on average.
+    /// same piles (docs/selection.md, "Synergy replay"); the first synergy, lifted 1-3 ticks
+    /// after the path, held 0.09 on average from built-in CPPG2 (200 trials), and lifting at
+    /// once after the path holds far less here too.
     #[test]
     fn synergy_holds_where_the_sfr_holds() {
         let mut c = SceneConfig::default();
@@ -272,9 +273,18 @@ mod tests {
         let mut w = GraspWorld::new(c, 0).unwrap();
         let types = crate::grasp::GraspTypes::default();
         let trials = 6;
+        let mut unheld = 0;
+        let mut total = 0;
         for name in ["cppg2", "cppg3", "bepg"] {
             let g = types.get(name).unwrap();
             let (p, syn) = (g.pre_grasp(), g.synergy().unwrap());
+            // Lifting as soon as the path ends (no hold) is what the fix removed.
+            let no_hold = SynergyConfig {
+                hold_steps: 0,
+                max_hold_steps: 0,
+                ..SynergyConfig::default()
+            };
+            let quick = Synergy::new(no_hold, &p.joints(), &g.end_grasp()).unwrap();
             let (mut sfr, mut synergy) = (0, 0);
             for i in 0..trials {
                 let seeds = TrialSeeds::derive(3, p.key(), i);
@@ -285,13 +295,20 @@ mod tests {
                 synergy += run_synergy_trial(&mut w, &p, &syn, seeds.pile, &mut |_| {})
                     .unwrap()
                     .held;
+                unheld += run_synergy_trial(&mut w, &p, &quick, seeds.pile, &mut |_| {})
+                    .unwrap()
+                    .held;
             }
             let n = trials as f64;
             let (a, b) = (sfr as f64 / n, synergy as f64 / n);
             assert!(a >= 1.0, "{name}: SFR mean {a}");
-            eprintln!("{name}: SFR mean {a}, synergy mean {b}");
             assert!(b >= 1.0, "{name}: synergy mean {b} (SFR {a})");
+            total += synergy;
         }
+        assert!(
+            unheld * 2 < total,
+            "without the hold: {unheld} held, with: {total}"
+        );
     }
 
     #[test]
