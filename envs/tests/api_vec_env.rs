@@ -45,10 +45,21 @@ fn snapshot(b: &VecBuffers) -> Vec<u64> {
     for (i, &h) in b.has_final.iter().enumerate() {
         if h {
             let d = b.obs.len() / b.rewards.len();
+            let k = b.info_values.len() / b.rewards.len();
             v.extend(
                 b.final_obs[i * d..(i + 1) * d]
                     .iter()
                     .map(|x| u64::from(x.to_bits())),
+            );
+            v.extend(
+                b.final_info_values[i * k..(i + 1) * k]
+                    .iter()
+                    .map(|x| x.to_bits()),
+            );
+            v.extend(
+                b.final_info_present[i * k..(i + 1) * k]
+                    .iter()
+                    .map(|&x| u64::from(x)),
             );
         }
     }
@@ -99,6 +110,10 @@ fn sequential(
                     let s = e.step(&step[i]).unwrap();
                     if s.done() {
                         bufs.final_obs[i * 3..i * 3 + 3].copy_from_slice(&s.obs);
+                        s.info.write_into(
+                            &mut bufs.final_info_values[i * k..(i + 1) * k],
+                            &mut bufs.final_info_present[i * k..(i + 1) * k],
+                        );
                         bufs.has_final[i] = true;
                         let (o, info) = e.reset(None, None).unwrap();
                         put(&mut bufs, i, &o, s.reward, s.terminated, s.truncated, &info);
@@ -286,4 +301,73 @@ fn masked_reset_leaves_other_rows_alone() {
         "the masked env restarted with an empty receiving bin"
     );
     assert!(v.reset(SeedSpec::Continue, Some(&[true]), None).is_err());
+}
+
+#[test]
+fn next_step_ignores_the_action_of_a_resetting_env_and_errors_name_the_first_bad_env() {
+    // max_steps = 1: every env ends after one step, so the next call resets all of them.
+    let mut v = vec_env(3, AutoresetMode::NextStep, Parallelism::Serial, 1);
+    v.reset(SeedSpec::Hash(2), None, None).unwrap();
+    v.step(&[0, 1, 2]).unwrap();
+    assert!((0..3).all(|i| v.env(i).unwrap().needs_reset()));
+    // Out-of-range actions of resetting envs are ignored (their action is not used).
+    v.step(&[0, 99, 7]).unwrap();
+    assert!(v.buffers().rewards.iter().all(|&r| r == 0.0));
+    assert_eq!(&v.buffers().obs[3..6], &[0.0, 10.0, 14.0]);
+    // Now no env resets: two bad actions, the first one is reported and nothing moves.
+    let before = snapshot(v.buffers());
+    let e = v.step(&[0, 9, 8]).unwrap_err();
+    assert!(matches!(e, EnvError::InEnv { index: 1, .. }), "{e}");
+    assert!(matches!(e.root(), EnvError::InvalidAction { .. }), "{e}");
+    assert_eq!(snapshot(v.buffers()), before);
+    assert!((0..3).all(|i| !v.env(i).unwrap().needs_reset()));
+}
+
+#[test]
+fn disabled_autoreset_reports_the_first_of_mixed_errors() {
+    let mut v = vec_env(3, AutoresetMode::Disabled, Parallelism::Serial, 1);
+    v.reset(SeedSpec::Hash(3), None, None).unwrap();
+    v.step(&[0, 0, 0]).unwrap();
+    // Env 1 alone is reset: env 0 needs a reset and env 1 gets a bad action.
+    v.reset(SeedSpec::Continue, Some(&[false, true, false]), None)
+        .unwrap();
+    let e = v.step(&[0, 5, 0]).unwrap_err();
+    assert!(matches!(e, EnvError::InEnv { index: 0, .. }), "{e}");
+    assert!(matches!(e.root(), EnvError::NeedsReset), "{e}");
+    v.reset(SeedSpec::Continue, Some(&[true, false, true]), None)
+        .unwrap();
+    let e = v.step(&[0, 5, 0]).unwrap_err();
+    assert!(matches!(e, EnvError::InEnv { index: 1, .. }), "{e}");
+    assert!(matches!(e.root(), EnvError::InvalidAction { .. }), "{e}");
+    v.step(&[0, 3, 0]).unwrap();
+}
+
+#[test]
+fn type_erased_steps_equal_typed_steps_in_every_mode() {
+    for mode in [
+        AutoresetMode::NextStep,
+        AutoresetMode::SameStep,
+        AutoresetMode::Disabled,
+    ] {
+        let mut typed = vec_env(5, mode, Parallelism::Serial, 3);
+        let mut erased = vec_env(5, mode, Parallelism::Serial, 3);
+        typed.reset(SeedSpec::Hash(7), None, None).unwrap();
+        erased.reset(SeedSpec::Hash(7), None, None).unwrap();
+        for step in 0..20usize {
+            let a: Vec<usize> = (0..5).map(|i| (i + step) % 4).collect();
+            let ai: Vec<i64> = a.iter().map(|&x| x as i64).collect();
+            let r1 = typed.step(&a);
+            let d: &mut dyn DynVecEnv = &mut erased;
+            let r2 = d.step_owned(ActionBatch::Discrete(&ai));
+            assert_eq!(r1.is_ok(), r2.is_ok(), "{mode:?} step {step}");
+            assert_eq!(snapshot(typed.buffers()), snapshot(erased.buffers()));
+            if mode == AutoresetMode::Disabled {
+                let mask: Vec<bool> = (0..5)
+                    .map(|i| typed.env(i).unwrap().needs_reset())
+                    .collect();
+                typed.reset(SeedSpec::Continue, Some(&mask), None).unwrap();
+                erased.reset(SeedSpec::Continue, Some(&mask), None).unwrap();
+            }
+        }
+    }
 }

@@ -132,7 +132,7 @@ impl<E: Env + 'static> DynVecEnv for VecEnv<E> {
 
     fn step_into(&mut self, actions: super::ActionBatch<'_>, out: BatchMut<'_>) -> EnvResult<()> {
         let scratch = self.decode_batch(actions)?;
-        let r = VecEnv::step_into(self, &scratch, out);
+        let r = self.step_decoded(&scratch, Some(out));
         self.scratch = scratch;
         r
     }
@@ -148,7 +148,7 @@ impl<E: Env + 'static> DynVecEnv for VecEnv<E> {
 
     fn step_owned(&mut self, actions: super::ActionBatch<'_>) -> EnvResult<()> {
         let scratch = self.decode_batch(actions)?;
-        let r = VecEnv::step(self, &scratch);
+        let r = self.step_decoded(&scratch, None);
         self.scratch = scratch;
         r
     }

@@ -362,13 +362,27 @@ impl<E: Env> VecEnv<E> {
     /// Steps every env with `actions[i]` into the owned buffers.
     pub fn step(&mut self, actions: &[E::Action]) -> EnvResult<()> {
         let (ctx, bufs) = self.split();
-        ctx.step(actions, bufs.as_batch_mut())
+        ctx.step(actions, bufs.as_batch_mut(), true)
     }
 
     /// Steps every env with `actions[i]`, writing all rows of `out`. All actions are checked
     /// first: on an invalid action (or, with autoreset disabled, an ended env) no env moves.
     pub fn step_into(&mut self, actions: &[E::Action], out: BatchMut<'_>) -> EnvResult<()> {
-        self.split().0.step(actions, out)
+        self.split().0.step(actions, out, true)
+    }
+
+    /// `step_into` (`out` = `None`: the owned buffers) for actions that `Env::decode_action`
+    /// produced, so each is known to be valid: only the reset state is checked first.
+    pub(super) fn step_decoded(
+        &mut self,
+        actions: &[E::Action],
+        out: Option<BatchMut<'_>>,
+    ) -> EnvResult<()> {
+        let (ctx, bufs) = self.split();
+        match out {
+            Some(out) => ctx.step(actions, out, false),
+            None => ctx.step(actions, bufs.as_batch_mut(), false),
+        }
     }
 
     /// The step context and the owned buffers, borrowed field by field (so `step` writes the
@@ -418,8 +432,9 @@ struct StepCtx<'a, E: Env> {
 }
 
 impl<E: Env> StepCtx<'_, E> {
-    /// See [`VecEnv::step_into`].
-    fn step(self, actions: &[E::Action], out: BatchMut<'_>) -> EnvResult<()> {
+    /// See [`VecEnv::step_into`]; `check_actions` false skips `Env::check_action` (the actions
+    /// were decoded, and so checked, by `Env::decode_action`).
+    fn step(self, actions: &[E::Action], out: BatchMut<'_>, check_actions: bool) -> EnvResult<()> {
         let n = self.slots.len();
         if actions.len() != n {
             return Err(EnvError::BufferSize {
@@ -438,7 +453,8 @@ impl<E: Env> StepCtx<'_, E> {
         let mut bad = false;
         for (slot, a) in self.slots.iter().zip(actions) {
             let resets = next & slot.pending_reset;
-            bad |= !resets & (slot.env.needs_reset() | slot.env.check_action(a).is_err());
+            let invalid = check_actions && slot.env.check_action(a).is_err();
+            bad |= !resets & (slot.env.needs_reset() | invalid);
         }
         if bad {
             return Err(first_bad(self.slots, mode, actions));
