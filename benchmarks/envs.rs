@@ -10,7 +10,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mogt_envs::api::Env;
 use mogt_envs::envs::{
     GraspConfig, GraspEnv, LiftConfig, LiftEnv, TransferConfig, TransferEnv, TransferModelConfig,
@@ -52,9 +52,10 @@ fn pool(threads: usize) -> rayon::ThreadPool {
 fn transfer_model(c: &mut Criterion) {
     let c = quick(c);
     let mut g = c.benchmark_group("transfer_model");
-    g.sample_size(20)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(1));
+    // 2 s per figure: with 1 s, runs on this shared 2-core machine scattered by +-25 %.
+    g.sample_size(30)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
 
     // A single env with its own reset at the end of each episode.
     g.throughput(Throughput::Elements(1));
