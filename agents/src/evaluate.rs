@@ -20,8 +20,23 @@ pub fn evaluate<R: TrialRunner>(
     trials: u32,
     seed: u64,
 ) -> Result<Vec<SfrTrial>> {
+    evaluate_from(runner, pregrasp, 0, trials, seed)
+}
+
+/// Like [`evaluate`] for trials `start .. start + trials`: more trials of the same stream, so
+/// `evaluate(.., n, ..)` followed by `evaluate_from(.., n, m, ..)` equals `evaluate(.., n + m, ..)`.
+///
+/// # Errors
+/// A failed trial.
+pub fn evaluate_from<R: TrialRunner>(
+    runner: &R,
+    pregrasp: &PreGrasp,
+    start: u32,
+    trials: u32,
+    seed: u64,
+) -> Result<Vec<SfrTrial>> {
     let pool: Mutex<Vec<R::Worker>> = Mutex::new(Vec::new());
-    (0..trials)
+    (start..start.saturating_add(trials))
         .into_par_iter()
         .map(|i| {
             let got = pool.lock().map_or(None, |mut v| v.pop());

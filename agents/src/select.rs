@@ -4,7 +4,8 @@
 //! - CPPG(k): the spread with the best mean P(k) over its pre-grasps; its pre-grasps with P(k) at
 //!   or above the `filter_quantile` of that spread (and > 0); k-means on their (F1=F2, F3) angles
 //!   with the cluster count from the inertia/distortion rule ([`crate::kmeans`]); every centroid
-//!   re-evaluated with `eval_trials` SFR trials; the highest P(k) wins.
+//!   re-evaluated with `eval_trials` SFR trials; the highest P(k) wins (a tie for it is broken
+//!   by more trials of the tied candidates, [`TIE_BREAK_ROUNDS`] rounds at most).
 //! - BEPG: the same with AGP (the expected count) in place of P(k).
 //! - MCPG: the pre-grasp of the grid with the largest convex-hull volume of points on the palm
 //!   and the inner faces of the proximal and distal links (`grasp_surface_points`), evaluated
@@ -17,7 +18,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, invalid};
-use crate::evaluate::{evaluate, evaluate_synergy};
+use crate::evaluate::{evaluate, evaluate_from, evaluate_synergy};
 use crate::hull::hull_volume;
 use crate::kmeans::{ElbowCurves, choose_k};
 use crate::stats::{agp, group_means, outcome, ppg_by_pregrasp, prob};
@@ -28,6 +29,9 @@ use mogt_envs::grasp::{
 };
 use mogt_envs::world::{HandConfig, HandSpec, grasp_surface_points};
 use mogt_mdp::seed::substream;
+
+/// Extra evaluation rounds that may break a tie for the best candidate (see `break_ties`).
+pub const TIE_BREAK_ROUNDS: u32 = 3;
 
 /// Selection parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -106,6 +110,10 @@ pub struct Candidate {
     pub outcome: GraspOutcome,
     /// The criterion value (P(k) or AGP) of that outcome.
     pub score: f64,
+    /// Only for candidates tied for the best score: the outcome of their first `eval_trials`
+    /// plus the extra tie-break rounds (same trial stream, continued), which decide the choice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tie_break: Option<GraspOutcome>,
 }
 
 /// How one pre-grasp was selected.
@@ -317,11 +325,18 @@ impl<R: TrialRunner> Ctx<'_, R> {
                 cluster_size: size,
                 score: score(&o),
                 outcome: o,
+                tie_break: None,
             });
             evals.push((p, trials));
         }
-        let scores: Vec<f64> = candidates.iter().map(|c| c.score).collect();
-        let chosen = crate::stats::argmax(&scores).unwrap_or(0);
+        let chosen = break_ties(
+            self.runner,
+            self.cfg.eval_trials,
+            self.eval_seed,
+            &mut candidates,
+            &evals,
+            score,
+        )?;
         let (p, trials) = evals.swap_remove(chosen);
         let choice = PreGraspChoice {
             name: name.to_string(),
@@ -335,6 +350,47 @@ impl<R: TrialRunner> Ctx<'_, R> {
         };
         Ok((choice, p, trials))
     }
+}
+
+/// The index of the best candidate. With 100 trials scores are multiples of 0.01, so the
+/// best is often tied; tied candidates then get up to [`TIE_BREAK_ROUNDS`] more rounds of
+/// `eval_trials` trials each (the same trial stream, continued) and the best pooled score
+/// wins; a tie that survives them goes to the first candidate.
+fn break_ties<R: TrialRunner>(
+    runner: &R,
+    eval_trials: u32,
+    eval_seed: u64,
+    candidates: &mut [Candidate],
+    evals: &[(PreGrasp, Vec<SfrTrial>)],
+    score: &dyn Fn(&GraspOutcome) -> f64,
+) -> Result<usize> {
+    let best = |ix: &[usize], s: &dyn Fn(usize) -> f64| -> Vec<usize> {
+        let top = ix.iter().map(|&i| s(i)).fold(f64::MIN, f64::max);
+        ix.iter().copied().filter(|&i| s(i) >= top).collect()
+    };
+    let all: Vec<usize> = (0..candidates.len()).collect();
+    let mut tied = best(&all, &|i| candidates[i].score);
+    if tied.len() < 2 {
+        return Ok(tied.first().copied().unwrap_or(0));
+    }
+    let mut pooled: Vec<Vec<SfrTrial>> = vec![Vec::new(); candidates.len()];
+    for &i in &tied {
+        pooled[i].clone_from(&evals[i].1);
+    }
+    let n = eval_trials;
+    for round in 1..=TIE_BREAK_ROUNDS {
+        for &i in &tied {
+            let more = evaluate_from(runner, &evals[i].0, round * n, n, eval_seed)?;
+            pooled[i].extend(more);
+            candidates[i].tie_break = Some(outcome_of(&pooled[i]));
+        }
+        let pooled_score = |i: usize| candidates[i].tie_break.as_ref().map_or(f64::MIN, score);
+        tied = best(&tied, &pooled_score);
+        if tied.len() < 2 {
+            break;
+        }
+    }
+    Ok(tied.first().copied().unwrap_or(0))
 }
 
 /// End-grasp selection over `trials` (see the module docs); `target = None` means "most objects".
@@ -637,6 +693,95 @@ mod tests {
                 strain_full_scale: 1.0,
             }
         }
+    }
+
+    /// Holds 1 always from a pre-grasp with F3 above 50 deg, else 1 on half the trial seeds.
+    struct SureOrCoin;
+
+    impl TrialRunner for SureOrCoin {
+        type Worker = ();
+        fn worker(&self) -> Result<()> {
+            Ok(())
+        }
+        fn run(
+            &self,
+            w: &mut (),
+            p: &PreGrasp,
+            s: TrialSeeds,
+            f: &mut dyn FnMut(&SensorFrame),
+        ) -> Result<SfrTrial> {
+            let mut t = Peaked.run(w, p, s, f)?;
+            t.held = usize::from(p.degrees().2 > 50.0 || splitmix64(s.routine) & 1 == 1);
+            Ok(t)
+        }
+        fn trace_scale(&self) -> TraceScale {
+            Peaked.trace_scale()
+        }
+    }
+
+    #[test]
+    fn more_trials_continue_the_same_stream() {
+        let p = PreGrasp::from_degrees(60.0, 40.0, 20.0);
+        let mut a = evaluate(&Peaked, &p, 10, 7).unwrap();
+        a.extend(evaluate_from(&Peaked, &p, 10, 6, 7).unwrap());
+        assert_eq!(a, evaluate(&Peaked, &p, 16, 7).unwrap());
+        assert_ne!(a, evaluate(&Peaked, &p, 16, 8).unwrap());
+    }
+
+    #[test]
+    fn a_tie_for_the_best_is_broken_by_more_trials() {
+        let coin = PreGrasp::from_degrees(0.0, 40.0, 10.0);
+        let sure = PreGrasp::from_degrees(0.0, 40.0, 60.0);
+        let third = PreGrasp::from_degrees(0.0, 40.0, 30.0);
+        // Both best candidates start at P(1) = 0.5 (a tie), the third lower; `sure` is second,
+        // so "first wins" would pick the wrong one.
+        let half = |p: &PreGrasp| {
+            let mut v = evaluate(&SureOrCoin, p, 20, 3).unwrap();
+            for (i, t) in v.iter_mut().enumerate() {
+                t.held = i % 2;
+            }
+            v
+        };
+        let evals = vec![
+            (coin, half(&coin)),
+            (sure, half(&sure)),
+            (third, Vec::new()),
+        ];
+        let score = |o: &GraspOutcome| prob(o, 1);
+        let mut candidates: Vec<Candidate> = evals
+            .iter()
+            .enumerate()
+            .map(|(i, (p, v))| {
+                let o = outcome_of(v);
+                Candidate {
+                    pre_grasp: deg(p),
+                    cluster_size: 1,
+                    score: if i == 2 { 0.1 } else { score(&o) },
+                    outcome: o,
+                    tie_break: None,
+                }
+            })
+            .collect();
+        assert_eq!(candidates[0].score, candidates[1].score);
+        let chosen = break_ties(&SureOrCoin, 20, 3, &mut candidates, &evals, &score).unwrap();
+        assert_eq!(chosen, 1);
+        let tb = candidates[1].tie_break.as_ref().unwrap();
+        assert_eq!(tb.trials, 40, "one extra round was enough");
+        assert!(score(tb) > score(candidates[0].tie_break.as_ref().unwrap()));
+        assert!(
+            candidates[2].tie_break.is_none(),
+            "only tied candidates get more trials"
+        );
+        // No tie: no extra trials.
+        candidates[0].score = 0.2;
+        for c in &mut candidates {
+            c.tie_break = None;
+        }
+        assert_eq!(
+            break_ties(&SureOrCoin, 20, 3, &mut candidates, &evals, &score).unwrap(),
+            1
+        );
+        assert!(candidates.iter().all(|c| c.tie_break.is_none()));
     }
 
     #[test]
