@@ -50,18 +50,17 @@ fn copy_short(dst: &mut [f32], src: &[f32]) {
     }
 }
 
+/// One row of info buffers: `[K]` values and presence flags.
+type InfoRowMut<'a> = (&'a mut [f64], &'a mut [bool]);
+
 /// The outputs of one env inside a batch.
 pub(crate) struct RowMut<'a> {
     pub obs: &'a mut [f32],
     pub reward: &'a mut f64,
     pub terminated: &'a mut bool,
     pub truncated: &'a mut bool,
-    pub info: Option<(&'a mut [f64], &'a mut [bool])>,
-    pub final_obs: Option<(
-        &'a mut [f32],
-        &'a mut bool,
-        Option<(&'a mut [f64], &'a mut [bool])>,
-    )>,
+    pub info: Option<InfoRowMut<'a>>,
+    pub final_obs: Option<(&'a mut [f32], &'a mut bool, Option<InfoRowMut<'a>>)>,
 }
 
 impl RowMut<'_> {
