@@ -3,7 +3,9 @@
 
 use mogt_envs::api::{Env, EnvError, Info};
 use mogt_envs::envs::{TransferModelConfig, TransferModelEnv};
-use mogt_envs::vec_env::{ActionBatch, DynVecEnv, Parallelism, SeedSpec, VecBuffers};
+use mogt_envs::vec_env::{
+    ActionBatch, BatchMut, DynVecEnv, FinalMut, InfoMut, Parallelism, SeedSpec, VecBuffers,
+};
 use mogt_envs::{AutoresetMode, VecEnv, VecEnvConfig};
 use proptest::prelude::*;
 
@@ -367,6 +369,124 @@ fn type_erased_steps_equal_typed_steps_in_every_mode() {
                     .collect();
                 typed.reset(SeedSpec::Continue, Some(&mask), None).unwrap();
                 erased.reset(SeedSpec::Continue, Some(&mask), None).unwrap();
+            }
+        }
+    }
+}
+
+fn info_mut<'a>(values: &'a mut [f64], present: &'a mut [bool]) -> Option<InfoMut<'a>> {
+    Some(InfoMut { values, present })
+}
+
+/// Which optional buffers a caller passes to `step_into`.
+#[derive(Clone, Copy, Debug)]
+enum Wanted {
+    Nothing,
+    InfoOnly,
+    FinalWithoutInfo,
+    Everything,
+}
+
+#[test]
+fn caller_buffers_without_info_or_final_rows_get_the_same_rows() {
+    let n = 6;
+    for mode in [
+        AutoresetMode::NextStep,
+        AutoresetMode::SameStep,
+        AutoresetMode::Disabled,
+    ] {
+        for wanted in [
+            Wanted::Nothing,
+            Wanted::InfoOnly,
+            Wanted::FinalWithoutInfo,
+            Wanted::Everything,
+        ] {
+            let mut owned = vec_env(n, mode, Parallelism::Serial, 3);
+            let mut caller = vec_env(n, mode, Parallelism::Serial, 3);
+            owned.reset(SeedSpec::Hash(11), None, None).unwrap();
+            caller.reset(SeedSpec::Hash(11), None, None).unwrap();
+            let mut b = VecBuffers::new(n, 3, 6);
+            for step in 0..12usize {
+                let a: Vec<usize> = (0..n).map(|i| (i * 3 + step) % 4).collect();
+                owned.step(&a).unwrap();
+                let VecBuffers {
+                    obs,
+                    rewards,
+                    terminated,
+                    truncated,
+                    info_values,
+                    info_present,
+                    final_obs,
+                    has_final,
+                    final_info_values,
+                    final_info_present,
+                } = &mut b;
+                let with_info = matches!(wanted, Wanted::InfoOnly | Wanted::Everything);
+                let out = BatchMut {
+                    obs,
+                    rewards,
+                    terminated,
+                    truncated,
+                    info: if with_info {
+                        info_mut(info_values, info_present)
+                    } else {
+                        None
+                    },
+                    final_obs: match wanted {
+                        Wanted::Nothing | Wanted::InfoOnly => None,
+                        Wanted::FinalWithoutInfo => Some(FinalMut {
+                            obs: final_obs,
+                            has_final,
+                            info: None,
+                        }),
+                        Wanted::Everything => Some(FinalMut {
+                            obs: final_obs,
+                            has_final,
+                            info: info_mut(final_info_values, final_info_present),
+                        }),
+                    },
+                };
+                caller.step_into(&a, out).unwrap();
+                let o = owned.buffers();
+                let ctx = format!("{mode:?} {wanted:?} step {step}");
+                assert_eq!(o.obs, b.obs, "{ctx}");
+                assert_eq!(o.rewards, b.rewards, "{ctx}");
+                assert_eq!((&o.terminated, &o.truncated), (&b.terminated, &b.truncated));
+                if with_info {
+                    assert_eq!(
+                        (&o.info_values, &o.info_present),
+                        (&b.info_values, &b.info_present)
+                    );
+                }
+                if matches!(wanted, Wanted::FinalWithoutInfo | Wanted::Everything) {
+                    assert_eq!(o.has_final, b.has_final, "{ctx}");
+                    for i in (0..n).filter(|&i| o.has_final[i]) {
+                        assert_eq!(o.final_obs[i * 3..i * 3 + 3], b.final_obs[i * 3..i * 3 + 3]);
+                        if matches!(wanted, Wanted::Everything) {
+                            assert_eq!(
+                                o.final_info_values[i * 6..i * 6 + 6],
+                                b.final_info_values[i * 6..i * 6 + 6]
+                            );
+                        }
+                    }
+                }
+                if mode == AutoresetMode::Disabled {
+                    let mask: Vec<bool> = (0..n)
+                        .map(|i| owned.env(i).unwrap().needs_reset())
+                        .collect();
+                    owned.reset(SeedSpec::Continue, Some(&mask), None).unwrap();
+                    caller.reset(SeedSpec::Continue, Some(&mask), None).unwrap();
+                    for i in (0..n).filter(|&i| mask[i]) {
+                        b.obs[i * 3..i * 3 + 3]
+                            .copy_from_slice(&owned.buffers().obs[i * 3..i * 3 + 3]);
+                    }
+                }
+            }
+            if matches!(mode, AutoresetMode::SameStep) {
+                assert!(
+                    owned.buffers().has_final.iter().any(|&h| h),
+                    "no episode ended"
+                );
             }
         }
     }
