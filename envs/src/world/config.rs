@@ -39,6 +39,8 @@ pub struct PhysicsParams {
     pub steps_per_tick: u32,
     /// Gravity along -z, m/s^2. Default 9.81.
     pub gravity: f32,
+    /// Rapier solver iterations per step (`num_solver_iterations`). Default 4 (rapier's).
+    pub solver_iterations: usize,
 }
 
 impl Default for PhysicsParams {
@@ -48,6 +50,7 @@ impl Default for PhysicsParams {
             length_unit: 0.1,
             steps_per_tick: 4,
             gravity: 9.81,
+            solver_iterations: 4,
         }
     }
 }
@@ -466,6 +469,9 @@ impl SceneConfig {
         positive("physics.rate_hz", p.rate_hz)?;
         positive("physics.length_unit", p.length_unit)?;
         non_negative("physics.gravity", p.gravity)?;
+        if p.solver_iterations == 0 {
+            return Err(Error::config("physics.solver_iterations", "must be >= 1"));
+        }
         if p.steps_per_tick == 0 {
             return Err(Error::config("physics.steps_per_tick", "must be >= 1"));
         }
@@ -619,5 +625,24 @@ mod tests {
         assert!(e.contains("pile.count"), "{e}");
         let bad = serde_json::from_str::<SceneConfig>(r#"{"pile":{"cont":3}}"#);
         assert!(bad.is_err());
+        let mut c = SceneConfig::default();
+        c.physics.solver_iterations = 0;
+        let e = c.validate().expect_err("must fail").to_string();
+        assert!(e.contains("physics.solver_iterations"), "{e}");
+    }
+
+    #[test]
+    fn solver_iterations_reach_rapier_and_change_the_trajectory() {
+        let mut two = SceneConfig::default();
+        two.pile.count = 8;
+        let mut four = two.clone();
+        two.physics.solver_iterations = 2;
+        four.physics.solver_iterations = 4;
+        let settle = |c: SceneConfig| {
+            let mut w = super::super::GraspWorld::new(c, 5).expect("world");
+            w.reset(0).expect("reset");
+            w.state_hash()
+        };
+        assert_ne!(settle(two), settle(four));
     }
 }

@@ -191,6 +191,7 @@ impl GraspWorld {
         pw.gravity = Vector::new(0.0, 0.0, -config.physics.gravity);
         pw.integration_parameters.dt = 1.0 / config.physics.rate_hz;
         pw.integration_parameters.length_unit = config.physics.length_unit;
+        pw.integration_parameters.num_solver_iterations = config.physics.solver_iterations;
         let (source, destination) = scene::build_static(&mut pw, &config.bins);
         let objects = scene::build_objects(&mut pw, &config.pile);
         let hand = scene::build_hand(&mut pw, &config.hand);
