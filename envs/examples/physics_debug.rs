@@ -1,4 +1,6 @@
 //! Prints a trace of one scripted grasp trial (debugging aid).
+
+mod common;
 use mogt_envs::world::{GraspWorld, PreGrasp, SceneConfig};
 
 fn main() -> anyhow::Result<()> {
@@ -19,20 +21,7 @@ fn main() -> anyhow::Result<()> {
     if let Ok(n) = std::env::var("N") {
         cfg.pile.count = n.parse()?;
     }
-    if std::env::var("DRIVE").as_deref() == Ok("motor") {
-        cfg.hand.drive = mogt_envs::world::HandDrive::Motor;
-    }
-    for (name, field) in [
-        ("M_MASS", &mut cfg.hand.link_mass),
-        ("M_STIFF", &mut cfg.hand.motor_stiffness),
-        ("M_DAMP", &mut cfg.hand.motor_damping),
-        ("M_TORQUE", &mut cfg.hand.motor_max_torque),
-        ("M_LEAD", &mut cfg.hand.motor_lead),
-    ] {
-        if let Ok(v) = std::env::var(name) {
-            *field = v.parse()?;
-        }
-    }
+    common::apply_drive_overrides(&mut cfg)?;
     if let Ok(n) = std::env::var("CACHE") {
         cfg.pile.cache_size = n.parse()?;
     }

@@ -3,6 +3,8 @@
 //! `cargo run --release -p mogt-envs --example physics_search -- [trials_per_pregrasp] [final_trials]`
 //! Prints, per candidate pre-grasp, the mean count lifted; then runs `final_trials` trials of the
 //! best one and prints the histogram, mean, share of 4+ and trials/s (one core).
+
+mod common;
 use mogt_envs::world::{GraspWorld, PreGrasp, SceneConfig};
 
 /// The scripted trial, or (env `CLOSE_SEQ=f3|f12`) one finger group closed to stop first.
@@ -80,20 +82,7 @@ fn main() -> anyhow::Result<()> {
     if let Ok(v) = std::env::var("FP_R") {
         cfg.motion.footprint.centre_radius = v.parse()?;
     }
-    if std::env::var("DRIVE").as_deref() == Ok("motor") {
-        cfg.hand.drive = mogt_envs::world::HandDrive::Motor;
-    }
-    for (name, field) in [
-        ("M_MASS", &mut cfg.hand.link_mass),
-        ("M_STIFF", &mut cfg.hand.motor_stiffness),
-        ("M_DAMP", &mut cfg.hand.motor_damping),
-        ("M_TORQUE", &mut cfg.hand.motor_max_torque),
-        ("M_LEAD", &mut cfg.hand.motor_lead),
-    ] {
-        if let Ok(v) = std::env::var(name) {
-            *field = v.parse()?;
-        }
-    }
+    common::apply_drive_overrides(&mut cfg)?;
     if let Ok(v) = std::env::var("FP_ERR") {
         cfg.motion.footprint.placement_error = v.parse()?;
     }
