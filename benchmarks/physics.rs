@@ -1,4 +1,4 @@
-//! Physics world benchmarks (issue 3): us per physics step for 10/30/60/100 objects, bare pile
+//! Physics world benchmarks (docs/physics.md): us per physics step for 10/30/60/100 objects, bare pile
 //! vs hand + sensors; grasp trials per second at 30 objects; reset to a cached pile.
 //!
 //! `cargo bench --bench physics` (short criterion runs: the dev machine is shared).

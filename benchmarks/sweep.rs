@@ -1,4 +1,4 @@
-//! Sweep throughput (issue 4): one SFR trial (reset to a cached 30-sphere pile, approach, SFR,
+//! Sweep throughput (docs/selection.md): one SFR trial (reset to a cached 30-sphere pile, approach, SFR,
 //! lift, count) on one world, i.e. trials/s per core. Whole-sweep rates (files, traces, two
 //! threads) are measured with `mogt sweep` itself: benchmarks/RESULTS.md, "Sweep and selection".
 //!

@@ -1,4 +1,4 @@
-//! `mogt solve` / `mogt evaluate` through the built binary: the CLI contract of issue 2.
+//! `mogt solve` / `mogt evaluate` through the built binary: the CLI contract of docs/mdp.md.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
@@ -293,46 +293,12 @@ fn a_reader_that_closes_the_pipe_ends_the_output_without_a_panic() {
     assert!(out.status.success(), "exit {:?}: {err}", out.status);
 }
 
+#[cfg(target_os = "linux")]
 #[test]
-fn the_binary_is_linked_for_a_fast_start_where_the_toolchain_allows() {
-    // build.rs: static and position-dependent on linux-gnu, else non-PIE and lazily bound.
-    let mode = env!("MOGT_LINK_MODE");
+fn the_binary_is_a_position_independent_executable() {
+    // The platform's default hardening (ASLR of the whole image) is kept: ELF type ET_DYN.
     let bytes = std::fs::read(env!("CARGO_BIN_EXE_mogt")).unwrap();
-    let names = |s: &[u8]| bytes.windows(s.len()).any(|w| w == s);
-    match mode {
-        "plain" => return,
-        "static" | "dynamic" => {}
-        other => panic!("unknown MOGT_LINK_MODE {other}"),
-    }
     assert_eq!(&bytes[..4], b"\x7fELF");
     let e_type = u16::from_le_bytes([bytes[16], bytes[17]]);
-    assert_eq!(e_type, 2, "ET_EXEC (non-PIE) expected, got e_type {e_type}");
-    // Program header types: PT_DYNAMIC = 2, PT_INTERP = 3.
-    let u16_at = |o: usize| u16::from_le_bytes([bytes[o], bytes[o + 1]]) as usize;
-    let phoff = u64::from_le_bytes(bytes[0x20..0x28].try_into().unwrap()) as usize;
-    let (entsize, count) = (u16_at(0x36), u16_at(0x38));
-    let types: Vec<u32> = (0..count)
-        .map(|i| {
-            let o = phoff + i * entsize;
-            u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap())
-        })
-        .collect();
-    if mode == "static" {
-        assert!(
-            !types.contains(&3),
-            "a static binary has an interpreter: {types:?}"
-        );
-        assert!(
-            !types.contains(&2),
-            "a static binary has a dynamic section: {types:?}"
-        );
-    } else {
-        assert!(
-            !names(b"libgcc_s.so.1"),
-            "the dynamic build still needs libgcc_s"
-        );
-    }
-    // And it still runs: a missing model is a clean error exit.
-    let out = mogt(&["solve", "/nonexistent/model.json"]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(e_type, 3, "ET_DYN (PIE) expected, got e_type {e_type}");
 }

@@ -1,4 +1,4 @@
-//! Acceptance check of issue 2: on 100 random valid models (n <= 30, up to 6 actions, q <= 6,
+//! Acceptance check of the solver contract (docs/mdp.md): on 100 random valid models (n <= 30, up to 6 actions, q <= 6,
 //! both semantics, discount 0.5-0.999) `mogt solve` (every solver) returns an optimal policy,
 //! values within 1e-6 relative of the optimum and expected lifts, transfers and success
 //! probability within 1e-6 of exact. The reference is independent of mogt-mdp: the model is

@@ -54,6 +54,9 @@ fn sweep_then_select_writes_grasps_model_table_and_plots() {
         "plots/elbow_bepg.png",
         "plots/table1.png",
     ] {
+        let svg = std::fs::read_to_string(dir.join(png).with_extension("svg"))
+            .unwrap_or_else(|e| panic!("{png} has no SVG beside it: {e}"));
+        assert!(svg.starts_with("<svg"), "{png}");
         let bytes = std::fs::read(dir.join(png)).unwrap_or_else(|e| panic!("{png}: {e}"));
         assert_eq!(&bytes[1..4], b"PNG");
     }

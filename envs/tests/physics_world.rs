@@ -1,4 +1,4 @@
-//! Integration tests of the physics world (issue 3): pile settling, single-sphere lift, taxels,
+//! Integration tests of the physics world (docs/physics.md): pile settling, single-sphere lift, taxels,
 //! ground-truth counts over 1,000 seeded trials, determinism across threads, exact resets,
 //! domains, rendering and input errors, the footprint aim planner and multi-object lifts, and
 //! the motor-driven finger variant.

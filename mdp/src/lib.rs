@@ -10,6 +10,7 @@
 pub mod error;
 pub mod estimate;
 mod json;
+pub mod kind;
 pub mod model;
 pub mod montecarlo;
 pub mod pile;
@@ -23,6 +24,7 @@ pub mod view;
 
 pub use error::{MdpError, Result};
 pub use estimate::EstimatedPmf;
+pub use kind::{AnySolutionReport, DEFAULT_SOLVER, ModelKind, solve_model_json};
 pub use model::{GraspAction, MogtMdp, MogtModelSpec, Outcome, OvershootReward, Semantics};
 pub use montecarlo::{Estimate, MonteCarloStats, simulate};
 pub use pile::{PileAction, PileMdp, PileModelSpec, PileSolutionReport, PileTable};

@@ -1,4 +1,4 @@
-//! Property tests of the solvers, the policy statistics and the model parser (issue 2).
+//! Property tests of the solvers, the policy statistics and the model parser (docs/mdp.md).
 #![allow(clippy::unwrap_used)]
 
 use mogt_mdp::view::StateKind;

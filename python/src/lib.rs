@@ -24,6 +24,7 @@ fn _mogt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(env::default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(env::test_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(mdp::mdp_solve, m)?)?;
+    m.add_function(wrap_pyfunction!(mdp::mdp_default_solver, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_rust_vec_step, m)?)?;
     Ok(())
 }

@@ -91,3 +91,41 @@ def test_non_json_models_and_unknown_solvers() -> None:
         mogt.mdp.solve(MODEL, "magic")
     with pytest.raises(mogt.InvalidConfig, match="solver"):
         mogt._mogt.mdp_solve(json.dumps(MODEL), "magic")
+
+
+PILE_MODEL = {
+    "n": 4,
+    "source": 6,
+    "actions": [
+        {"name": "B", "probs": [0.06, 0.16, 0.16, 0.42, 0.20], "drop_probability": 0.1},
+        {"name": "C", "probs": [0.2, 0.8]},
+    ],
+}
+
+
+def test_the_default_solver_is_the_clis() -> None:
+    assert mogt.mdp.DEFAULT_SOLVER == "exact"
+    assert mogt.mdp.solve(MODEL) == mogt.mdp.solve(MODEL, "exact")
+    assert mogt.mdp.solve(MODEL)["solver"] == "exact"
+
+
+@pytest.mark.parametrize("solver", [None, "vi", "pi", "exact"])
+def test_pile_models_are_solved_per_transferred_and_left(solver: str | None) -> None:
+    report = mogt.mdp.solve(PILE_MODEL, solver)
+    assert report["solver"] == (solver or "exact")
+    # One row per objects transferred (0..n-1), one entry per objects left (0..source).
+    assert len(report["policy"]) == PILE_MODEL["n"]
+    assert all(len(row) == PILE_MODEL["source"] + 1 for row in report["policy"])
+    assert {a for row in report["policy"] for a in row if a is not None} <= {"B", "C"}
+    # Objects dropped on the way make failure possible: success is likely but not certain.
+    assert 0.5 < report["success_probability"] < 1.0
+
+
+def test_pile_solvers_agree_and_bad_pile_models_raise() -> None:
+    vi, ex = (mogt.mdp.solve(PILE_MODEL, s) for s in ("vi", "exact"))
+    assert vi["policy"] == ex["policy"]
+    np.testing.assert_allclose(vi["values"], ex["values"], atol=1e-6)
+    bad = copy.deepcopy(PILE_MODEL)
+    bad["source"] = 2
+    with pytest.raises(mogt.InvalidModel, match="source"):
+        mogt.mdp.solve(bad)

@@ -1,7 +1,7 @@
 //! `mogt solve MODEL.json [--solver vi|pi|exact] [--out SOLUTION.json]`.
 
 use anyhow::Context as _;
-use mogt_mdp::{MogtMdp, PileMdp, PileSolutionReport, SolutionReport, SolveOptions, SolverKind};
+use mogt_mdp::{DEFAULT_SOLVER, SolverKind, solve_model_json};
 use std::path::PathBuf;
 
 /// Arguments of `mogt solve`.
@@ -9,9 +9,10 @@ use std::path::PathBuf;
 pub struct SolveArgs {
     /// MODEL.json (a MOGT model; a pile-aware model when it has a `source` field).
     pub model: PathBuf,
-    /// Solver: vi (Gauss-Seidel value iteration), pi (policy iteration), exact (one pass).
-    #[arg(long, default_value = "exact", value_parser = parse_solver)]
-    pub solver: SolverKind,
+    /// Solver: vi (Gauss-Seidel value iteration), pi (policy iteration), exact (one pass;
+    /// the default, as in Python's `mogt.mdp.solve`).
+    #[arg(long, value_parser = parse_solver)]
+    pub solver: Option<SolverKind>,
     /// Write SOLUTION.json here instead of printing it.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -27,30 +28,12 @@ pub fn read_model_text(path: &std::path::Path) -> anyhow::Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("reading model {}", path.display()))
 }
 
-/// Whether MODEL.json text is the pile-aware form (has a top-level `source`).
-#[must_use]
-pub fn is_pile_model(text: &str) -> bool {
-    serde_json::from_str::<serde_json::Value>(text)
-        .ok()
-        .and_then(|v| v.as_object().map(|o| o.contains_key("source")))
-        .unwrap_or(false)
-}
-
 /// Runs `mogt solve`.
 pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let text = read_model_text(&args.model)?;
-    let opts = SolveOptions::default();
-    let json = if is_pile_model(&text) {
-        let model = PileMdp::from_json_str(&text)
-            .with_context(|| format!("invalid pile model {}", args.model.display()))?;
-        let sol = mogt_mdp::solve(&model, args.solver, &opts)?;
-        serde_json::to_string_pretty(&PileSolutionReport::new(&model, &sol)?)?
-    } else {
-        let model = MogtMdp::from_json_str(&text)
-            .with_context(|| format!("invalid model {}", args.model.display()))?;
-        let sol = mogt_mdp::solve(&model, args.solver, &opts)?;
-        serde_json::to_string_pretty(&SolutionReport::new(&model, &sol)?)?
-    };
+    let report = solve_model_json(&text, args.solver.unwrap_or(DEFAULT_SOLVER))
+        .with_context(|| format!("solving model {}", args.model.display()))?;
+    let json = serde_json::to_string_pretty(&report)?;
     match &args.out {
         Some(path) => crate::report::write_atomic(path, format!("{json}\n").as_bytes())?,
         None => emitln!("{json}"),

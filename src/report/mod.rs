@@ -1,30 +1,30 @@
-//! Writing results people look at: atomic file writes and simple charts (SVG + PNG).
+//! Writing files people and programs read back: every artifact is replaced atomically.
 
-mod font;
-pub mod plot;
-
-use anyhow::Context as _;
+use crate::error::{Error, Result};
 use std::path::Path;
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so a
 /// reader never sees a half-written file and an existing file is only replaced when complete.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+///
+/// # Errors
+/// [`Error::Io`] naming the file or folder that could not be written.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let name = path
-        .file_name()
-        .with_context(|| format!("{} has no file name", path.display()))?;
+    std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
+    let name = path.file_name().ok_or_else(|| Error::Invalid {
+        field: "path".into(),
+        reason: format!("{} has no file name", path.display()),
+    })?;
     let tmp = dir.join(format!(
         ".{}.tmp{}",
         name.to_string_lossy(),
         std::process::id()
     ));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
-    Ok(())
+    std::fs::write(&tmp, bytes).map_err(Error::io(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(Error::io(path))
 }
 
 #[cfg(test)]

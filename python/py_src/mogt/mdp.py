@@ -11,9 +11,16 @@ from mogt import _mogt
 SOLVERS = ("vi", "pi", "exact")
 """Solver names: value iteration, policy iteration, exact backward induction (monotone models)."""
 
+DEFAULT_SOLVER: str = _mogt.mdp_default_solver()
+"""The solver used when none is named: the same as ``mogt solve``'s (``"exact"``)."""
 
-def solve(model: Mapping[str, Any] | str, solver: str = "vi") -> dict[str, Any]:
+
+def solve(model: Mapping[str, Any] | str, solver: str | None = None) -> dict[str, Any]:
     """Solves an MDP given as the model dict (or JSON text) ``mogt solve`` reads.
+
+    Both MODEL.json forms are accepted: the paper's model, and the pile-aware model (one with a
+    top-level ``source``), whose report gives the policy and values per (transferred, left).
+    ``solver`` defaults to :data:`DEFAULT_SOLVER`, as in ``mogt solve``.
 
     Returns the report dict of ``mogt solve`` (same schema). Raises ``mogt.InvalidModel`` for a
     malformed or inconsistent model, ``mogt.InvalidConfig`` for an unknown solver name and
@@ -26,6 +33,6 @@ def solve(model: Mapping[str, Any] | str, solver: str = "vi") -> dict[str, Any]:
             text = json.dumps(model, allow_nan=False)
         except (TypeError, ValueError) as e:
             raise _mogt.InvalidModel(f"the model is not JSON-serialisable: {e}") from None
-    if solver not in SOLVERS:
+    if solver is not None and solver not in SOLVERS:
         raise _mogt.InvalidConfig(f"unknown solver {solver!r}; expected one of {SOLVERS}")
     return json.loads(_mogt.mdp_solve(text, solver))

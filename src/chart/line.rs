@@ -1,0 +1,230 @@
+//! Line charts: several series over a numeric x axis, each with an optional shaded band (a
+//! confidence interval, a min-max range), and labelled vertical markers (e.g. a chosen k).
+
+use super::{Chart, DrawResult, colour, drawing, font, padded, tick};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::series::LineSeries as Polyline;
+
+/// One line (one colour, one legend entry).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineSeries {
+    /// Legend name.
+    pub name: String,
+    /// (x, y) points, drawn in order; non-finite points are skipped.
+    pub points: Vec<(f64, f64)>,
+    /// Optional (low, high) band per point, shaded in the series' colour.
+    pub band: Option<Vec<(f64, f64)>>,
+    /// Whether each point gets a dot (useful for few points).
+    pub dots: bool,
+}
+
+impl LineSeries {
+    /// The finite points paired with their band entries.
+    fn banded(&self) -> impl Iterator<Item = (&(f64, f64), &(f64, f64))> + Clone {
+        let ok = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+        self.points
+            .iter()
+            .zip(self.band.iter().flatten())
+            .filter(move |(p, _)| ok(p))
+    }
+}
+
+/// A vertical line at `x` with a label at its top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Position on the x axis.
+    pub x: f64,
+    /// Text next to the line.
+    pub label: String,
+}
+
+/// A line chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineChart {
+    /// Title above the plot.
+    pub title: String,
+    /// Title of the x axis.
+    pub x_label: String,
+    /// Title of the y axis.
+    pub y_label: String,
+    /// The lines.
+    pub series: Vec<LineSeries>,
+    /// Vertical markers, drawn in dark red.
+    pub markers: Vec<Marker>,
+    /// Fixed y range; `None` fits the data and bands.
+    pub y_range: Option<(f64, f64)>,
+}
+
+/// The colour of markers.
+pub(crate) const MARKER: RGBColor = RGBColor(178, 24, 43);
+
+impl LineChart {
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+        let pts = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().filter(|p| finite(*p)));
+        let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &(x, y) in pts {
+            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        }
+        for s in &self.series {
+            for (_, &(lo, hi)) in s.banded().filter(|(_, b)| finite(*b)) {
+                (y0, y1) = (y0.min(lo), y1.max(hi));
+            }
+        }
+        for m in self.markers.iter().filter(|m| m.x.is_finite()) {
+            (x0, x1) = (x0.min(m.x), x1.max(m.x));
+        }
+        (
+            padded(x0, x1),
+            self.y_range.unwrap_or_else(|| padded(y0, y1)),
+        )
+    }
+}
+
+impl Chart for LineChart {
+    fn title(&self) -> &str {
+        &self.title
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (720, 440)
+    }
+
+    fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let mut chart = ChartBuilder::on(area)
+            .caption(&self.title, font(22.0))
+            .margin(12)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(drawing)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .label_style(font(14.0))
+            .axis_desc_style(font(15.0))
+            .light_line_style(WHITE)
+            .bold_line_style(BLACK.mix(0.12))
+            .draw()
+            .map_err(drawing)?;
+        for (s, series) in self.series.iter().enumerate() {
+            let c = colour(s);
+            if series.band.is_some() {
+                let pairs = series.banded().map(|(p, b)| (p, *b));
+                let upper = pairs.clone().map(|(p, b)| (p.0, b.1));
+                let lower: Vec<_> = pairs.map(|(p, b)| (p.0, b.0)).collect();
+                let outline: Vec<(f64, f64)> = upper
+                    .chain(lower.into_iter().rev())
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+                    .collect();
+                chart
+                    .draw_series(std::iter::once(Polygon::new(outline, c.mix(0.2).filled())))
+                    .map_err(drawing)?;
+            }
+            let pts: Vec<(f64, f64)> = series
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect();
+            chart
+                .draw_series(Polyline::new(pts.iter().copied(), c.stroke_width(2)))
+                .map_err(drawing)?
+                .label(&series.name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
+            if series.dots {
+                let dots = pts.iter().map(|&p| Circle::new(p, 4, c.filled()));
+                chart.draw_series(dots).map_err(drawing)?;
+            }
+        }
+        for m in self.markers.iter().filter(|m| m.x.is_finite()) {
+            let line = PathElement::new([(m.x, y0), (m.x, y1)], MARKER.stroke_width(2));
+            let text = Text::new(
+                format!(" {}", m.label),
+                (m.x, y1 - (y1 - y0) * 0.02),
+                font(14.0).color(&MARKER),
+            );
+            chart.draw_series([line]).map_err(drawing)?;
+            chart.draw_series([text]).map_err(drawing)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(font(14.0))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK.mix(0.4))
+            .draw()
+            .map_err(drawing)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::super::tests::pixel;
+    use super::*;
+
+    fn chart() -> LineChart {
+        LineChart {
+            title: "Elbow".into(),
+            x_label: "clusters k".into(),
+            y_label: "scaled to k = 1".into(),
+            series: vec![LineSeries {
+                name: "inertia".into(),
+                points: vec![(1.0, 1.0), (2.0, 0.3), (3.0, 0.2), (4.0, f64::NAN)],
+                band: Some(vec![(0.9, 1.1), (0.2, 0.4), (0.1, 0.3), (0.0, 0.0)]),
+                dots: true,
+            }],
+            markers: vec![Marker {
+                x: 2.0,
+                label: "chosen k = 2".into(),
+            }],
+            y_range: None,
+        }
+    }
+
+    #[test]
+    fn the_marker_is_drawn_at_its_x_and_the_band_is_shaded() {
+        let c = chart();
+        let (w, h) = c.size();
+        let rgb = c.to_rgb().unwrap();
+        let red = [MARKER.0, MARKER.1, MARKER.2];
+        let cols: Vec<u32> = (0..w)
+            .filter(|&x| (0..h).filter(|&y| pixel(&rgb, w, x, y) == red).count() > 100)
+            .collect();
+        assert!(!cols.is_empty(), "no marker line");
+        // x = 2 lies between the plot's ends (1 and 3 after padding): near the middle.
+        let mid = cols[0] as f64 / f64::from(w);
+        assert!((0.35..0.7).contains(&mid), "{mid}");
+        let c0 = colour(0);
+        let shade = (0..w * h).any(|i| {
+            let p = pixel(&rgb, w, i % w, i / w);
+            p != [255, 255, 255] && p != [c0.0, c0.1, c0.2] && p[2] > p[0] && p[0] > 150
+        });
+        assert!(shade, "no light-blue band");
+    }
+
+    #[test]
+    fn non_finite_points_do_not_stretch_the_axes() {
+        let ((x0, x1), (y0, y1)) = chart().ranges();
+        assert!(x0 > 0.8 && x1 < 3.2, "{x0} {x1}");
+        assert!(y0 < 0.1 && y1 > 1.1 && y1 < 1.2, "{y0} {y1}");
+    }
+
+    #[test]
+    fn svg_keeps_the_labels_as_written() {
+        let svg = chart().to_svg().unwrap();
+        for t in ["Elbow", "clusters k", "inertia", "chosen k = 2"] {
+            assert!(svg.contains(t), "{t} missing");
+        }
+    }
+}
