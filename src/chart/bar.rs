@@ -1,7 +1,7 @@
 //! Grouped bar charts: categories along x, one bar per series in each group, optional error
 //! bars (e.g. 95 % confidence intervals), the value printed above each bar.
 
-use super::{Chart, DrawResult, colour, drawing, font, nice_step, tick};
+use super::{Chart, DrawResult, Grid, axes, colour, drawing, font, legend, nice_step, tick};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, ValueFormatter};
 use plotters::prelude::*;
@@ -121,19 +121,8 @@ impl Chart for BarChart {
                 String::new()
             }
         };
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .x_label_formatter(&label)
-            .y_label_formatter(&|v| tick(*v))
-            .label_style(font(14.0))
-            .axis_desc_style(font(15.0))
-            .light_line_style(WHITE)
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(drawing)?;
+        let labels = (self.x_label.as_str(), self.y_label.as_str());
+        axes(&mut chart, labels, &label, Grid { x: false, y: true })?;
         let k = self.series.len().max(1) as f64;
         let group = 0.8;
         let bar = group / k;
@@ -190,14 +179,7 @@ impl Chart for BarChart {
             });
             chart.draw_series(values).map_err(drawing)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(font(14.0))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK.mix(0.4))
-            .draw()
-            .map_err(drawing)
+        legend(&mut chart)
     }
 }
 

@@ -1,7 +1,7 @@
 //! Heat maps: a grid of values over two numeric axes with a colour bar (e.g. the AGP of every
 //! pre-grasp of one spread).
 
-use super::{Chart, DrawResult, drawing, font, tick};
+use super::{Chart, DrawResult, Grid, axes, drawing, font, tick};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -97,17 +97,13 @@ impl Chart for HeatMap {
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(drawing)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .label_style(font(14.0))
-            .axis_desc_style(font(15.0))
-            .draw()
-            .map_err(drawing)?;
+        let labels = (self.x_label.as_str(), self.y_label.as_str());
+        axes(
+            &mut chart,
+            labels,
+            &|v| tick(*v),
+            Grid { x: false, y: false },
+        )?;
         let (xe, ye) = (&xe, &ye);
         let cells = self.values.iter().enumerate().flat_map(|(i, row)| {
             row.iter().enumerate().filter_map(move |(j, &v)| {

@@ -1,7 +1,7 @@
 //! Line charts: several series over a numeric x axis, each with an optional shaded band (a
 //! confidence interval, a min-max range), and labelled vertical markers (e.g. a chosen k).
 
-use super::{Chart, DrawResult, colour, drawing, font, padded, tick};
+use super::{Chart, DrawResult, Grid, axes, colour, drawing, font, legend, padded, tick};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::series::LineSeries as Polyline;
@@ -104,18 +104,8 @@ impl Chart for LineChart {
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(drawing)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .label_style(font(14.0))
-            .axis_desc_style(font(15.0))
-            .light_line_style(WHITE)
-            .bold_line_style(BLACK.mix(0.12))
-            .draw()
-            .map_err(drawing)?;
+        let labels = (self.x_label.as_str(), self.y_label.as_str());
+        axes(&mut chart, labels, &|v| tick(*v), Grid { x: true, y: true })?;
         for (s, series) in self.series.iter().enumerate() {
             let c = colour(s);
             if series.band.is_some() {
@@ -156,14 +146,7 @@ impl Chart for LineChart {
             chart.draw_series([line]).map_err(drawing)?;
             chart.draw_series([text]).map_err(drawing)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(font(14.0))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK.mix(0.4))
-            .draw()
-            .map_err(drawing)
+        legend(&mut chart)
     }
 }
 

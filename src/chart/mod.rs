@@ -14,7 +14,8 @@ pub use line::{LineChart, LineSeries, Marker};
 
 use crate::error::{Error, Result};
 use crate::report::write_atomic;
-use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -148,6 +149,60 @@ fn register_font() {
 /// The text style of size `px` in the chart font.
 pub(crate) fn font(px: f64) -> TextStyle<'static> {
     (FAMILY, px).into_font().color(&BLACK)
+}
+
+/// Which grid lines [`axes`] draws at the ticks.
+#[derive(Clone, Copy)]
+pub(crate) struct Grid {
+    /// Vertical lines at the x ticks.
+    pub x: bool,
+    /// Horizontal lines at the y ticks.
+    pub y: bool,
+}
+
+/// Draws the axes with their titles, tick labels (`x_tick` names the x ticks; y ticks are round
+/// numbers) and faint grid lines.
+pub(crate) fn axes<DB, X, Y>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    (x_desc, y_desc): (&str, &str),
+    x_tick: &dyn Fn(&f64) -> String,
+    grid: Grid,
+) -> DrawResult
+where
+    DB: DrawingBackend,
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(x_tick)
+        .y_label_formatter(&|v| tick(*v))
+        .label_style(font(14.0))
+        .axis_desc_style(font(15.0))
+        .light_line_style(WHITE)
+        .bold_line_style(BLACK.mix(0.12));
+    if !grid.x {
+        mesh.disable_x_mesh();
+    }
+    if !grid.y {
+        mesh.disable_y_mesh();
+    }
+    mesh.draw().map_err(drawing)
+}
+
+/// Draws the legend of the labelled series in the upper right corner.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(font(14.0))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK.mix(0.4))
+        .draw()
+        .map_err(drawing)
 }
 
 /// A step of 1, 2 or 5 times a power of ten close to `raw`, for round axis ticks.
