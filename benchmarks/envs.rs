@@ -1,7 +1,8 @@
-//! Environment throughput (docs/env-api.md): steps/s of each env alone and in a `VecEnv` of
-//! N = 1, 2, 8, 32, 64, 128 on 1 and 2 threads (physics envs: smaller N); serial vs parallel
-//! stepping of large batches (where rayon starts to pay off); physics envs' step time next to
-//! the same world calls made directly (env-layer overhead). Figures and commands: benchmarks/RESULTS.md, "Environments".
+//! Environment throughput (docs/env-api.md): steps/s of each env alone and in a `VecEnv` of N = 1,
+//! 2, 8, 32, 64, 128 on 1 and 2 threads (physics envs: smaller N); serial vs parallel stepping of
+//! large batches (where rayon starts to pay off); physics envs' step time next to the same world
+//! calls made directly (env-layer overhead). Figures and commands: benchmarks/RESULTS.md,
+//! "Environments".
 //!
 //! Run: `cargo bench --bench envs` (add a filter, e.g. `-- transfer_model`, to run one group).
 

@@ -1,7 +1,8 @@
-//! Physics world benchmarks (docs/physics.md): us per physics step for 10/30/60/100 objects, bare pile
-//! vs hand + sensors; grasp trials per second at 30 objects; reset to a cached pile.
+//! Physics world benchmarks (docs/physics.md): us per physics step for 10/30/60/100 objects, bare
+//! pile vs hand + sensors; grasp trials per second at 30 objects; reset to a cached pile.
 //!
 //! `cargo bench --bench physics` (short criterion runs: the dev machine is shared).
+#![allow(missing_docs)] // criterion_group! generates an undocumented fn
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};

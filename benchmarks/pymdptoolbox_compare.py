@@ -55,7 +55,7 @@ def model_json(n, discount=0.95):
 
 
 def expand(model):
-    """MODEL.json -> pymdptoolbox P (list of A csr S x S) and R (S x A), from the issue's rules.
+    """MODEL.json -> pymdptoolbox P (list of A csr S x S) and R (S x A), from the rules in docs/mdp.md.
     States 0..n-1 transient, n goal, n+1 failure (both absorbing, reward 0)."""
     n = model["n"]
     goal_r = model.get("goal_reward", 100000.0)

@@ -1,8 +1,9 @@
-//! Sweep throughput (docs/selection.md): one SFR trial (reset to a cached 30-sphere pile, approach, SFR,
-//! lift, count) on one world, i.e. trials/s per core. Whole-sweep rates (files, traces, two
+//! Sweep throughput (docs/selection.md): one SFR trial (reset to a cached 30-sphere pile, approach,
+//! SFR, lift, count) on one world, i.e. trials/s per core. Whole-sweep rates (files, traces, two
 //! threads) are measured with `mogt sweep` itself: benchmarks/RESULTS.md, "Sweep and selection".
 //!
 //! Run: `cargo bench --bench sweep`.
+#![allow(missing_docs)] // criterion_group! generates an undocumented fn
 
 use std::hint::black_box;
 use std::time::Duration;

@@ -1,4 +1,4 @@
-//! `mogt grasp` as the issue spells it: JSON with per-trial outcomes and the histogram.
+//! `mogt grasp` as docs/physics.md specifies it: JSON with per-trial outcomes and the histogram.
 
 use std::process::Command;
 

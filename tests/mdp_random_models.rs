@@ -1,8 +1,8 @@
-//! Acceptance check of the solver contract (docs/mdp.md): on 100 random valid models (n <= 30, up to 6 actions, q <= 6,
-//! both semantics, discount 0.5-0.999) `mogt solve` (every solver) returns an optimal policy,
-//! values within 1e-6 relative of the optimum and expected lifts, transfers and success
-//! probability within 1e-6 of exact. The reference is independent of mogt-mdp: the model is
-//! expanded into dense matrices straight from the rules and solved by Howard's policy
+//! Acceptance check of the solver contract (docs/mdp.md): on 100 random valid models (n <= 30, up
+//! to 6 actions, q <= 6, both semantics, discount 0.5-0.999) `mogt solve` (every solver) returns an
+//! optimal policy, values within 1e-6 relative of the optimum and expected lifts, transfers and
+//! success probability within 1e-6 of exact. The reference is independent of mogt-mdp: the model is
+//! expanded into dense matrices straight from the rules in docs/mdp.md and solved by Howard's policy
 //! iteration with Gaussian elimination.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]

@@ -1,7 +1,7 @@
-//! Integration tests of the physics world (docs/physics.md): pile settling, single-sphere lift, taxels,
-//! ground-truth counts over 1,000 seeded trials, determinism across threads, exact resets,
-//! domains, rendering and input errors, the footprint aim planner and multi-object lifts, and
-//! the motor-driven finger variant.
+//! Integration tests of the physics world (docs/physics.md): pile settling, single-sphere lift,
+//! taxels, ground-truth counts over 1,000 seeded trials, determinism across threads, exact resets,
+//! domains, rendering and input errors, the footprint aim planner and multi-object lifts, and the
+//! motor-driven finger variant.
 
 use mogt_envs::Error;
 use mogt_envs::world::{

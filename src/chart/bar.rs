@@ -1,7 +1,9 @@
 //! Grouped bar charts: categories along x, one bar per series in each group, optional error
 //! bars (e.g. 95 % confidence intervals), the value printed above each bar.
 
-use super::{Chart, DrawResult, Grid, axes, colour, drawing, font, legend, nice_step, tick};
+use super::{
+    Chart, DrawResult, Grid, Labels, axes, colour, drawing, font, frame, legend, nice_step, tick,
+};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, ValueFormatter};
 use plotters::prelude::*;
@@ -45,12 +47,8 @@ pub struct BarSeries {
 /// A grouped bar chart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BarChart {
-    /// Title above the plot.
-    pub title: String,
-    /// Title of the x axis (may be empty).
-    pub x_label: String,
-    /// Title of the y axis.
-    pub y_label: String,
+    /// The title and the axis titles.
+    pub labels: Labels,
     /// Group labels along x.
     pub categories: Vec<String>,
     /// The series.
@@ -93,8 +91,8 @@ impl BarChart {
 }
 
 impl Chart for BarChart {
-    fn title(&self) -> &str {
-        &self.title
+    fn labels(&self) -> &Labels {
+        &self.labels
     }
 
     fn size(&self) -> (u32, u32) {
@@ -105,11 +103,8 @@ impl Chart for BarChart {
     fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
         let n = self.categories.len().max(1);
         let (y0, y1) = self.y_range();
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, font(22.0))
-            .margin(12)
-            .x_label_area_size(if self.x_label.is_empty() { 30 } else { 50 })
-            .y_label_area_size(70)
+        let mut chart = frame(area)
+            .caption(&self.labels.title, font(22.0))
             .build_cartesian_2d(Categories(n), y0..y1)
             .map_err(drawing)?;
         let names = &self.categories;
@@ -121,8 +116,7 @@ impl Chart for BarChart {
                 String::new()
             }
         };
-        let labels = (self.x_label.as_str(), self.y_label.as_str());
-        axes(&mut chart, labels, &label, Grid { x: false, y: true })?;
+        axes(&mut chart, &self.labels, &label, Grid::Y)?;
         let k = self.series.len().max(1) as f64;
         let group = 0.8;
         let bar = group / k;
@@ -191,9 +185,7 @@ mod tests {
 
     fn chart() -> BarChart {
         BarChart {
-            title: "Expected lifts".into(),
-            x_label: "policy".into(),
-            y_label: "per episode".into(),
+            labels: Labels::new("Expected lifts", "policy", "per episode"),
             categories: vec!["optimal".into(), "single".into()],
             series: vec![BarSeries {
                 name: "lifts".into(),

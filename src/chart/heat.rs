@@ -1,19 +1,15 @@
 //! Heat maps: a grid of values over two numeric axes with a colour bar (e.g. the AGP of every
 //! pre-grasp of one spread).
 
-use super::{Chart, DrawResult, Grid, axes, drawing, font, tick};
+use super::{Chart, DrawResult, Grid, Labels, axes, drawing, font, frame, tick};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// A heat map; cell (row i, column j) sits at (`x_values[j]`, `y_values[i]`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeatMap {
-    /// Title above the plot.
-    pub title: String,
-    /// Title of the x axis.
-    pub x_label: String,
-    /// Title of the y axis.
-    pub y_label: String,
+    /// The title and the axis titles.
+    pub labels: Labels,
     /// Title of the colour bar.
     pub value_label: String,
     /// Cell centres along x, increasing.
@@ -76,8 +72,8 @@ impl HeatMap {
 }
 
 impl Chart for HeatMap {
-    fn title(&self) -> &str {
-        &self.title
+    fn labels(&self) -> &Labels {
+        &self.labels
     }
 
     fn size(&self) -> (u32, u32) {
@@ -85,25 +81,18 @@ impl Chart for HeatMap {
     }
 
     fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
-        let area = area.titled(&self.title, font(22.0)).map_err(drawing)?;
+        let area = area
+            .titled(&self.labels.title, font(22.0))
+            .map_err(drawing)?;
         let (w, _) = area.dim_in_pixel();
         let (main, bar) = area.split_horizontally(w.saturating_sub(130));
         let (xe, ye) = (edges(&self.x_values), edges(&self.y_values));
         let (x0, x1) = (xe[0], xe[xe.len() - 1]);
         let (y0, y1) = (ye[0], ye[ye.len() - 1]);
-        let mut chart = ChartBuilder::on(&main)
-            .margin(10)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
+        let mut chart = frame(&main)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(drawing)?;
-        let labels = (self.x_label.as_str(), self.y_label.as_str());
-        axes(
-            &mut chart,
-            labels,
-            &|v| tick(*v),
-            Grid { x: false, y: false },
-        )?;
+        axes(&mut chart, &self.labels, &|v| tick(*v), Grid::NONE)?;
         let (xe, ye) = (&xe, &ye);
         let cells = self.values.iter().enumerate().flat_map(|(i, row)| {
             row.iter().enumerate().filter_map(move |(j, &v)| {
@@ -155,9 +144,11 @@ mod tests {
 
     fn map() -> HeatMap {
         HeatMap {
-            title: "AGP, spread 20°".into(),
-            x_label: "F3 base angle (deg)".into(),
-            y_label: "F1 = F2 base angle (deg)".into(),
+            labels: Labels::new(
+                "AGP, spread 20°",
+                "F3 base angle (deg)",
+                "F1 = F2 base angle (deg)",
+            ),
             value_label: "AGP".into(),
             x_values: vec![0.0, 3.0],
             y_values: vec![30.0, 33.0],

@@ -1,7 +1,9 @@
 //! Line charts: several series over a numeric x axis, each with an optional shaded band (a
 //! confidence interval, a min-max range), and labelled vertical markers (e.g. a chosen k).
 
-use super::{Chart, DrawResult, Grid, axes, colour, drawing, font, legend, padded, tick};
+use super::{
+    Chart, DrawResult, Grid, Labels, axes, colour, drawing, font, frame, legend, padded, tick,
+};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::series::LineSeries as Polyline;
@@ -42,12 +44,8 @@ pub struct Marker {
 /// A line chart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LineChart {
-    /// Title above the plot.
-    pub title: String,
-    /// Title of the x axis.
-    pub x_label: String,
-    /// Title of the y axis.
-    pub y_label: String,
+    /// The title and the axis titles.
+    pub labels: Labels,
     /// The lines.
     pub series: Vec<LineSeries>,
     /// Vertical markers, drawn in dark red.
@@ -65,14 +63,14 @@ impl LineChart {
         let pts = self
             .series
             .iter()
-            .flat_map(|s| s.points.iter().filter(|p| finite(*p)));
+            .flat_map(|s| s.points.iter().filter(|p| finite(p)));
         let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
         for &(x, y) in pts {
             (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
         }
         for s in &self.series {
-            for (_, &(lo, hi)) in s.banded().filter(|(_, b)| finite(*b)) {
+            for (_, &(lo, hi)) in s.banded().filter(|(_, b)| finite(b)) {
                 (y0, y1) = (y0.min(lo), y1.max(hi));
             }
         }
@@ -87,25 +85,17 @@ impl LineChart {
 }
 
 impl Chart for LineChart {
-    fn title(&self) -> &str {
-        &self.title
-    }
-
-    fn size(&self) -> (u32, u32) {
-        (720, 440)
+    fn labels(&self) -> &Labels {
+        &self.labels
     }
 
     fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, font(22.0))
-            .margin(12)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
+        let mut chart = frame(area)
+            .caption(&self.labels.title, font(22.0))
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(drawing)?;
-        let labels = (self.x_label.as_str(), self.y_label.as_str());
-        axes(&mut chart, labels, &|v| tick(*v), Grid { x: true, y: true })?;
+        axes(&mut chart, &self.labels, &|v| tick(*v), Grid::BOTH)?;
         for (s, series) in self.series.iter().enumerate() {
             let c = colour(s);
             if series.band.is_some() {
@@ -158,9 +148,7 @@ mod tests {
 
     fn chart() -> LineChart {
         LineChart {
-            title: "Elbow".into(),
-            x_label: "clusters k".into(),
-            y_label: "scaled to k = 1".into(),
+            labels: Labels::new("Elbow", "clusters k", "scaled to k = 1"),
             series: vec![LineSeries {
                 name: "inertia".into(),
                 points: vec![(1.0, 1.0), (2.0, 0.3), (3.0, 0.2), (4.0, f64::NAN)],

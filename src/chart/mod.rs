@@ -42,12 +42,36 @@ pub fn colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
+/// The title of a chart and the titles of its axes.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Labels {
+    /// Title above the plot, also used in error messages.
+    pub title: String,
+    /// Title of the x axis (may be empty).
+    pub x: String,
+    /// Title of the y axis.
+    pub y: String,
+}
+
+impl Labels {
+    /// Labels from the title and the two axis titles.
+    pub fn new(title: impl Into<String>, x: impl Into<String>, y: impl Into<String>) -> Self {
+        Self {
+            title: title.into(),
+            x: x.into(),
+            y: y.into(),
+        }
+    }
+}
+
 /// A chart that can draw itself on any plotters backend.
 pub trait Chart {
-    /// Title, also used in error messages.
-    fn title(&self) -> &str;
-    /// Width and height in pixels (SVG user units).
-    fn size(&self) -> (u32, u32);
+    /// The title and axis titles.
+    fn labels(&self) -> &Labels;
+    /// Width and height in pixels (SVG user units); default 720 x 440.
+    fn size(&self) -> (u32, u32) {
+        (720, 440)
+    }
     /// Draws the chart on `area` (already filled white).
     ///
     /// # Errors
@@ -89,7 +113,7 @@ pub trait Chart {
     fn to_png(&self) -> Result<Vec<u8>> {
         let rgb = self.to_rgb()?;
         let (w, h) = self.size();
-        let fail = |e: png::EncodingError| chart_err(self.title(), e);
+        let fail = |e: png::EncodingError| chart_err(&self.labels().title, e);
         let mut out = Vec::new();
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
@@ -130,11 +154,13 @@ fn render<C: Chart + ?Sized, DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
 ) -> Result<()> {
     register_font();
-    area.fill(&WHITE).map_err(|e| chart_err(chart.title(), e))?;
+    area.fill(&WHITE)
+        .map_err(|e| chart_err(&chart.labels().title, e))?;
     chart
         .draw_on(area)
-        .map_err(|e| chart_err(chart.title(), e))?;
-    area.present().map_err(|e| chart_err(chart.title(), e))
+        .map_err(|e| chart_err(&chart.labels().title, e))?;
+    area.present()
+        .map_err(|e| chart_err(&chart.labels().title, e))
 }
 
 /// Registers the embedded font under [`FAMILY`] once per process. A font plotters cannot read
@@ -160,11 +186,29 @@ pub(crate) struct Grid {
     pub y: bool,
 }
 
+impl Grid {
+    /// Lines at the ticks of both axes.
+    pub const BOTH: Self = Self { x: true, y: true };
+    /// Horizontal lines only (bar charts).
+    pub const Y: Self = Self { x: false, y: true };
+    /// No grid lines (heat maps).
+    pub const NONE: Self = Self { x: false, y: false };
+}
+
+/// A chart builder on `area` with the margins and axis-label space every chart uses.
+pub(crate) fn frame<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = ChartBuilder::on(area);
+    b.margin(12).x_label_area_size(50).y_label_area_size(70);
+    b
+}
+
 /// Draws the axes with their titles, tick labels (`x_tick` names the x ticks; y ticks are round
 /// numbers) and faint grid lines.
 pub(crate) fn axes<DB, X, Y>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
-    (x_desc, y_desc): (&str, &str),
+    labels: &Labels,
     x_tick: &dyn Fn(&f64) -> String,
     grid: Grid,
 ) -> DrawResult
@@ -174,8 +218,8 @@ where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let mut mesh = chart.configure_mesh();
-    mesh.x_desc(x_desc)
-        .y_desc(y_desc)
+    mesh.x_desc(&labels.x)
+        .y_desc(&labels.y)
         .x_label_formatter(x_tick)
         .y_label_formatter(&|v| tick(*v))
         .label_style(font(14.0))

@@ -2,7 +2,7 @@
 //! table and chart of the comparison.
 
 use super::config::MdpStage;
-use crate::chart::{BarChart, BarSeries};
+use crate::chart::{BarChart, BarSeries, Labels};
 use crate::error::{Error, Result};
 use mogt_mdp::{
     Estimate, EvaluateOptions, EvaluationReport, MogtMdp, MonteCarloStats, PolicyChoice,
@@ -86,9 +86,11 @@ pub fn chart(report: &MdpRunReport, n: u32) -> BarChart {
     let exact =
         |f: fn(&EvaluationReport) -> f64| -> Vec<f64> { report.policies.iter().map(f).collect() };
     BarChart {
-        title: format!("MOGT policies, n = {n}: expected lifts and transfers"),
-        x_label: "policy".into(),
-        y_label: "per episode (exact; whiskers: Monte Carlo 95% CI)".into(),
+        labels: Labels::new(
+            format!("MOGT policies, n = {n}: expected lifts and transfers"),
+            "policy",
+            "per episode (exact; whiskers: Monte Carlo 95% CI)",
+        ),
         categories: report.policies.iter().map(|p| p.policy.clone()).collect(),
         series: vec![
             BarSeries {

@@ -1,7 +1,9 @@
 //! The charts of the selection (docs/selection.md): AGP heat maps, the elbow curves of the
 //! pre-grasp and end-grasp clusterings, per-spread means and SFR outcome histograms.
 
-use crate::chart::{BarChart, BarSeries, Chart as _, HeatMap, LineChart, LineSeries, Marker};
+use crate::chart::{
+    BarChart, BarSeries, Chart as _, HeatMap, Labels, LineChart, LineSeries, Marker,
+};
 use crate::error::{Error, Result};
 use mogt_agents::kmeans::ElbowCurves;
 use mogt_agents::select::{AgpMap, SelectionReport, agp_maps};
@@ -13,9 +15,11 @@ use std::path::Path;
 #[must_use]
 pub fn heat_map(map: &AgpMap, vmax: f64) -> HeatMap {
     HeatMap {
-        title: format!("AGP of each pre-grasp, spread {:.0}°", map.spread_deg),
-        x_label: "F3 base angle (deg)".into(),
-        y_label: "F1 = F2 base angle (deg)".into(),
+        labels: Labels::new(
+            format!("AGP of each pre-grasp, spread {:.0}°", map.spread_deg),
+            "F3 base angle (deg)",
+            "F1 = F2 base angle (deg)",
+        ),
         value_label: "AGP (objects per grasp)".into(),
         x_values: map.f3_deg.clone(),
         y_values: map.f12_deg.clone(),
@@ -42,9 +46,7 @@ pub fn elbow_chart(title: &str, curves: &ElbowCurves) -> LineChart {
         }
     };
     LineChart {
-        title: title.into(),
-        x_label: "clusters k".into(),
-        y_label: "relative to k = 1".into(),
+        labels: Labels::new(title, "clusters k", "relative to k = 1"),
         series: vec![
             scaled("inertia", &curves.inertia),
             scaled("distortion", &curves.distortion),
@@ -63,9 +65,7 @@ pub fn elbow_chart(title: &str, curves: &ElbowCurves) -> LineChart {
 pub fn outcome_chart(title: &str, grasps: &[(String, &GraspOutcome)]) -> BarChart {
     let len = grasps.iter().map(|(_, o)| o.probs.len()).max().unwrap_or(1);
     BarChart {
-        title: title.into(),
-        x_label: "objects held after the lift".into(),
-        y_label: "% of trials".into(),
+        labels: Labels::new(title, "objects held after the lift", "% of trials"),
         categories: (0..len).map(|i| i.to_string()).collect(),
         series: grasps
             .iter()
@@ -94,9 +94,11 @@ pub fn spread_chart(report: &SelectionReport) -> BarChart {
         errors: None,
     }));
     BarChart {
-        title: "Per-spread means over the sweep".into(),
-        x_label: "spread of F1 and F2".into(),
-        y_label: "mean over the spread's pre-grasps".into(),
+        labels: Labels::new(
+            "Per-spread means over the sweep",
+            "spread of F1 and F2",
+            "mean over the spread's pre-grasps",
+        ),
         categories: report
             .spreads_deg
             .iter()
@@ -194,6 +196,6 @@ mod tests {
         let h = heat_map(&map, 0.0);
         assert_eq!(h.range, (0.0, 1.0));
         assert_eq!((h.x_values.len(), h.y_values.len()), (2, 2));
-        assert!(h.title.contains("spread 20"));
+        assert!(h.labels.title.contains("spread 20"));
     }
 }
