@@ -163,8 +163,8 @@ fn render<C: Chart + ?Sized, DB: DrawingBackend>(
         .map_err(|e| chart_err(&chart.labels().title, e))
 }
 
-/// Registers the embedded font under [`FAMILY`] once per process. A font plotters cannot read
-/// leaves text undrawn rather than failing the chart; a unit test checks that it is readable.
+/// Registers the embedded font under [`FAMILY`] once per process. Were the file unreadable,
+/// every chart with text would fail with [`Error::Chart`]; a unit test checks that it reads.
 fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
