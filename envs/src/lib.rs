@@ -8,5 +8,6 @@ pub mod grasp;
 pub mod vec_env;
 pub mod world;
 
+pub use envs::registry;
 pub use error::{Error, Result};
 pub use vec_env::{AutoresetMode, VecEnv, VecEnvConfig};

@@ -1,7 +1,7 @@
 //! `check_env` (the port of Gymnasium's env checker) over every registered id, and checks that
 //! the checker itself catches broken envs.
 
-use mogt_envs::api::registry::{self, registry};
+use mogt_envs::registry::{self, registry};
 use mogt_envs::api::{
     ActionRef, BoxSpace, CheckOptions, Discrete, Env, EnvError, EnvMetadata, EnvResult, Info,
     Space, Step, check_dyn_env, check_env,

@@ -3,7 +3,7 @@
 //! piles, few steps.
 
 use mogt_envs::VecEnvConfig;
-use mogt_envs::api::registry::{self, RegisteredEnv};
+use mogt_envs::registry::{self, RegisteredEnv};
 use mogt_envs::api::{ActionRef, Env, EnvError};
 use mogt_envs::envs::{GraspEnv, LiftEnv, TransferEnv};
 use mogt_envs::vec_env::{ActionBatch, Parallelism, SeedSpec};

@@ -19,14 +19,15 @@
 //! - Info: `lifted` (last lift), `lifts`, `regrasps`, `success`.
 
 use mogt_mdp::seed::{Rng, rng_from_seed};
-use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
-use super::lift::{GRASP_OBS_LEN, TickRewards, no_options, tick_obs, tick_obs_space};
-use super::physics_common::{PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render};
-use crate::api::registry::RegisteredEnv;
+use super::lift::{GRASP_OBS_LEN, TickRewards, tick_info, tick_obs, tick_obs_space};
+use super::physics_common::{
+    PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render, reset_world,
+};
+use super::registry::RegisteredEnv;
 use crate::api::{
-    ActionRef, BoxSpace, Env, EnvError, EnvMetadata, EnvResult, Info, RgbImage, Space, Step,
+    ActionRef, BoxSpace, EnvCore, EnvDynamics, EnvError, EnvResult, Info, RgbImage, Space,
 };
 use crate::grasp::to_hand_config;
 use crate::world::{GraspWorld, PreGrasp};
@@ -91,27 +92,23 @@ const INFO_KEYS: &[&str] = &["lifted", "lifts", "regrasps", "success"];
 
 /// The tick-level grasp env (`mogt/Grasp-v0`).
 pub struct GraspEnv {
-    cfg: GraspConfig,
+    core: EnvCore<GraspConfig>,
     world: GraspWorld,
     grasps: Vec<ReadyGrasp>,
-    obs_space: Space,
-    act_space: Space,
     rng: Rng,
     /// The grasp type chosen for this attempt (set mode), and the synergy position.
     chosen: Option<usize>,
     along: f64,
     in_pile: bool,
-    steps: u32,
     lifts: u32,
     regrasps: u32,
-    done: bool,
 }
 
 impl std::fmt::Debug for GraspEnv {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("GraspEnv")
-            .field("cfg", &self.cfg)
-            .field("steps", &self.steps)
+            .field("cfg", &self.core.cfg)
+            .field("steps", &self.core.episode.steps())
             .finish_non_exhaustive()
     }
 }
@@ -139,20 +136,18 @@ impl GraspEnv {
         cfg.rewards.validate()?;
         let grasps = load_grasps(&cfg.physics)?;
         let world = build_world(&cfg.physics)?;
+        let act_space = Space::Box(BoxSpace::uniform(4, -1.0, 1.0)?);
+        let max_steps = cfg.max_steps;
         Ok(Self {
-            cfg,
+            core: EnvCore::new(cfg, tick_obs_space()?, act_space, max_steps),
             world,
             grasps,
-            obs_space: tick_obs_space()?,
-            act_space: Space::Box(BoxSpace::uniform(4, -1.0, 1.0)?),
             rng: rng_from_seed(0),
             chosen: None,
             along: 0.0,
             in_pile: false,
-            steps: 0,
             lifts: 0,
             regrasps: 0,
-            done: true,
         })
     }
 
@@ -163,7 +158,7 @@ impl GraspEnv {
     }
 
     fn choose(&mut self, u: [f32; 3]) -> EnvResult<()> {
-        let pre = match self.cfg.pregrasp_mode {
+        let pre = match self.core.cfg.pregrasp_mode {
             PreGraspMode::Set => {
                 let k = self.grasps.len();
                 let i = ((unit(u[0], 1.0) * k as f32) as usize).min(k - 1);
@@ -187,7 +182,7 @@ impl GraspEnv {
     }
 
     fn flex(&mut self, u: [f32; 3]) -> EnvResult<()> {
-        match (self.cfg.control, self.chosen) {
+        match (self.core.cfg.control, self.chosen) {
             (FlexControl::Synergy, Some(i)) => {
                 let syn = &self.grasps[i].synergy;
                 let w = syn.waypoints().max(1) as f64;
@@ -202,7 +197,7 @@ impl GraspEnv {
                 self.world.command_joints(&to_hand_config(&q))?;
             }
             _ => {
-                let step = self.cfg.max_step_deg.to_radians() as f32;
+                let step = self.core.cfg.max_step_deg.to_radians() as f32;
                 self.world
                     .command_flex(u.map(|v| v.clamp(-1.0, 1.0) * step))?;
             }
@@ -211,7 +206,7 @@ impl GraspEnv {
     }
 
     fn act(&mut self, a: &[f32; 4], info: &mut Info) -> EnvResult<(f64, bool)> {
-        let r = self.cfg.rewards;
+        let r = self.core.cfg.rewards;
         let mut reward = -r.tick_penalty;
         let u = [a[1], a[2], a[3]];
         if !self.in_pile {
@@ -225,7 +220,7 @@ impl GraspEnv {
             reward -= r.lift_penalty;
             self.world.drop_back()?;
             self.in_pile = false;
-            if lifted == self.cfg.target_count as usize {
+            if lifted == self.core.cfg.target_count as usize {
                 return Ok((reward + r.success_reward, true));
             }
         } else if a[0] < -0.5 {
@@ -239,72 +234,36 @@ impl GraspEnv {
     }
 }
 
-impl Env for GraspEnv {
+impl EnvDynamics for GraspEnv {
     type Obs = [f32; GRASP_OBS_LEN];
     type Action = [f32; 4];
+    type Config = GraspConfig;
+    const ENV_ID: &'static str = Self::ID;
+    const INFO_KEYS: &'static [&'static str] = INFO_KEYS;
+    const RENDER_MODES: &'static [&'static str] = &["rgb_array"];
+    const STEP_COST_NS: u64 = 300_000;
 
-    fn reset(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&serde_json::Value>,
-    ) -> EnvResult<(Self::Obs, Info)> {
-        no_options(Self::ID, options)?;
-        if let Some(s) = seed {
-            self.rng = rng_from_seed(s);
-        }
-        self.done = true;
-        self.world.reset(self.rng.next_u64())?;
+    fn core(&self) -> &EnvCore<GraspConfig> {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut EnvCore<GraspConfig> {
+        &mut self.core
+    }
+
+    fn start(&mut self, seed: Option<u64>, info: &mut Info) -> EnvResult<Self::Obs> {
+        reset_world(&mut self.world, &mut self.rng, seed)?;
         self.chosen = None;
         self.in_pile = false;
         self.along = 0.0;
-        self.steps = 0;
         self.lifts = 0;
         self.regrasps = 0;
-        self.done = false;
-        let mut info = Info::new(INFO_KEYS);
         info.set(1, 0.0);
         info.set(2, 0.0);
-        Ok((tick_obs(&self.world, 0.0), info))
+        Ok(tick_obs(&self.world, 0.0))
     }
 
-    fn step(&mut self, action: &[f32; 4]) -> EnvResult<Step<Self::Obs>> {
-        if self.done {
-            return Err(EnvError::NeedsReset);
-        }
-        self.check_action(action)?;
-        let mut info = Info::new(INFO_KEYS);
-        let (reward, terminated) = match self.act(action, &mut info) {
-            Ok(r) => r,
-            Err(e) => {
-                self.done = true;
-                return Err(e);
-            }
-        };
-        self.steps += 1;
-        let truncated = !terminated && self.steps >= self.cfg.max_steps;
-        self.done = terminated || truncated;
-        info.set(1, f64::from(self.lifts));
-        info.set(2, f64::from(self.regrasps));
-        info.set(3, f64::from(u8::from(terminated)));
-        let phase = if self.in_pile { 1.0 } else { 0.0 };
-        Ok(Step {
-            obs: tick_obs(&self.world, phase),
-            reward,
-            terminated,
-            truncated,
-            info,
-        })
-    }
-
-    fn observation_space(&self) -> &Space {
-        &self.obs_space
-    }
-
-    fn action_space(&self) -> &Space {
-        &self.act_space
-    }
-
-    fn check_action(&self, action: &[f32; 4]) -> EnvResult<()> {
+    fn validate(&self, action: &[f32; 4]) -> EnvResult<()> {
         match action
             .iter()
             .position(|v| !(v.is_finite() && (-1.0..=1.0).contains(v)))
@@ -317,36 +276,25 @@ impl Env for GraspEnv {
         }
     }
 
-    fn decode_action(&self, action: ActionRef<'_>) -> EnvResult<[f32; 4]> {
+    fn decode(&self, action: ActionRef<'_>) -> EnvResult<[f32; 4]> {
         let x = action.continuous(4)?;
         let a = [x[0], x[1], x[2], x[3]];
-        self.check_action(&a)?;
+        self.validate(&a)?;
         Ok(a)
     }
 
-    fn needs_reset(&self) -> bool {
-        self.done
+    fn advance(&mut self, action: &[f32; 4], info: &mut Info) -> EnvResult<(f64, bool)> {
+        let (reward, terminated) = self.act(action, info)?;
+        tick_info(info, self.lifts, self.regrasps, terminated);
+        Ok((reward, terminated))
     }
 
-    fn info_keys(&self) -> &'static [&'static str] {
-        INFO_KEYS
+    fn observe(&self) -> Self::Obs {
+        tick_obs(&self.world, if self.in_pile { 1.0 } else { 0.0 })
     }
 
-    fn metadata(&self) -> EnvMetadata {
-        EnvMetadata {
-            id: Self::ID,
-            render_modes: &["rgb_array"],
-            max_episode_steps: Some(u64::from(self.cfg.max_steps)),
-            step_cost_ns: 300_000,
-        }
-    }
-
-    fn config_json(&self) -> serde_json::Value {
-        serde_json::to_value(&self.cfg).unwrap_or(serde_json::Value::Null)
-    }
-
-    fn render_rgb(&mut self) -> EnvResult<RgbImage> {
-        render(&self.world, &self.cfg.physics)
+    fn draw(&mut self) -> EnvResult<RgbImage> {
+        render(&self.world, &self.core.cfg.physics)
     }
 }
 

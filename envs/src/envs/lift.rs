@@ -12,14 +12,14 @@
 //! - Info: `lifted` (of the last lift, else absent), `lifts`, `regrasps`, `success`.
 
 use mogt_mdp::seed::{Rng, rng_from_seed};
-use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
-use super::physics_common::{PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render};
-use crate::api::registry::RegisteredEnv;
+use super::physics_common::{
+    PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render, reset_world,
+};
+use super::registry::RegisteredEnv;
 use crate::api::{
-    ActionRef, BoxSpace, Discrete, Env, EnvError, EnvMetadata, EnvResult, Info, RgbImage, Space,
-    Step,
+    ActionRef, BoxSpace, Discrete, EnvCore, EnvDynamics, EnvError, EnvResult, Info, RgbImage, Space,
 };
 use crate::grasp::{GraspRoutine, RoutineStep, Synergy, from_hand_config, to_hand_config};
 use crate::world::{FEATURE_LEN, GraspWorld};
@@ -96,45 +96,23 @@ impl Default for LiftConfig {
 
 const INFO_KEYS: &[&str] = &["lifted", "lifts", "regrasps", "success"];
 
-/// Rejects any reset option (these envs take none).
-pub(crate) fn no_options(id: &str, options: Option<&serde_json::Value>) -> EnvResult<()> {
-    match options {
-        None => Ok(()),
-        Some(serde_json::Value::Object(m)) => match m.keys().next() {
-            None => Ok(()),
-            Some(k) => Err(EnvError::InvalidOptions {
-                key: k.clone(),
-                reason: format!("{id} takes no reset options"),
-            }),
-        },
-        Some(_) => Err(EnvError::InvalidOptions {
-            key: String::new(),
-            reason: "options must be a JSON object".into(),
-        }),
-    }
-}
-
 /// The lift-decision env (`mogt/Lift-v0`).
 pub struct LiftEnv {
-    cfg: LiftConfig,
+    core: EnvCore<LiftConfig>,
     world: GraspWorld,
     grasp: ReadyGrasp,
     synergy: Synergy,
     progressed: [bool; 3],
-    obs_space: Space,
-    act_space: Space,
     rng: Rng,
-    steps: u32,
     lifts: u32,
     regrasps: u32,
-    done: bool,
 }
 
 impl std::fmt::Debug for LiftEnv {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LiftEnv")
-            .field("cfg", &self.cfg)
-            .field("steps", &self.steps)
+            .field("cfg", &self.core.cfg)
+            .field("steps", &self.core.episode.steps())
             .finish_non_exhaustive()
     }
 }
@@ -146,6 +124,13 @@ pub(crate) fn tick_obs_space() -> EnvResult<Space> {
     low[FEATURE_LEN] = 0.0;
     high[FEATURE_LEN] = 1.0;
     Ok(Space::Box(BoxSpace::new(low, high, vec![GRASP_OBS_LEN])?))
+}
+
+/// The counters a tick-level step reports (`lifts`, `regrasps`, `success`).
+pub(crate) fn tick_info(info: &mut Info, lifts: u32, regrasps: u32, success: bool) {
+    info.set(1, f64::from(lifts));
+    info.set(2, f64::from(regrasps));
+    info.set(3, f64::from(u8::from(success)));
 }
 
 /// Features plus `phase`.
@@ -176,19 +161,17 @@ impl LiftEnv {
                 EnvError::config("grasp", format!("no grasp type named `{}`", cfg.grasp))
             })?;
         let world = build_world(&cfg.physics)?;
+        let act_space = Space::Discrete(Discrete::new(3)?);
+        let max_steps = cfg.max_steps;
         Ok(Self {
+            core: EnvCore::new(cfg, tick_obs_space()?, act_space, max_steps),
             synergy: grasp.synergy.clone(),
             grasp,
             world,
             progressed: [true; 3],
-            obs_space: tick_obs_space()?,
-            act_space: Space::Discrete(Discrete::new(3)?),
             rng: rng_from_seed(0),
-            steps: 0,
             lifts: 0,
             regrasps: 0,
-            done: true,
-            cfg,
         })
     }
 
@@ -212,7 +195,7 @@ impl LiftEnv {
     }
 
     fn act(&mut self, a: usize, info: &mut Info) -> EnvResult<(f64, bool)> {
-        let r = &self.cfg.rewards;
+        let r = &self.core.cfg.rewards;
         let mut reward = -r.tick_penalty;
         match a {
             0 => {
@@ -232,7 +215,7 @@ impl LiftEnv {
                 info.set(0, lifted as f64);
                 reward -= r.lift_penalty;
                 self.world.drop_back()?;
-                if lifted == self.cfg.target_count as usize {
+                if lifted == self.core.cfg.target_count as usize {
                     Ok((reward + r.success_reward, true))
                 } else {
                     self.start_attempt()?;
@@ -250,69 +233,35 @@ impl LiftEnv {
     }
 }
 
-impl Env for LiftEnv {
+impl EnvDynamics for LiftEnv {
     type Obs = [f32; GRASP_OBS_LEN];
     type Action = usize;
+    type Config = LiftConfig;
+    const ENV_ID: &'static str = Self::ID;
+    const INFO_KEYS: &'static [&'static str] = INFO_KEYS;
+    const RENDER_MODES: &'static [&'static str] = &["rgb_array"];
+    // One control tick (a few physics steps).
+    const STEP_COST_NS: u64 = 300_000;
 
-    fn reset(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&serde_json::Value>,
-    ) -> EnvResult<(Self::Obs, Info)> {
-        no_options(Self::ID, options)?;
-        if let Some(s) = seed {
-            self.rng = rng_from_seed(s);
-        }
-        self.done = true;
-        self.world.reset(self.rng.next_u64())?;
+    fn core(&self) -> &EnvCore<LiftConfig> {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut EnvCore<LiftConfig> {
+        &mut self.core
+    }
+
+    fn start(&mut self, seed: Option<u64>, info: &mut Info) -> EnvResult<Self::Obs> {
+        reset_world(&mut self.world, &mut self.rng, seed)?;
         self.start_attempt()?;
-        self.steps = 0;
         self.lifts = 0;
         self.regrasps = 0;
-        self.done = false;
-        let mut info = Info::new(INFO_KEYS);
         info.set(1, 0.0);
         info.set(2, 0.0);
-        Ok((tick_obs(&self.world, self.phase()), info))
+        Ok(self.observe())
     }
 
-    fn step(&mut self, action: &usize) -> EnvResult<Step<Self::Obs>> {
-        if self.done {
-            return Err(EnvError::NeedsReset);
-        }
-        self.check_action(action)?;
-        let mut info = Info::new(INFO_KEYS);
-        let (reward, terminated) = match self.act(*action, &mut info) {
-            Ok(r) => r,
-            Err(e) => {
-                self.done = true;
-                return Err(e);
-            }
-        };
-        self.steps += 1;
-        let truncated = !terminated && self.steps >= self.cfg.max_steps;
-        self.done = terminated || truncated;
-        info.set(1, f64::from(self.lifts));
-        info.set(2, f64::from(self.regrasps));
-        info.set(3, f64::from(u8::from(terminated)));
-        Ok(Step {
-            obs: tick_obs(&self.world, self.phase()),
-            reward,
-            terminated,
-            truncated,
-            info,
-        })
-    }
-
-    fn observation_space(&self) -> &Space {
-        &self.obs_space
-    }
-
-    fn action_space(&self) -> &Space {
-        &self.act_space
-    }
-
-    fn check_action(&self, action: &usize) -> EnvResult<()> {
+    fn validate(&self, action: &usize) -> EnvResult<()> {
         if *action < 3 {
             Ok(())
         } else {
@@ -322,7 +271,7 @@ impl Env for LiftEnv {
         }
     }
 
-    fn decode_action(&self, action: ActionRef<'_>) -> EnvResult<usize> {
+    fn decode(&self, action: ActionRef<'_>) -> EnvResult<usize> {
         let a = action.discrete()?;
         usize::try_from(a)
             .ok()
@@ -330,30 +279,18 @@ impl Env for LiftEnv {
             .ok_or_else(|| EnvError::invalid_action(format!("decision {a} is not in 0..3")))
     }
 
-    fn needs_reset(&self) -> bool {
-        self.done
+    fn advance(&mut self, action: &usize, info: &mut Info) -> EnvResult<(f64, bool)> {
+        let (reward, terminated) = self.act(*action, info)?;
+        tick_info(info, self.lifts, self.regrasps, terminated);
+        Ok((reward, terminated))
     }
 
-    fn info_keys(&self) -> &'static [&'static str] {
-        INFO_KEYS
+    fn observe(&self) -> Self::Obs {
+        tick_obs(&self.world, self.phase())
     }
 
-    fn metadata(&self) -> EnvMetadata {
-        EnvMetadata {
-            id: Self::ID,
-            render_modes: &["rgb_array"],
-            max_episode_steps: Some(u64::from(self.cfg.max_steps)),
-            // One control tick (a few physics steps).
-            step_cost_ns: 300_000,
-        }
-    }
-
-    fn config_json(&self) -> serde_json::Value {
-        serde_json::to_value(&self.cfg).unwrap_or(serde_json::Value::Null)
-    }
-
-    fn render_rgb(&mut self) -> EnvResult<RgbImage> {
-        render(&self.world, &self.cfg.physics)
+    fn draw(&mut self) -> EnvResult<RgbImage> {
+        render(&self.world, &self.core.cfg.physics)
     }
 }
 

@@ -6,21 +6,13 @@ pub mod grasp;
 pub mod lift;
 mod model_tables;
 pub mod physics_common;
+pub mod registry;
 pub mod transfer;
 pub mod transfer_model;
 
 pub use grasp::{GraspConfig, GraspEnv};
 pub use lift::{LiftConfig, LiftEnv, TickRewards};
 pub use physics_common::{LiftRule, PhysicsEnvConfig};
+pub use registry::{EnvSpec, RegisteredEnv, make, make_vec, registered_ids};
 pub use transfer::{TransferConfig, TransferEnv};
 pub use transfer_model::{TransferModelConfig, TransferModelEnv, transfer_state_of};
-
-use crate::api::registry::{EnvSpec, spec_of};
-
-/// Every registered env, in a fixed order.
-pub static REGISTRY: &[EnvSpec] = &[
-    spec_of::<TransferModelEnv>(),
-    spec_of::<TransferEnv>(),
-    spec_of::<GraspEnv>(),
-    spec_of::<LiftEnv>(),
-];

@@ -1,6 +1,8 @@
 //! What the physics-backed envs share: the world config, the grasp types (`grasps.json` or the
 //! built-in default), the lift-decision rules, and driving a synergy tick by tick.
 
+use mogt_mdp::seed::{Rng, rng_from_seed};
+use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use crate::api::{EnvError, EnvResult, RgbImage};
@@ -107,6 +109,19 @@ pub(crate) fn build_world(cfg: &PhysicsEnvConfig) -> EnvResult<GraspWorld> {
     }
     cfg.scene.validate()?;
     GraspWorld::new(cfg.scene.clone(), cfg.world_seed)
+}
+
+/// Starts a physics episode: reseeds `rng` when `seed` is given (an env never seeded runs from
+/// seed 0) and resets the world to the pile its next draw picks.
+pub(crate) fn reset_world(
+    world: &mut GraspWorld,
+    rng: &mut Rng,
+    seed: Option<u64>,
+) -> EnvResult<()> {
+    if let Some(s) = seed {
+        *rng = rng_from_seed(s);
+    }
+    world.reset(rng.next_u64())
 }
 
 /// Renders the world as an [`RgbImage`].

@@ -17,16 +17,15 @@
 //!   `transfers`, `success`, `ticks` (synergy ticks of this action), `regrasps`.
 
 use mogt_mdp::seed::{Rng, rng_from_seed};
-use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use super::physics_common::{
     LiftRule, PhysicsEnvConfig, ReadyGrasp, build_world, grasp_with_rule, load_grasps, render,
+    reset_world,
 };
-use crate::api::registry::RegisteredEnv;
+use super::registry::RegisteredEnv;
 use crate::api::{
-    ActionRef, BoxSpace, Discrete, Env, EnvError, EnvMetadata, EnvResult, Info, RgbImage, Space,
-    Step,
+    ActionRef, BoxSpace, Discrete, EnvCore, EnvDynamics, EnvError, EnvResult, Info, RgbImage, Space,
 };
 use crate::world::GraspWorld;
 
@@ -77,22 +76,18 @@ const INFO_KEYS: &[&str] = &[
 
 /// The physics-backed transfer env (`mogt/Transfer-v0`).
 pub struct TransferEnv {
-    cfg: TransferConfig,
+    core: EnvCore<TransferConfig>,
     world: GraspWorld,
     grasps: Vec<ReadyGrasp>,
-    obs_space: Space,
-    act_space: Space,
     rng: Rng,
-    steps: u32,
     transfers: u32,
-    done: bool,
 }
 
 impl std::fmt::Debug for TransferEnv {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("TransferEnv")
-            .field("cfg", &self.cfg)
-            .field("steps", &self.steps)
+            .field("cfg", &self.core.cfg)
+            .field("steps", &self.core.episode.steps())
             .finish_non_exhaustive()
     }
 }
@@ -129,16 +124,13 @@ impl TransferEnv {
             vec![3],
         )?);
         let act_space = Space::Discrete(Discrete::new(grasps.len() as u64)?);
+        let max_steps = cfg.max_steps;
         Ok(Self {
-            cfg,
+            core: EnvCore::new(cfg, obs_space, act_space, max_steps),
             world,
             grasps,
-            obs_space,
-            act_space,
             rng: rng_from_seed(0),
-            steps: 0,
             transfers: 0,
-            done: true,
         })
     }
 
@@ -156,127 +148,40 @@ impl TransferEnv {
     fn obs(&self) -> [f32; 3] {
         let c = self.world.counts();
         [
-            (c.destination as u32).min(self.cfg.target) as f32,
-            self.cfg.target as f32,
+            (c.destination as u32).min(self.core.cfg.target) as f32,
+            self.core.cfg.target as f32,
             c.source as f32,
         ]
     }
 }
 
-impl Env for TransferEnv {
+impl EnvDynamics for TransferEnv {
     type Obs = [f32; 3];
     type Action = usize;
+    type Config = TransferConfig;
+    const ENV_ID: &'static str = Self::ID;
+    const INFO_KEYS: &'static [&'static str] = INFO_KEYS;
+    const RENDER_MODES: &'static [&'static str] = &["rgb_array"];
+    // One whole grasp-and-transfer action: ~1,000 physics steps.
+    const STEP_COST_NS: u64 = 50_000_000;
 
-    fn reset(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&serde_json::Value>,
-    ) -> EnvResult<([f32; 3], Info)> {
-        if let Some((k, _)) = options
-            .and_then(|o| o.as_object())
-            .and_then(|m| m.iter().next())
-        {
-            return Err(EnvError::InvalidOptions {
-                key: k.clone(),
-                reason: "mogt/Transfer-v0 takes no reset options".into(),
-            });
-        }
-        if options.is_some_and(|o| !o.is_object()) {
-            return Err(EnvError::InvalidOptions {
-                key: String::new(),
-                reason: "options must be a JSON object".into(),
-            });
-        }
-        if let Some(s) = seed {
-            self.rng = rng_from_seed(s);
-        }
-        let pile_seed = self.rng.next_u64();
-        self.world.reset(pile_seed)?;
-        self.steps = 0;
+    fn core(&self) -> &EnvCore<TransferConfig> {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut EnvCore<TransferConfig> {
+        &mut self.core
+    }
+
+    fn start(&mut self, seed: Option<u64>, info: &mut Info) -> EnvResult<[f32; 3]> {
+        reset_world(&mut self.world, &mut self.rng, seed)?;
         self.transfers = 0;
-        self.done = false;
-        let mut info = Info::new(INFO_KEYS);
         info.set(3, 0.0);
         info.set(4, 0.0);
-        Ok((self.obs(), info))
+        Ok(self.obs())
     }
 
-    fn step(&mut self, action: &usize) -> EnvResult<Step<[f32; 3]>> {
-        if self.done {
-            return Err(EnvError::NeedsReset);
-        }
-        self.check_action(action)?;
-        let n = self.cfg.target as usize;
-        let t = self.world.counts().destination;
-        let g = &self.grasps[*action];
-        let result = (|| -> EnvResult<(usize, usize, bool, u32, u32)> {
-            self.world.approach(&g.pre, None)?;
-            let (ticks, regrasps) = grasp_with_rule(&mut self.world, g, self.cfg.lift_rule)?;
-            let lifted = self.world.lift()?.in_hand;
-            let over = t + lifted > n;
-            let rel = if over {
-                self.world.drop_back()?
-            } else {
-                self.world.carry_and_release()?
-            };
-            let kept = if over { 0 } else { rel.transferred };
-            Ok((lifted, kept, over, ticks, regrasps))
-        })();
-        let (lifted, kept, over, ticks, regrasps) = match result {
-            Ok(r) => r,
-            Err(e) => {
-                // A physics failure mid-action leaves the world in an unknown phase: end the
-                // episode so the next call is a reset.
-                self.done = true;
-                return Err(e);
-            }
-        };
-        let c = self.world.counts();
-        let t2 = c.destination;
-        let goal = t2 == n;
-        let stray_over = t2 > n;
-        let exhausted = !goal && !stray_over && t2 + c.source + c.hand < n;
-        let reward = if goal {
-            self.cfg.goal_reward
-        } else if over || stray_over {
-            self.cfg.overshoot_penalty
-        } else if exhausted {
-            self.cfg.exhausted_penalty
-        } else {
-            -((n - t2) as f64)
-        };
-        let terminated = goal || stray_over || exhausted;
-        self.steps += 1;
-        let truncated = !terminated && self.steps >= self.cfg.max_steps;
-        self.transfers += u32::from(kept > 0);
-        self.done = terminated || truncated;
-        let mut info = Info::new(INFO_KEYS);
-        info.set(0, lifted as f64);
-        info.set(1, kept as f64);
-        info.set(2, f64::from(u8::from(over)));
-        info.set(3, f64::from(self.steps));
-        info.set(4, f64::from(self.transfers));
-        info.set(5, f64::from(u8::from(goal)));
-        info.set(6, f64::from(ticks));
-        info.set(7, f64::from(regrasps));
-        Ok(Step {
-            obs: self.obs(),
-            reward,
-            terminated,
-            truncated,
-            info,
-        })
-    }
-
-    fn observation_space(&self) -> &Space {
-        &self.obs_space
-    }
-
-    fn action_space(&self) -> &Space {
-        &self.act_space
-    }
-
-    fn check_action(&self, action: &usize) -> EnvResult<()> {
+    fn validate(&self, action: &usize) -> EnvResult<()> {
         if *action < self.grasps.len() {
             Ok(())
         } else {
@@ -287,7 +192,7 @@ impl Env for TransferEnv {
         }
     }
 
-    fn decode_action(&self, action: ActionRef<'_>) -> EnvResult<usize> {
+    fn decode(&self, action: ActionRef<'_>) -> EnvResult<usize> {
         let a = action.discrete()?;
         let k = self.grasps.len();
         usize::try_from(a).ok().filter(|&x| x < k).ok_or_else(|| {
@@ -295,30 +200,58 @@ impl Env for TransferEnv {
         })
     }
 
-    fn needs_reset(&self) -> bool {
-        self.done
+    fn advance(&mut self, action: &usize, info: &mut Info) -> EnvResult<(f64, bool)> {
+        let n = self.core.cfg.target as usize;
+        let t = self.world.counts().destination;
+        let g = &self.grasps[*action];
+        let result = (|| -> EnvResult<(usize, usize, bool, u32, u32)> {
+            self.world.approach(&g.pre, None)?;
+            let (ticks, regrasps) = grasp_with_rule(&mut self.world, g, self.core.cfg.lift_rule)?;
+            let lifted = self.world.lift()?.in_hand;
+            let over = t + lifted > n;
+            let rel = if over {
+                self.world.drop_back()?
+            } else {
+                self.world.carry_and_release()?
+            };
+            let kept = if over { 0 } else { rel.transferred };
+            Ok((lifted, kept, over, ticks, regrasps))
+        })();
+        let (lifted, kept, over, ticks, regrasps) = result?;
+        let c = self.world.counts();
+        let t2 = c.destination;
+        let goal = t2 == n;
+        let stray_over = t2 > n;
+        let exhausted = !goal && !stray_over && t2 + c.source + c.hand < n;
+        let reward = if goal {
+            self.core.cfg.goal_reward
+        } else if over || stray_over {
+            self.core.cfg.overshoot_penalty
+        } else if exhausted {
+            self.core.cfg.exhausted_penalty
+        } else {
+            -((n - t2) as f64)
+        };
+        let terminated = goal || stray_over || exhausted;
+        self.transfers += u32::from(kept > 0);
+        info.set(0, lifted as f64);
+        info.set(1, kept as f64);
+        info.set(2, f64::from(u8::from(over)));
+        // This step is not yet counted by the episode.
+        info.set(3, f64::from(self.core.episode.steps() + 1));
+        info.set(4, f64::from(self.transfers));
+        info.set(5, f64::from(u8::from(goal)));
+        info.set(6, f64::from(ticks));
+        info.set(7, f64::from(regrasps));
+        Ok((reward, terminated))
     }
 
-    fn info_keys(&self) -> &'static [&'static str] {
-        INFO_KEYS
+    fn observe(&self) -> [f32; 3] {
+        self.obs()
     }
 
-    fn metadata(&self) -> EnvMetadata {
-        EnvMetadata {
-            id: Self::ID,
-            render_modes: &["rgb_array"],
-            max_episode_steps: Some(u64::from(self.cfg.max_steps)),
-            // One whole grasp-and-transfer action: ~1,000 physics steps.
-            step_cost_ns: 50_000_000,
-        }
-    }
-
-    fn config_json(&self) -> serde_json::Value {
-        serde_json::to_value(&self.cfg).unwrap_or(serde_json::Value::Null)
-    }
-
-    fn render_rgb(&mut self) -> EnvResult<RgbImage> {
-        render(&self.world, &self.cfg.physics)
+    fn draw(&mut self) -> EnvResult<RgbImage> {
+        render(&self.world, &self.core.cfg.physics)
     }
 }
 

@@ -27,9 +27,10 @@ use serde::{Deserialize, Serialize};
 
 use super::alias;
 use super::model_tables::{CompiledModel, GOAL_SHIFT, OVERSHOOT_SHIFT, TERMINATED, TRANSFER_SHIFT};
-use crate::api::registry::RegisteredEnv;
+use super::registry::RegisteredEnv;
 use crate::api::{
-    ActionRef, BoxSpace, Discrete, Env, EnvError, EnvMetadata, EnvResult, Info, Space, Step,
+    ActionRef, BoxSpace, Discrete, Env, EnvError, EnvMetadata, EnvResult, Episode, Info, Space,
+    Step,
 };
 
 /// The built-in default model (used when the config names none): target 10 and four grasp
@@ -137,13 +138,11 @@ struct Cold {
 pub struct TransferModelEnv {
     model: Arc<CompiledModel>,
     cold: Arc<Cold>,
-    max_steps: u32,
+    episode: Episode,
     rng: Rng,
     t: u32,
     m: u32,
-    steps: u32,
     transfers: u32,
-    done: bool,
 }
 
 impl TransferModelEnv {
@@ -200,13 +199,11 @@ impl TransferModelEnv {
                 obs_space,
                 act_space,
             }),
-            max_steps,
+            episode: Episode::new(max_steps),
             rng: rng_from_seed(0),
             t: 0,
             m: 0,
-            steps: 0,
             transfers: 0,
-            done: true,
         })
     }
 
@@ -293,9 +290,8 @@ impl Env for TransferModelEnv {
         }
         self.t = t0;
         self.m = self.model.source - t0;
-        self.steps = 0;
         self.transfers = 0;
-        self.done = false;
+        self.episode.begin();
         let mut info = Info::new(INFO_KEYS);
         info.set(3, 0.0);
         info.set(4, 0.0);
@@ -305,9 +301,7 @@ impl Env for TransferModelEnv {
     // Inlined into the vector env's loop so the step's outputs go straight to the buffers.
     #[inline(always)]
     fn step(&mut self, action: &usize) -> EnvResult<Step<[f32; 3]>> {
-        if self.done {
-            return Err(EnvError::NeedsReset);
-        }
+        self.episode.ensure_running()?;
         let md = &*self.model;
         let a = *action;
         if a >= md.num_actions() {
@@ -337,17 +331,15 @@ impl Env for TransferModelEnv {
         };
         let reward = reward - md.cost[a];
         let terminated = flags & TERMINATED != 0;
-        self.steps += 1;
-        let truncated = !terminated & (self.steps >= self.max_steps);
+        let truncated = self.episode.advance(terminated);
         self.transfers += (flags >> TRANSFER_SHIFT) & 1;
         self.t = t2;
         self.m = m2;
-        self.done = terminated | truncated;
         let mut info = Info::new(INFO_KEYS);
         info.set(0, f64::from(k));
         info.set(1, f64::from(t2 - t));
         info.set(2, f64::from((flags >> OVERSHOOT_SHIFT) & 1));
-        info.set(3, f64::from(self.steps));
+        info.set(3, f64::from(self.episode.steps()));
         info.set(4, f64::from(self.transfers));
         info.set(5, f64::from((flags >> GOAL_SHIFT) & 1));
         Ok(Step {
@@ -389,7 +381,7 @@ impl Env for TransferModelEnv {
     }
 
     fn needs_reset(&self) -> bool {
-        self.done
+        self.episode.is_done()
     }
 
     fn info_keys(&self) -> &'static [&'static str] {
@@ -397,12 +389,7 @@ impl Env for TransferModelEnv {
     }
 
     fn metadata(&self) -> EnvMetadata {
-        EnvMetadata {
-            id: Self::ID,
-            render_modes: &[],
-            max_episode_steps: Some(u64::from(self.max_steps)),
-            step_cost_ns: 10,
-        }
+        self.episode.metadata(Self::ID, &[], 10)
     }
 
     fn config_json(&self) -> serde_json::Value {

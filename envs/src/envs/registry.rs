@@ -1,13 +1,13 @@
-//! The registry of versioned env ids (`mogt/TransferModel-v0`, ...): `make(id, config)` and
+//! The registry of versioned env ids, next to the env list it serves (the generic `api` layer
+//! does not know the envs) (`mogt/TransferModel-v0`, ...): `make(id, config)` and
 //! `make_vec(id, config, n, vec_config)`. Configs are serde structs given as JSON (`null` or
 //! `{}` = defaults; unknown fields are an error naming the field).
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use super::dyn_env::DynEnv;
-use super::env::Env;
-use super::error::{EnvError, EnvResult};
+use super::{GraspEnv, LiftEnv, TransferEnv, TransferModelEnv};
+use crate::api::{DynEnv, Env, EnvError, EnvResult};
 use crate::vec_env::{DynVecEnv, VecEnv, VecEnvConfig};
 
 /// An env type that can be built from a registered id and a serde config.
@@ -107,9 +107,17 @@ pub const fn spec_of<E: RegisteredEnv>() -> EnvSpec {
 }
 
 /// Every registered env, in a fixed order.
+static REGISTRY: &[EnvSpec] = &[
+    spec_of::<TransferModelEnv>(),
+    spec_of::<TransferEnv>(),
+    spec_of::<GraspEnv>(),
+    spec_of::<LiftEnv>(),
+];
+
+/// Every registered env, in a fixed order.
 #[must_use]
 pub fn registry() -> &'static [EnvSpec] {
-    crate::envs::REGISTRY
+    REGISTRY
 }
 
 /// The registered ids.

@@ -1,0 +1,242 @@
+//! Approach and aim: where the hand enters the pile (densest spot or capture-footprint
+//! planner, seeded jitter) and the descent until the palm presses the pile.
+
+use rand::Rng as _;
+use rapier3d::prelude::*;
+
+use super::super::config::{AimMode, Domain};
+use super::super::hand::HandConfig;
+use super::super::hand::PreGrasp;
+use super::{ApproachReport, FootprintAim, GraspWorld, Phase, gauss};
+use crate::error::{Error, Result};
+
+impl GraspWorld {
+    /// Hand frame pose facing down (+z_h = world -z) at `xy`, palm height `z`, yaw `yaw`.
+    pub(super) fn down_pose(x: f32, y: f32, z: f32, yaw: f32) -> Pose {
+        let rot = Rotation::from_rotation_z(yaw) * Rotation::from_rotation_x(std::f32::consts::PI);
+        Pose::from_parts(Vector::new(x, y, z), rot)
+    }
+
+    pub(super) fn park_pose(&self, xy: [f32; 2]) -> Pose {
+        let z = self.source.height + 0.35;
+        Self::down_pose(xy[0], xy[1], z, 0.0)
+    }
+
+    /// Approaches above `target_xy` (pile centre plus seeded jitter when `None`) with a seeded
+    /// random yaw, sets the pre-grasp, and descends until the palm presses the pile top, a
+    /// finger nears the floor, or the palm reaches `motion.min_palm_height`.
+    pub fn approach(
+        &mut self,
+        pregrasp: &PreGrasp,
+        target_xy: Option<[f32; 2]>,
+    ) -> Result<ApproachReport> {
+        let m = &self.cfg.motion;
+        let xy = match target_xy {
+            Some(xy) => {
+                if !(xy[0].is_finite() && xy[1].is_finite()) {
+                    return Err(Error::config("target_xy", "must be finite"));
+                }
+                xy
+            }
+            None => {
+                let j = m.target_jitter;
+                let (c, yaw) = match m.aim {
+                    AimMode::Footprint => {
+                        let [x, y, yaw] = self.plan_footprint_aim().target;
+                        ([x, y], Some(yaw))
+                    }
+                    AimMode::Densest if m.aim_radius > 0.0 => {
+                        (self.densest_point(m.aim_radius), None)
+                    }
+                    AimMode::Densest => (self.source.centre, None),
+                };
+                let xy = [
+                    c[0] + j * (2.0 * self.rng.random::<f32>() - 1.0),
+                    c[1] + j * (2.0 * self.rng.random::<f32>() - 1.0),
+                ];
+                if let Some(yaw) = yaw {
+                    return self.approach_pose(pregrasp, xy, yaw);
+                }
+                xy
+            }
+        };
+        let yaw = m.yaw_jitter_deg.to_radians() * (2.0 * self.rng.random::<f32>() - 1.0);
+        self.approach_pose(pregrasp, xy, yaw)
+    }
+
+    /// The object position (x, y) in the source bin with the most other objects within
+    /// `radius` (ties: lowest index), or the bin centre when the bin is empty. O(N^2), no
+    /// allocation. Stands in for the paper's camera choosing where to insert the hand.
+    pub fn densest_point(&self, radius: f32) -> [f32; 2] {
+        let r2 = radius * radius;
+        let margin = self.cfg.motion.wall_margin;
+        let mut best = (0usize, self.source.centre);
+        let mut found = false;
+        for (i, (bi, _)) in self.objects.iter().enumerate() {
+            let p = self.pw.bodies[*bi].translation();
+            if !self.source.contains_xy(p.x, p.y, -margin) || p.z > self.source.height {
+                continue;
+            }
+            let mut n = 0;
+            for (j, (bj, _)) in self.objects.iter().enumerate() {
+                if i == j {
+                    continue;
+                }
+                let q = self.pw.bodies[*bj].translation();
+                let (dx, dy) = (q.x - p.x, q.y - p.y);
+                if dx * dx + dy * dy <= r2 && q.z <= self.source.height {
+                    n += 1;
+                }
+            }
+            if !found || n > best.0 {
+                best = (n, [p.x, p.y]);
+                found = true;
+            }
+        }
+        best.1
+    }
+
+    /// The approach that puts the most settled objects inside the hand's capture footprint
+    /// (`motion.footprint`): every object resting in the source bin (inside the wall margin) is
+    /// tried as the palm centre with `yaw_steps` yaws; the first best wins. Falls back to the
+    /// densest spot with yaw 0 (count 0) when no object qualifies. Reads only object positions
+    /// (what a camera gives); O(N^2 * yaw_steps), no allocation.
+    pub fn plan_footprint_aim(&self) -> FootprintAim {
+        let m = &self.cfg.motion;
+        let fp = &m.footprint;
+        let rim = self.source.height;
+        let margin = m.wall_margin;
+        let r2 = fp.centre_radius * fp.centre_radius;
+        let d = fp.placement_error;
+        let mut best: Option<(u32, [f32; 3])> = None;
+        for (bi, _) in &self.objects {
+            let c = self.pw.bodies[*bi].translation();
+            if !self.source.contains_xy(c.x, c.y, -margin) || c.z > rim {
+                continue;
+            }
+            for k in 0..fp.yaw_steps {
+                let yaw = std::f32::consts::TAU * k as f32 / fp.yaw_steps as f32;
+                let (sn, cs) = yaw.sin_cos();
+                let mut n = 0u32;
+                for (bj, _) in &self.objects {
+                    let p = self.pw.bodies[*bj].translation();
+                    if p.z > rim {
+                        continue;
+                    }
+                    let (dx, dy) = (p.x - c.x, p.y - c.y);
+                    // Hand frame of `down_pose(.., yaw)`: world xy = Rz(yaw) (x_h, -y_h).
+                    let (xh, yh) = (cs * dx + sn * dy, sn * dx - cs * dy);
+                    // Robust to the placement error: the palm centre shifted by each of
+                    // the 3 x 3 offsets in +-`placement_error` (hand frame).
+                    for ox in [-d, 0.0, d] {
+                        for oy in [-d, 0.0, d] {
+                            let (x, y) = (xh - ox, yh - oy);
+                            let in_centre = x * x + y * y <= r2;
+                            let in_row = (fp.row_x[0]..=fp.row_x[1]).contains(&x)
+                                && (fp.row_y[0]..=fp.row_y[1]).contains(&y);
+                            n += u32::from(in_centre || in_row);
+                        }
+                    }
+                }
+                if best.is_none_or(|(b, _)| n > b) {
+                    best = Some((n, [c.x, c.y, yaw]));
+                }
+            }
+        }
+        match best {
+            Some((n, target)) => FootprintAim {
+                target,
+                count: n as f32 / 9.0,
+            },
+            None => {
+                let c = self.densest_point(m.aim_radius.max(1e-3));
+                FootprintAim {
+                    target: [c[0], c[1], 0.0],
+                    count: 0.0,
+                }
+            }
+        }
+    }
+
+    /// [`Self::approach`] with an explicit point and yaw (rad).
+    pub fn approach_pose(
+        &mut self,
+        pregrasp: &PreGrasp,
+        xy: [f32; 2],
+        yaw: f32,
+    ) -> Result<ApproachReport> {
+        if self.phase != Phase::Parked {
+            return Err(Error::InvalidPhase(format!(
+                "approach needs a parked hand, phase is {:?}",
+                self.phase
+            )));
+        }
+        let pg = HandConfig::from_pregrasp(pregrasp);
+        if !pg.to_array().iter().all(|v| v.is_finite()) {
+            return Err(Error::config("pregrasp", "must be finite"));
+        }
+        let pg = pg.clamped(&self.limits);
+        let mut xy = xy;
+        if self.cfg.domain == Domain::Real {
+            let s = self.cfg.real.approach_noise;
+            xy[0] += s * gauss(&mut self.rng);
+            xy[1] += s * gauss(&mut self.rng);
+        }
+        // Keep the palm centre well inside the bin so fingers do not rake the walls.
+        let margin = self.cfg.motion.wall_margin;
+        for (a, v) in xy.iter_mut().enumerate() {
+            let lo = self.source.centre[a] - (self.source.half[a] - margin).max(0.0);
+            let hi = self.source.centre[a] + (self.source.half[a] - margin).max(0.0);
+            *v = v.clamp(lo, hi);
+        }
+        self.pregrasp = pg;
+        self.q = pg;
+        self.broke = [false; 3];
+        self.sensors.pregrasp = pg.to_array();
+        // Start with the lowest hand point just above the pile top.
+        self.hand_pose = Self::down_pose(xy[0], xy[1], 0.0, yaw);
+        let low = self.lowest_hand_z(&pg);
+        let z0 = self.pile_top + 0.01 - low;
+        self.hand_pose = Self::down_pose(xy[0], xy[1], z0, yaw);
+        self.teleport_hand();
+        let m = &self.cfg.motion;
+        let (min_palm, floor, press_force) = (m.min_palm_height, m.floor_clearance, m.press_force);
+        let dz = m.descend_speed * self.dt;
+        let mut steps = 0;
+        let mut pressed = false;
+        let max_steps = ((z0 / dz).ceil() as u32 + 10).min(2000);
+        while steps < max_steps {
+            let mut next = self.hand_pose;
+            next.translation.z -= dz;
+            // The lowest point moves with the palm.
+            let low = self.lowest_hand_z(&pg) - dz;
+            if next.translation.z < min_palm || low < floor {
+                break;
+            }
+            self.step_to(pg, next);
+            steps += 1;
+            if self.forces.palm > press_force {
+                pressed = true;
+                break;
+            }
+            let fmax = self
+                .forces
+                .proximal
+                .iter()
+                .chain(&self.forces.distal)
+                .copied()
+                .fold(0.0, f32::max);
+            if fmax > 3.0 * self.cfg.hand.breakaway_force {
+                break;
+            }
+        }
+        self.phase = Phase::InPile;
+        self.update_sensors();
+        Ok(ApproachReport {
+            palm_height: self.hand_pose.translation.z,
+            pressed,
+            steps,
+            target: [xy[0], xy[1], yaw],
+        })
+    }
+}

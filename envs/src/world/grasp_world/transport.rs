@@ -1,0 +1,159 @@
+//! Transport: lifting the hand out of the pile, carrying it to the destination bin,
+//! releasing (or dropping back), and counting where every object is.
+
+use rapier3d::prelude::*;
+
+use super::super::hand::HandConfig;
+use super::drive::Drive;
+use super::{GraspWorld, LiftReport, ObjectCounts, Phase, ReleaseReport};
+use crate::error::Result;
+
+impl GraspWorld {
+    /// Moves the palm in a straight line to `goal` at `speed` (joints held), then holds still
+    /// for up to `hold` s, ending early once every object above the rim moves slower than
+    /// `motion.held_speed`. Returns physics steps taken.
+    pub(super) fn move_palm(&mut self, goal: Vector, speed: f32, hold: f32, squeeze: bool) -> u32 {
+        let start = self.hand_pose.translation;
+        let dist = (goal - start).length();
+        let n = (dist / (speed * self.dt)).ceil().max(1.0) as u32;
+        for i in 1..=n {
+            let mut pose = self.hand_pose;
+            pose.translation = start + (goal - start) * (i as f32 / n as f32);
+            let q = if squeeze { self.squeeze_q() } else { self.q };
+            self.step_to(q, pose);
+        }
+        let hold_steps = (hold / self.dt).ceil() as u32;
+        let min_hold = (0.05 / self.dt).ceil() as u32;
+        let mut steps = n;
+        for i in 0..hold_steps {
+            let pose = self.hand_pose;
+            let q = if squeeze { self.squeeze_q() } else { self.q };
+            self.step_to(q, pose);
+            steps += 1;
+            if i + 1 >= min_hold && i % 3 == 2 && self.airborne_settled() {
+                break;
+            }
+        }
+        steps
+    }
+
+    /// True when every object above the rim moves slower than `held_speed`.
+    pub(super) fn airborne_settled(&self) -> bool {
+        let rim = self.source.height;
+        let v = self.cfg.motion.held_speed;
+        self.objects.iter().all(|(b, _)| {
+            let body = &self.pw.bodies[*b];
+            body.translation().z <= rim || body.linvel().length() < v
+        })
+    }
+
+    /// Lifts the hand `motion.lift_height` straight up, holds, and counts the objects held.
+    pub fn lift(&mut self) -> Result<LiftReport> {
+        self.require(Phase::InPile, "lift")?;
+        let goal = self.hand_pose.translation + Vector::new(0.0, 0.0, self.cfg.motion.lift_height);
+        let m = &self.cfg.motion;
+        let (speed, hold) = (m.lift_speed, m.hold_time);
+        let squeeze = self.cfg.motion.squeeze_while_lifting;
+        let steps = self.move_palm(goal, speed, hold, squeeze);
+        self.phase = Phase::Lifted;
+        self.update_sensors();
+        let counts = self.counts();
+        Ok(LiftReport {
+            in_hand: counts.hand,
+            counts,
+            steps,
+        })
+    }
+
+    pub(super) fn open_and_wait(&mut self) -> u32 {
+        let target = HandConfig {
+            spread: self.q.spread,
+            ..HandConfig::default()
+        };
+        let n = self.cfg.physics.steps_per_tick;
+        let mut steps = 0;
+        self.broke = [false; 3];
+        for _ in 0..100 {
+            let before = self.q;
+            self.tick(Drive::Targets(target));
+            steps += n;
+            if before == self.q {
+                break;
+            }
+        }
+        let hold = self.cfg.motion.release_time;
+        let speed = self.cfg.motion.lift_speed;
+        let here = self.hand_pose.translation;
+        steps += self.move_palm(here, speed, hold, false);
+        steps
+    }
+
+    /// Carries the lifted hand over the destination bin, opens it, waits for the objects to
+    /// land, and parks the hand there (phase `Parked`).
+    pub fn carry_and_release(&mut self) -> Result<ReleaseReport> {
+        self.require(Phase::Lifted, "carry_and_release")?;
+        let before = self.counts().destination;
+        let rim = self.source.height;
+        let mut goal = self.hand_pose.translation;
+        goal.z = goal.z.max(rim + 0.2);
+        let squeeze = self.cfg.motion.squeeze_while_lifting;
+        let up = self.move_palm(goal, self.cfg.motion.lift_speed, 0.0, squeeze);
+        let d = self.destination.centre;
+        let goal = Vector::new(d[0], d[1], goal.z);
+        let carry = self.move_palm(goal, self.cfg.motion.lift_speed, 0.0, squeeze);
+        let open = self.open_and_wait();
+        self.phase = Phase::Parked;
+        self.hand_pose = self.park_pose(self.source.centre);
+        self.q = HandConfig::default();
+        self.teleport_hand();
+        self.update_sensors();
+        let counts = self.counts();
+        Ok(ReleaseReport {
+            counts,
+            transferred: counts.destination.saturating_sub(before),
+            steps: up + carry + open,
+        })
+    }
+
+    /// Opens the lifted hand over the source bin (objects drop back), waits, parks the hand.
+    pub fn drop_back(&mut self) -> Result<ReleaseReport> {
+        self.require(Phase::Lifted, "drop_back")?;
+        let before = self.counts().destination;
+        let steps = self.open_and_wait();
+        self.phase = Phase::Parked;
+        self.hand_pose = self.park_pose(self.source.centre);
+        self.q = HandConfig::default();
+        self.teleport_hand();
+        self.update_sensors();
+        let counts = self.counts();
+        Ok(ReleaseReport {
+            counts,
+            transferred: counts.destination.saturating_sub(before),
+            steps,
+        })
+    }
+
+    /// Where every object is now; the four counts always sum to N.
+    pub fn counts(&self) -> ObjectCounts {
+        let mut c = ObjectCounts::default();
+        let rim = self.source.height;
+        let palm = self.hand_pose.translation;
+        let reach = self.cfg.hand.a1 + self.cfg.hand.a2 + self.cfg.hand.a3 + self.cfg.pile.size;
+        for (b, _) in &self.objects {
+            let t = self.pw.bodies[*b].translation();
+            let near = (t - palm).length() <= reach;
+            if self.phase == Phase::Lifted && near && t.z > rim {
+                c.hand += 1;
+            } else if self.source.contains_xy(t.x, t.y, 0.005) {
+                c.source += 1;
+            } else if self.destination.contains_xy(t.x, t.y, 0.005) {
+                c.destination += 1;
+            } else if near && t.z > rim {
+                c.hand += 1;
+            } else {
+                c.spilled += 1;
+            }
+        }
+        c
+    }
+}
