@@ -158,10 +158,11 @@ fn physics_envs(c: &mut Criterion) {
     // The same MOGT actions made directly on a GraspWorld (approach, synergy, lift, carry or
     // drop back): the env layer's overhead is transfer_v0_step / world_action - 1.
     let types = GraspTypes::default();
+    let hand = SceneConfig::default().hand;
     let ready: Vec<_> = types
         .grasps
         .iter()
-        .map(|g| (g.pre_grasp().to_world(), g.synergy().expect("synergy")))
+        .map(|g| (g.pre_grasp(), g.synergy(&hand).expect("synergy")))
         .collect();
     // Same world and pile as the env's `reset(Some(1))`, same action sequence.
     let mut w = GraspWorld::new(SceneConfig::default(), 0).expect("world");
@@ -210,8 +211,9 @@ fn physics_envs(c: &mut Criterion) {
     let mut w2 = GraspWorld::new(SceneConfig::default(), 0).expect("world");
     w2.reset(rng_from_seed(1).next_u64()).expect("reset");
     let cppg2 = types.get("cppg2").expect("cppg2");
-    let pre2 = cppg2.pre_grasp().to_world();
-    let syn2 = cppg2.synergy().expect("synergy");
+    let hand = SceneConfig::default().hand;
+    let pre2 = cppg2.pre_grasp();
+    let syn2 = cppg2.synergy(&hand).expect("synergy");
     w2.approach(&pre2, None).expect("approach");
     g.bench_function("world_tick_direct", |b| {
         let mut syn = syn2.clone();

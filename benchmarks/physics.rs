@@ -7,7 +7,8 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mogt_envs::world::{GraspWorld, PreGrasp, SceneConfig, run_close_lift_trial};
+use mogt_envs::grasp::{PreGrasp, run_close_lift_trial};
+use mogt_envs::world::{GraspWorld, SceneConfig};
 
 fn world(count: usize) -> GraspWorld {
     let mut cfg = SceneConfig::default();

@@ -20,7 +20,7 @@ fn sweep_then_select_writes_grasps_model_table_and_plots() {
             g.synergy_outcome.trials, 6,
             "{name}: the synergy is replayed on the world"
         );
-        assert!(g.synergy().is_ok());
+        assert!(g.synergy(&mogt::envs::world::HandSpec::default()).is_ok());
     }
     let dir = out.parent().expect("dir");
     let report: serde_json::Value = serde_json::from_str(

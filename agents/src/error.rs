@@ -36,9 +36,9 @@ pub enum Error {
         /// The first differing part.
         reason: String,
     },
-    /// A grasp-module error (pre-grasp set, SFR, grasps.json).
+    /// An environment-crate error (pre-grasp set, SFR, grasps.json, the physics world).
     #[error(transparent)]
-    Grasp(#[from] mogt_envs::grasp::GraspError),
+    Grasp(#[from] mogt_envs::Error),
     /// The physics world failed during a trial.
     #[error("trial failed: {0}")]
     Trial(String),

@@ -454,7 +454,7 @@ pub fn volumes(data: &SweepData, hand: &HandSpec, points_per_edge: usize) -> Res
         .items()
         .iter()
         .map(|p| {
-            let q = HandConfig::from_pregrasp(&p.to_world());
+            let q = HandConfig::from_pregrasp(p);
             let pts: Vec<[f64; 3]> = grasp_surface_points(hand, &q, points_per_edge)
                 .into_iter()
                 .map(|a| a.map(f64::from))
@@ -515,7 +515,7 @@ pub fn select<R: TrialRunner>(
                 volume_m3: volume,
             };
             // The synergy as stored (rounded pre-grasp and end-grasp), on the evaluation piles.
-            let syn = g.synergy()?;
+            let syn = g.synergy(&data.manifest.config.scene.hand)?;
             if let Some(t) =
                 evaluate_synergy(runner, &g.pre_grasp(), &syn, cfg.eval_trials, eval_seed)?
             {

@@ -1,10 +1,11 @@
 //! Prints a trace of one scripted grasp trial (debugging aid).
 
 mod common;
-use mogt_envs::world::{GraspWorld, PreGrasp, SceneConfig};
+use mogt_envs::grasp::PreGrasp;
+use mogt_envs::world::{GraspWorld, SceneConfig};
 
 fn main() -> anyhow::Result<()> {
-    let a: Vec<f32> = std::env::args()
+    let a: Vec<f64> = std::env::args()
         .skip(1)
         .map(|s| s.parse().unwrap_or(0.0))
         .collect();

@@ -5,7 +5,8 @@
 //! best one and prints the histogram, mean, share of 4+ and trials/s (one core).
 
 mod common;
-use mogt_envs::world::{GraspWorld, PreGrasp, SceneConfig};
+use mogt_envs::grasp::PreGrasp;
+use mogt_envs::world::{GraspWorld, SceneConfig};
 
 /// The scripted trial, or (env `CLOSE_SEQ=f3|f12`) one finger group closed to stop first.
 fn run_close_lift_trial(
@@ -13,11 +14,11 @@ fn run_close_lift_trial(
     pg: &PreGrasp,
     seed: u64,
     max_ticks: u32,
-) -> mogt_envs::Result<mogt_envs::world::TrialOutcome> {
+) -> mogt_envs::Result<mogt_envs::grasp::TrialOutcome> {
     let first = match std::env::var("CLOSE_SEQ").as_deref() {
         Ok("f3") => [0.0, 0.0, 1.0],
         Ok("f12") => [1.0, 1.0, 0.0],
-        _ => return mogt_envs::world::run_close_lift_trial(world, pg, seed, max_ticks),
+        _ => return mogt_envs::grasp::run_close_lift_trial(world, pg, seed, max_ticks),
     };
     let s0 = world.total_steps();
     world.reset(seed)?;
@@ -35,7 +36,7 @@ fn run_close_lift_trial(
     }
     let close = world.close_to_stop(max_ticks)?;
     let lift = world.lift()?;
-    Ok(mogt_envs::world::TrialOutcome {
+    Ok(mogt_envs::grasp::TrialOutcome {
         lifted: lift.in_hand,
         spilled: lift.counts.spilled,
         final_joints: close.final_config.to_array(),
@@ -105,7 +106,7 @@ fn main() -> anyhow::Result<()> {
         Ok(s) => s
             .split(';')
             .map(|t| {
-                let v: Vec<f32> = t
+                let v: Vec<f64> = t
                     .split(',')
                     .map(|x| x.trim().parse().unwrap_or(0.0))
                     .collect();

@@ -16,7 +16,7 @@ use mogt_envs::grasp::{
     GraspRoutine, GraspTypes, JointVector, RoutineStep, SfrConfig, Synergy, SynergyConfig,
     TrialSeeds, run_sfr_trial,
 };
-use mogt_envs::world::{GraspWorld, SceneConfig};
+use mogt_envs::world::{GraspWorld, HandSpec, SceneConfig};
 
 /// Deterministic coupled flex of all fingers until `stall` steps without progress.
 struct Flex {
@@ -117,12 +117,18 @@ fn main() -> anyhow::Result<()> {
         let pre = g.pre_grasp();
         for (name, var) in &variants {
             let syn = match var {
-                Variant::Synergy(Some(c)) => Some(Synergy::new(*c, &pre.joints(), &g.end_grasp())?),
-                Variant::Synergy(None) => Some(g.synergy()?),
+                Variant::Synergy(Some(c)) => Some(Synergy::new(
+                    *c,
+                    &pre.joints(),
+                    &g.end_grasp(),
+                    &scene.hand,
+                )?),
+                Variant::Synergy(None) => Some(g.synergy(&scene.hand)?),
                 Variant::Old => Some(Synergy::new(
                     SynergyConfig::default(),
                     &pre.joints(),
                     &g.end_grasp(),
+                    &scene.hand,
                 )?),
                 _ => None,
             };
@@ -145,7 +151,7 @@ fn main() -> anyhow::Result<()> {
                                     )?,
                                     (Variant::Flex | Variant::Old, _) => {
                                         w.reset(seeds.pile)?;
-                                        w.approach(&pre.to_world(), None)?;
+                                        w.approach(&pre, None)?;
                                         let mut f = Flex {
                                             step: 3.5f64.to_radians(),
                                             steps: 0,
@@ -158,6 +164,7 @@ fn main() -> anyhow::Result<()> {
                                                     SynergyConfig::default(),
                                                     &pre.joints(),
                                                     &pre.joints(),
+                                                    &HandSpec::default(),
                                                 )?,
                                             },
                                             steps: 0,

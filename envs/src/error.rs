@@ -2,7 +2,7 @@
 //!
 //! Other modules of this crate add their own variants here (small edits); keep it `#[non_exhaustive]`.
 
-/// Every error mogt-envs returns.
+/// Every error mogt-envs returns (the physics world, the grasp routines and files, the env API).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -100,6 +100,27 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// Writing a file (`grasps.json`) failed.
+    #[error("writing {path}: {source}")]
+    WriteFile {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file is not valid JSON for its schema (or could not be encoded as JSON).
+    #[error("{path}: {source}")]
+    FileJson {
+        /// The file.
+        path: String,
+        /// The serde error (names the offending field).
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A pre-grasp id that the set does not contain.
+    #[error("unknown pre-grasp id {0}")]
+    UnknownPreGrasp(u32),
     /// This environment cannot render in this mode.
     #[error("render mode `{mode}` is not supported by {id}")]
     RenderUnsupported {

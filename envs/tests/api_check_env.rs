@@ -1,11 +1,11 @@
 //! `check_env` (the port of Gymnasium's env checker) over every registered id, and checks that
 //! the checker itself catches broken envs.
 
-use mogt_envs::registry::{self, registry};
 use mogt_envs::api::{
     ActionRef, BoxSpace, CheckOptions, Discrete, Env, EnvError, EnvMetadata, EnvResult, Info,
     Space, Step, check_dyn_env, check_env,
 };
+use mogt_envs::registry::{self, registry};
 
 #[test]
 fn check_env_passes_for_every_registered_id() {

@@ -3,9 +3,9 @@
 //! piles, few steps.
 
 use mogt_envs::VecEnvConfig;
-use mogt_envs::registry::{self, RegisteredEnv};
 use mogt_envs::api::{ActionRef, Env, EnvError};
 use mogt_envs::envs::{GraspEnv, LiftEnv, TransferEnv};
+use mogt_envs::registry::{self, RegisteredEnv};
 use mogt_envs::vec_env::{ActionBatch, Parallelism, SeedSpec};
 
 fn rollout(id: &str, threads: usize, actions: ActionBatch<'_>, steps: usize) -> Vec<u64> {

@@ -4,9 +4,9 @@
 //! the motor-driven finger variant.
 
 use mogt_envs::Error;
+use mogt_envs::grasp::{PreGrasp, run_close_lift_trial};
 use mogt_envs::world::{
-    AimMode, Domain, FEATURE_LEN, GraspWorld, HandConfig, HandDrive, NUM_TAXELS, Phase, PreGrasp,
-    SceneConfig, run_close_lift_trial,
+    AimMode, Domain, FEATURE_LEN, GraspWorld, HandConfig, HandDrive, NUM_TAXELS, Phase, SceneConfig,
 };
 
 /// A cheap scene: few objects, few cached piles.
@@ -236,7 +236,7 @@ fn phases_and_inputs_are_checked() {
         Err(Error::InvalidPhase(_))
     ));
     let bad = PreGrasp {
-        spread: f32::NAN,
+        spread: f64::NAN,
         ..PreGrasp::default()
     };
     assert!(matches!(
@@ -381,7 +381,7 @@ fn motor_drive_tracks_commands_reads_link_angles_and_is_deterministic() {
         w.approach_pose(&pg, xy, 0.0).expect("approach");
         let q0 = w.hand_config();
         for k in 0..3 {
-            let target = if k < 2 { pg.f12 } else { pg.f3 };
+            let target = if k < 2 { pg.f12 } else { pg.f3 } as f32;
             assert!((q0.proximal[k] - target).abs() < 0.1, "{q0:?}");
         }
         let mut commanded = 0.0;
@@ -396,7 +396,7 @@ fn motor_drive_tracks_commands_reads_link_angles_and_is_deterministic() {
         }
         let q = w.hand_config();
         for k in 0..3 {
-            let start = if k < 2 { pg.f12 } else { pg.f3 };
+            let start = if k < 2 { pg.f12 } else { pg.f3 } as f32;
             let moved = q.proximal[k] - start;
             assert!(
                 (moved - commanded).abs() < 0.1,

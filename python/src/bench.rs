@@ -2,7 +2,8 @@
 //! (`benchmarks/python_vector.py` compares it with stepping through the binding).
 use std::time::Instant;
 
-use mogt_envs::api::{Space, registry};
+use mogt_envs::api::Space;
+use mogt_envs::registry;
 use mogt_envs::vec_env::{ActionBatch, SeedSpec, VecEnvConfig};
 use mogt_mdp::seed::rng_from_seed;
 use pyo3::prelude::*;

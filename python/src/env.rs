@@ -1,7 +1,8 @@
 //! `_mogt.Env`: one type-erased Rust env (`DynEnv`) for the Python `MogtEnv` wrapper.
 use std::sync::Mutex;
 
-use mogt_envs::api::{DynEnv, Info, RgbImage, registry};
+use mogt_envs::api::{DynEnv, Info, RgbImage};
+use mogt_envs::registry;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};

@@ -10,7 +10,7 @@
 //! Python object per step.
 use std::sync::Mutex;
 
-use mogt_envs::api::registry;
+use mogt_envs::registry;
 use mogt_envs::vec_env::{
     AutoresetMode, BatchMut, DynVecEnv, FinalMut, InfoMut, Parallelism, SeedSpec, VecEnvConfig,
 };

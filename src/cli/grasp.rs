@@ -4,7 +4,8 @@
 //! outcome histogram).
 
 use anyhow::Context as _;
-use mogt_envs::world::{Domain, GraspWorld, PreGrasp, SceneConfig, run_close_lift_trial};
+use mogt_envs::grasp::{PreGrasp, run_close_lift_trial};
+use mogt_envs::world::{Domain, GraspWorld, SceneConfig};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -97,7 +98,11 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
     cfg.domain = domain;
     let mut world =
         GraspWorld::new(cfg, args.seed).context("building the grasp world (--objects?)")?;
-    let pg = PreGrasp::from_degrees(args.spread, args.f12, args.f3);
+    let pg = PreGrasp::from_degrees(
+        f64::from(args.spread),
+        f64::from(args.f12),
+        f64::from(args.f3),
+    );
     let mut results = Vec::with_capacity(args.trials as usize);
     for t in 0..args.trials {
         let pile_seed = mogt_mdp::seed::substream(args.seed, t);

@@ -29,8 +29,9 @@ use super::registry::RegisteredEnv;
 use crate::api::{
     ActionRef, BoxSpace, EnvCore, EnvDynamics, EnvError, EnvResult, Info, RgbImage, Space,
 };
+use crate::grasp::PreGrasp;
 use crate::grasp::to_hand_config;
-use crate::world::{GraspWorld, PreGrasp};
+use crate::world::GraspWorld;
 
 /// How the pre-grasp is chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -169,9 +170,10 @@ impl GraspEnv {
                 let l = self.world.limits();
                 self.chosen = None;
                 PreGrasp {
-                    spread: unit(u[0], l.spread_max),
-                    f12: unit(u[1], l.proximal_max),
-                    f3: unit(u[2], l.proximal_max),
+                    id: 0,
+                    spread: f64::from(unit(u[0], l.spread_max)),
+                    f12: f64::from(unit(u[1], l.proximal_max)),
+                    f3: f64::from(unit(u[2], l.proximal_max)),
                 }
             }
         };

@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::api::{EnvError, EnvResult, RgbImage};
 use crate::grasp::{
-    GraspError, GraspRoutine, GraspTypes, RoutineStep, Synergy, from_hand_config, to_hand_config,
+    GraspRoutine, GraspTypes, PreGrasp, RoutineStep, Synergy, from_hand_config, to_hand_config,
 };
-use crate::world::{GraspWorld, PreGrasp, SceneConfig, SensorFrame};
+use crate::world::{GraspWorld, SceneConfig, SensorFrame};
 
 /// A finger progressed on a routine step when it moved more than this, rad (as `grasp::trial`).
 const PROGRESS_EPS: f32 = 1e-4;
@@ -56,12 +56,10 @@ impl PhysicsEnvConfig {
     }
 }
 
-/// The crate error for a grasp-module error (world errors pass through unchanged).
-pub(crate) fn grasp_err(e: GraspError) -> EnvError {
-    match e {
-        GraspError::World(w) => w,
-        other => EnvError::config("grasps", other.to_string()),
-    }
+/// A bad grasp file or grasp type is a config error of the env's `grasps` (whatever went
+/// wrong reading it), so bindings report it as one.
+pub(crate) fn grasp_err(e: EnvError) -> EnvError {
+    EnvError::config("grasps", e.to_string())
 }
 
 /// One grasp type ready to run: its pre-grasp and synergy.
@@ -89,11 +87,10 @@ pub(crate) fn load_grasps(cfg: &PhysicsEnvConfig) -> EnvResult<Vec<ReadyGrasp>> 
         .grasps
         .iter()
         .map(|g| {
-            let pre = g.pre_grasp();
             Ok(ReadyGrasp {
                 name: g.name.clone(),
-                pre: pre.to_world(),
-                synergy: g.synergy().map_err(grasp_err)?,
+                pre: g.pre_grasp(),
+                synergy: g.synergy(&cfg.scene.hand).map_err(grasp_err)?,
             })
         })
         .collect()

@@ -9,9 +9,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{
-    GraspError, JointVector, PreGrasp, Result, Synergy, SynergyConfig, invalid, to_radians,
-};
+use super::{JointVector, PreGrasp, Result, Synergy, SynergyConfig, invalid, to_radians};
+use crate::error::Error;
+use crate::world::HandSpec;
 
 /// Version of the schema written by this code.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -122,8 +122,13 @@ impl GraspType {
     ///
     /// # Errors
     /// An invalid synergy config or non-finite joints.
-    pub fn synergy(&self) -> Result<Synergy> {
-        Synergy::new(self.synergy, &self.pre_grasp().joints(), &self.end_grasp())
+    pub fn synergy(&self, hand: &HandSpec) -> Result<Synergy> {
+        Synergy::new(
+            self.synergy,
+            &self.pre_grasp().joints(),
+            &self.end_grasp(),
+            hand,
+        )
     }
 }
 
@@ -271,12 +276,12 @@ impl GraspTypes {
     /// I/O, JSON or validation errors naming the file.
     pub fn load(path: &Path) -> Result<Self> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| GraspError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::ReadFile {
             path: p.clone(),
             source,
         })?;
         let g: Self =
-            serde_json::from_str(&text).map_err(|source| GraspError::Json { path: p, source })?;
+            serde_json::from_str(&text).map_err(|source| Error::FileJson { path: p, source })?;
         g.validate()?;
         Ok(g)
     }
@@ -287,16 +292,16 @@ impl GraspTypes {
     /// I/O errors naming the file.
     pub fn save(&self, path: &Path) -> Result<()> {
         let p = path.display().to_string();
-        let text = serde_json::to_string_pretty(self).map_err(|source| GraspError::Json {
+        let text = serde_json::to_string_pretty(self).map_err(|source| Error::FileJson {
             path: p.clone(),
             source,
         })?;
         let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text + "\n").map_err(|source| GraspError::Io {
+        std::fs::write(&tmp, text + "\n").map_err(|source| Error::WriteFile {
             path: p.clone(),
             source,
         })?;
-        std::fs::rename(&tmp, path).map_err(|source| GraspError::Io { path: p, source })
+        std::fs::rename(&tmp, path).map_err(|source| Error::WriteFile { path: p, source })
     }
 }
 
@@ -312,7 +317,7 @@ mod tests {
             assert!(g.by_role(GraspRole::Cppg { target: t }).is_some());
         }
         assert!(g.by_role(GraspRole::Bepg).is_some() && g.by_role(GraspRole::Mcpg).is_some());
-        assert!(g.get("bepg").unwrap().synergy().is_ok());
+        assert!(g.get("bepg").unwrap().synergy(&HandSpec::default()).is_ok());
         // Measured: BEPG beats MCPG (the paper's Table I finding) and each outcome has 100 trials.
         assert!(g.get("bepg").unwrap().sfr_outcome.mean > 2.0);
         assert!(g.get("mcpg").unwrap().sfr_outcome.mean < 0.5);

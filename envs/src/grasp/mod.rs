@@ -16,7 +16,10 @@ pub use grasp_types::{GraspOutcome, GraspRole, GraspType, GraspTypes};
 pub use pregrasp::{AngleRange, PreGrasp, PreGraspGrid, PreGraspSet};
 pub use sfr::{Sfr, SfrConfig};
 pub use synergy::{Synergy, SynergyConfig};
-pub use trial::{SfrTrial, StopReason, TrialSeeds, run_sfr_trial, run_synergy_trial};
+pub use trial::{
+    SfrTrial, StopReason, TrialOutcome, TrialSeeds, run_close_lift_trial, run_sfr_trial,
+    run_synergy_trial,
+};
 
 /// The 7 joint values of the hand in radians, in the order
 /// `[spread, proximal F1, proximal F2, proximal F3, distal F1, distal F2, distal F3]`.
@@ -29,12 +32,6 @@ pub const PROXIMAL: usize = 1;
 /// Index of finger `i`'s distal joint is `DISTAL + i`.
 pub const DISTAL: usize = 4;
 
-/// Barrett BH8-282 joint limits in degrees: spread 0-180, proximal 0-140, distal 0-48.
-pub const SPREAD_LIMIT_DEG: (f64, f64) = (0.0, 180.0);
-/// Proximal joint limits in degrees.
-pub const PROXIMAL_LIMIT_DEG: (f64, f64) = (0.0, 140.0);
-/// Distal joint limits in degrees.
-pub const DISTAL_LIMIT_DEG: (f64, f64) = (0.0, 48.0);
 /// Distal-to-proximal coupling of the Barrett fingers before breakaway (1/3).
 pub const DISTAL_RATIO: f64 = 1.0 / 3.0;
 
@@ -61,60 +58,24 @@ pub trait GraspRoutine {
     fn steps(&self) -> usize;
 }
 
-/// Errors of the grasp module: invalid configuration or malformed grasp files.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum GraspError {
-    /// A configuration field has a value outside its valid range.
-    #[error("invalid value for `{field}`: {reason}")]
-    InvalidConfig {
-        /// The offending field (dotted path).
-        field: String,
-        /// Why it is invalid.
-        reason: String,
-    },
-    /// A pre-grasp id that the set does not contain.
-    #[error("unknown pre-grasp id {0}")]
-    UnknownPreGrasp(u32),
-    /// The physics world failed during a trial.
-    #[error(transparent)]
-    World(#[from] crate::error::Error),
-    /// Reading or writing a grasp file failed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// A grasp file is not valid JSON for the schema.
-    #[error("{path}: {source}")]
-    Json {
-        /// The file.
-        path: String,
-        /// The parse error.
-        source: serde_json::Error,
-    },
+/// Result type of the grasp module: the crate's one error enum.
+pub use crate::error::Result;
+use crate::world::HandSpec;
+
+pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> crate::Error {
+    crate::Error::config(field, reason)
 }
 
-/// Result type of the grasp module.
-pub type Result<T> = std::result::Result<T, GraspError>;
-
-pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> GraspError {
-    GraspError::InvalidConfig {
-        field: field.to_string(),
-        reason: reason.into(),
-    }
-}
-
-/// Clamps a joint vector to the Barrett joint limits.
+/// Clamps a joint vector to the joint limits of `hand` (lower limits 0). The limits are
+/// converted from the spec's degrees in f64, so a routine clamps exactly where the spec says
+/// rather than at the world's f32 radians.
 #[must_use]
-pub fn clamp_to_limits(mut q: JointVector) -> JointVector {
-    let lim = |v: f64, (lo, hi): (f64, f64)| v.clamp(lo.to_radians(), hi.to_radians());
-    q[SPREAD] = lim(q[SPREAD], SPREAD_LIMIT_DEG);
+pub fn clamp_to_limits(mut q: JointVector, hand: &HandSpec) -> JointVector {
+    let lim = |v: f64, hi_deg: f32| v.clamp(0.0, f64::from(hi_deg).to_radians());
+    q[SPREAD] = lim(q[SPREAD], hand.spread_max_deg);
     for i in 0..3 {
-        q[PROXIMAL + i] = lim(q[PROXIMAL + i], PROXIMAL_LIMIT_DEG);
-        q[DISTAL + i] = lim(q[DISTAL + i], DISTAL_LIMIT_DEG);
+        q[PROXIMAL + i] = lim(q[PROXIMAL + i], hand.proximal_max_deg);
+        q[DISTAL + i] = lim(q[DISTAL + i], hand.distal_max_deg);
     }
     q
 }

@@ -9,6 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{DISTAL_RATIO, JointVector, Result, invalid};
+use crate::world::HandSpec;
 
 /// An inclusive range of angles in degrees: `start, start + step, ..., <= stop`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -100,17 +101,25 @@ impl PreGraspGrid {
         }
     }
 
-    /// Builds the set.
+    /// Builds the set for the default hand ([`Self::build_for`] with `HandSpec::default()`).
     ///
     /// # Errors
     /// A malformed range, or angles outside the hand's limits (spread 0-180, proximal 0-140).
     pub fn build(&self) -> Result<PreGraspSet> {
+        self.build_for(&HandSpec::default())
+    }
+
+    /// Builds the set, checking every angle against `hand`'s joint limits.
+    ///
+    /// # Errors
+    /// A malformed range, or angles outside the hand's limits.
+    pub fn build_for(&self, hand: &HandSpec) -> Result<PreGraspSet> {
         let spreads = self.spread.values("grid.spread")?;
         let f12s = self.f12.values("grid.f12")?;
         let f3s = self.f3.values("grid.f3")?;
-        check_limits("grid.spread", &spreads, super::SPREAD_LIMIT_DEG)?;
-        check_limits("grid.f12", &f12s, super::PROXIMAL_LIMIT_DEG)?;
-        check_limits("grid.f3", &f3s, super::PROXIMAL_LIMIT_DEG)?;
+        check_limits("grid.spread", &spreads, hand.spread_max_deg)?;
+        check_limits("grid.f12", &f12s, hand.proximal_max_deg)?;
+        check_limits("grid.f3", &f3s, hand.proximal_max_deg)?;
         let total = spreads.len() * f12s.len() * f3s.len();
         if total > u32::MAX as usize / 2 {
             return Err(invalid("grid", "too many pre-grasps"));
@@ -137,7 +146,8 @@ impl PreGraspGrid {
     }
 }
 
-fn check_limits(field: &str, v: &[f64], (lo, hi): (f64, f64)) -> Result<()> {
+fn check_limits(field: &str, v: &[f64], max_deg: f32) -> Result<()> {
+    let (lo, hi) = (0.0, f64::from(max_deg));
     for &x in v {
         if x < lo - 1e-9 || x > hi + 1e-9 {
             return Err(invalid(
@@ -150,7 +160,7 @@ fn check_limits(field: &str, v: &[f64], (lo, hi): (f64, f64)) -> Result<()> {
 }
 
 /// One pre-grasp: the spread and the finger base angles, radians, with its id in its set.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PreGrasp {
     /// Position in the set's enumeration order (stable for a given grid).
@@ -187,16 +197,6 @@ impl PreGrasp {
             self.f12 * DISTAL_RATIO,
             self.f3 * DISTAL_RATIO,
         ]
-    }
-
-    /// The world's pre-grasp type (no id, f32).
-    #[must_use]
-    pub fn to_world(&self) -> crate::world::PreGrasp {
-        crate::world::PreGrasp {
-            spread: self.spread as f32,
-            f12: self.f12 as f32,
-            f3: self.f3 as f32,
-        }
     }
 
     /// `(spread, f12, f3)` in degrees.
@@ -255,11 +255,11 @@ impl PreGraspSet {
     /// The pre-grasp with this id.
     ///
     /// # Errors
-    /// [`super::GraspError::UnknownPreGrasp`].
+    /// [`crate::Error::UnknownPreGrasp`].
     pub fn get(&self, id: u32) -> Result<&PreGrasp> {
         self.items
             .get(id as usize)
-            .ok_or(super::GraspError::UnknownPreGrasp(id))
+            .ok_or(crate::Error::UnknownPreGrasp(id))
     }
 
     /// The spread values of the grid, degrees.

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use super::{
     DISTAL, GraspRoutine, JointVector, PROXIMAL, Result, RoutineStep, clamp_to_limits, invalid,
 };
+use crate::world::HandSpec;
 
 /// Parameters of the synergy routine.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -108,16 +109,21 @@ pub struct Synergy {
 }
 
 impl Synergy {
-    /// A synergy from `pre` to `end` (radians; both are clamped to the joint limits).
+    /// A synergy from `pre` to `end` (radians; both are clamped to `hand`'s joint limits).
     ///
     /// # Errors
     /// An invalid config or a non-finite joint value.
-    pub fn new(config: SynergyConfig, pre: &JointVector, end: &JointVector) -> Result<Self> {
+    pub fn new(
+        config: SynergyConfig,
+        pre: &JointVector,
+        end: &JointVector,
+        hand: &HandSpec,
+    ) -> Result<Self> {
         config.validate()?;
         if pre.iter().chain(end.iter()).any(|v| !v.is_finite()) {
             return Err(invalid("synergy.joints", "joint values must be finite"));
         }
-        let (pre, end) = (clamp_to_limits(*pre), clamp_to_limits(*end));
+        let (pre, end) = (clamp_to_limits(*pre, hand), clamp_to_limits(*end, hand));
         let mut goal = end;
         if config.closing_only {
             for j in PROXIMAL..DISTAL + 3 {
@@ -128,7 +134,7 @@ impl Synergy {
         for v in &mut squeeze[PROXIMAL..DISTAL + 3] {
             *v += config.squeeze_deg.to_radians();
         }
-        let squeeze = clamp_to_limits(squeeze);
+        let squeeze = clamp_to_limits(squeeze, hand);
         let span = pre
             .iter()
             .zip(&goal)
@@ -250,7 +256,7 @@ mod tests {
         end[3] += 14f64.to_radians();
         end[5] -= 7f64.to_radians();
         let cfg = SynergyConfig::default();
-        let mut s = Synergy::new(cfg, &pre, &end).unwrap();
+        let mut s = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
         assert_eq!(s.waypoints(), 10);
         // Fingers stop closing at once: the path still runs whole, then the minimum hold.
         let cmds = drive(&mut s, |_| [false; 3]);
@@ -274,7 +280,7 @@ mod tests {
             squeeze_deg: 20.0,
             ..SynergyConfig::default()
         };
-        let mut s = Synergy::new(cfg, &pre, &end).unwrap();
+        let mut s = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
         let w = s.waypoints();
         // F3 keeps closing until command w + 25, then nothing moves.
         let cmds = drive(&mut s, |k| [false, false, k <= w + 25]);
@@ -284,10 +290,10 @@ mod tests {
             assert!(target[j] > end[j], "joint {j} pushed past the end-grasp");
         }
         assert!((target[1] - end[1] - 20f64.to_radians()).abs() < 1e-12);
-        assert!(target[DISTAL] <= crate::grasp::DISTAL_LIMIT_DEG.1.to_radians() + 1e-12);
+        assert!(target[DISTAL] <= 48f64.to_radians() + 1e-12);
         assert!(cmds[w..].iter().all(|c| close(c, target)));
         // A finger that never stops: the hold is capped.
-        let mut s = Synergy::new(cfg, &pre, &end).unwrap();
+        let mut s = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
         assert_eq!(drive(&mut s, |_| [true; 3]).len(), w + cfg.max_hold_steps);
     }
 
@@ -299,14 +305,15 @@ mod tests {
             closing_only: true,
             ..SynergyConfig::default()
         };
-        let s = Synergy::new(cfg, &pre, &end).unwrap();
+        let s = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
         assert!((s.goal()[1] - pre[1]).abs() < 1e-12);
         assert!((s.goal()[3] - end[3]).abs() < 1e-12);
         for k in 1..=s.waypoints() {
             let q = s.waypoint(k);
             assert!(q[1] >= pre[1] - 1e-12 && q[4] >= pre[4] - 1e-12);
         }
-        let plain = Synergy::new(SynergyConfig::default(), &pre, &end).unwrap();
+        let plain =
+            Synergy::new(SynergyConfig::default(), &pre, &end, &HandSpec::default()).unwrap();
         assert!(close(plain.goal(), plain.end()));
     }
 
@@ -315,7 +322,7 @@ mod tests {
         let pre = [0.0; 7];
         let mut end = [0.0; 7];
         end[2] = f64::NAN;
-        assert!(Synergy::new(SynergyConfig::default(), &pre, &end).is_err());
+        assert!(Synergy::new(SynergyConfig::default(), &pre, &end, &HandSpec::default()).is_err());
         let bad = [
             (
                 SynergyConfig {
@@ -347,7 +354,9 @@ mod tests {
             ),
         ];
         for (cfg, field) in bad {
-            let e = Synergy::new(cfg, &pre, &pre).unwrap_err().to_string();
+            let e = Synergy::new(cfg, &pre, &pre, &HandSpec::default())
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(field), "{e}");
         }
     }
@@ -360,5 +369,24 @@ mod tests {
         assert_eq!(c.hold_steps, 3);
         assert_eq!(c.max_hold_steps, SynergyConfig::default().max_hold_steps);
         assert!(serde_json::from_str::<SynergyConfig>(r#"{"hold": 3}"#).is_err());
+    }
+
+    #[test]
+    fn clamps_to_the_hand_spec_limits_not_the_barrett_defaults() {
+        let pre = PreGrasp::from_degrees(0.0, 40.0, 40.0).joints();
+        let end = PreGrasp::from_degrees(0.0, 120.0, 120.0).joints();
+        let narrow = HandSpec {
+            proximal_max_deg: 90.0,
+            ..HandSpec::default()
+        };
+        let cfg = SynergyConfig::default();
+        let s = Synergy::new(cfg, &pre, &end, &narrow).unwrap();
+        assert_eq!(s.end()[PROXIMAL], 90f64.to_radians());
+        let wide = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
+        assert_eq!(wide.end()[PROXIMAL], 120f64.to_radians());
+        // The default spec clamps at exactly the f64 radians of its degrees.
+        let past = PreGrasp::from_degrees(0.0, 150.0, 150.0).joints();
+        let c = clamp_to_limits(past, &HandSpec::default());
+        assert_eq!(c[PROXIMAL], 140f64.to_radians());
     }
 }

@@ -1,5 +1,6 @@
 //! One grasp trial on the physics world: reset to a pile, approach with a pre-grasp, run a
-//! [`GraspRoutine`] (SFR or synergy) tick by tick, record the end-grasp, lift and count.
+//! [`GraspRoutine`] (SFR or synergy) tick by tick, record the end-grasp, lift and count; and
+//! the scripted close-to-stop-and-lift trial (`mogt grasp`, tests, benches).
 
 use serde::{Deserialize, Serialize};
 
@@ -157,7 +158,7 @@ pub fn run_sfr_trial(
     let s0 = world.total_steps();
     let mut sfr = Sfr::new(*config, &pregrasp.joints(), seeds.routine)?;
     world.reset(seeds.pile)?;
-    world.approach(&pregrasp.to_world(), None)?;
+    world.approach(pregrasp, None)?;
     let (steps, ticks) = drive_routine(world, &mut sfr, on_step)?;
     let stop = if sfr.steps() >= config.max_steps {
         StopReason::Completed
@@ -183,7 +184,7 @@ pub fn run_synergy_trial(
     let s0 = world.total_steps();
     let mut syn = synergy.clone();
     world.reset(pile_seed)?;
-    world.approach(&pregrasp.to_world(), None)?;
+    world.approach(pregrasp, None)?;
     let (steps, ticks) = drive_routine(world, &mut syn, on_step)?;
     let stop = if (steps as usize) < syn.waypoints() + syn.config().max_hold_steps {
         StopReason::Stalled
@@ -193,11 +194,49 @@ pub fn run_synergy_trial(
     finish(world, s0, steps, ticks, stop)
 }
 
+/// Outcome of one close-to-stop-and-lift trial.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrialOutcome {
+    /// Objects held after the lift.
+    pub lifted: usize,
+    /// Objects outside both bins after the lift.
+    pub spilled: usize,
+    /// Final joint values [spread, proximal F1..F3, distal F1..F3], rad.
+    pub final_joints: [f32; 7],
+    /// Largest taxel force seen at the end of the close, N.
+    pub peak_taxel: f32,
+    /// Physics steps the trial took.
+    pub steps: u64,
+}
+
+/// Resets to `pile_seed`, approaches with `pregrasp` (seeded jitter), closes until the fingers
+/// stop (at most `max_ticks` ticks), lifts and counts.
+pub fn run_close_lift_trial(
+    world: &mut GraspWorld,
+    pregrasp: &PreGrasp,
+    pile_seed: u64,
+    max_ticks: u32,
+) -> Result<TrialOutcome> {
+    let s0 = world.total_steps();
+    world.reset(pile_seed)?;
+    world.approach(pregrasp, None)?;
+    let close = world.close_to_stop(max_ticks)?;
+    let peak = world.sensors().peak_taxel();
+    let lift = world.lift()?;
+    Ok(TrialOutcome {
+        lifted: lift.in_hand,
+        spilled: lift.counts.spilled,
+        final_joints: close.final_config.to_array(),
+        peak_taxel: peak,
+        steps: world.total_steps() - s0,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::grasp::{SynergyConfig, clamp_to_limits};
-    use crate::world::SceneConfig;
+    use crate::world::{HandSpec, SceneConfig};
 
     fn world() -> GraspWorld {
         let mut c = SceneConfig::default();
@@ -218,7 +257,7 @@ mod tests {
         assert!(a.ticks >= a.steps);
         assert_eq!(frames.len(), a.steps as usize);
         assert!(a.held + a.spilled <= 12);
-        let c = clamp_to_limits(a.end_grasp);
+        let c = clamp_to_limits(a.end_grasp, &HandSpec::default());
         assert!(
             c.iter()
                 .zip(&a.end_grasp)
@@ -244,7 +283,13 @@ mod tests {
         end[1] += 0.5;
         end[2] += 0.5;
         end[3] += 0.5;
-        let syn = Synergy::new(SynergyConfig::default(), &p.joints(), &end).unwrap();
+        let syn = Synergy::new(
+            SynergyConfig::default(),
+            &p.joints(),
+            &end,
+            &HandSpec::default(),
+        )
+        .unwrap();
         let mut w = world();
         let t = run_synergy_trial(&mut w, &p, &syn, 7, &mut |_| {}).unwrap();
         let cfg = syn.config();
@@ -277,14 +322,15 @@ mod tests {
         let mut total = 0;
         for name in ["cppg2", "cppg3", "bepg"] {
             let g = types.get(name).unwrap();
-            let (p, syn) = (g.pre_grasp(), g.synergy().unwrap());
+            let (p, syn) = (g.pre_grasp(), g.synergy(&HandSpec::default()).unwrap());
             // Lifting as soon as the path ends (no hold) is what the fix removed.
             let no_hold = SynergyConfig {
                 hold_steps: 0,
                 max_hold_steps: 0,
                 ..SynergyConfig::default()
             };
-            let quick = Synergy::new(no_hold, &p.joints(), &g.end_grasp()).unwrap();
+            let quick =
+                Synergy::new(no_hold, &p.joints(), &g.end_grasp(), &HandSpec::default()).unwrap();
             let (mut sfr, mut synergy) = (0, 0);
             for i in 0..trials {
                 let seeds = TrialSeeds::derive(3, p.key(), i);

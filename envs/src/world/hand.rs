@@ -12,6 +12,7 @@ use rapier3d::math::{Pose, Rotation, Vector};
 use serde::{Deserialize, Serialize};
 
 use super::config::HandSpec;
+use crate::grasp::PreGrasp;
 
 /// Number of joints in a [`HandConfig`].
 pub const NUM_JOINTS: usize = 7;
@@ -90,36 +91,14 @@ impl HandConfig {
         self.clamped(limits) == *self && self.to_array().iter().all(|v| v.is_finite())
     }
 
-    /// Coupled configuration of a pre-grasp: distal joints at 1/3 of their proximal.
+    /// Coupled configuration of a pre-grasp: distal joints at 1/3 of their proximal (the world
+    /// runs in f32, so the angles are rounded first and the coupling is taken in f32).
     pub fn from_pregrasp(pg: &PreGrasp) -> Self {
-        let p = [pg.f12, pg.f12, pg.f3];
+        let p = [pg.f12 as f32, pg.f12 as f32, pg.f3 as f32];
         Self {
-            spread: pg.spread,
+            spread: pg.spread as f32,
             proximal: p,
             distal: p.map(|v| v / 3.0),
-        }
-    }
-}
-
-/// A pre-grasp: spread and finger base (proximal) angles, radians; distal joints follow at 1/3.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(default, deny_unknown_fields)]
-pub struct PreGrasp {
-    /// Spread, rad. Default 0.
-    pub spread: f32,
-    /// Proximal angle of F1 and F2, rad. Default 0.
-    pub f12: f32,
-    /// Proximal angle of F3, rad. Default 0.
-    pub f3: f32,
-}
-
-impl PreGrasp {
-    /// A pre-grasp from degrees (the user-facing unit).
-    pub fn from_degrees(spread: f32, f12: f32, f3: f32) -> Self {
-        Self {
-            spread: spread.to_radians(),
-            f12: f12.to_radians(),
-            f3: f3.to_radians(),
         }
     }
 }

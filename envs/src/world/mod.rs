@@ -8,7 +8,6 @@ pub mod hand;
 pub mod render;
 pub mod scene;
 pub mod sensors;
-pub mod trial;
 
 pub use config::{
     AimMode, BinSpec, Domain, FootprintSpec, HandDrive, HandSpec, MotionSpec, PhysicsParams,
@@ -19,8 +18,7 @@ pub use grasp_world::{
     ReleaseReport, TickReport,
 };
 pub use hand::{
-    HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, NUM_JOINTS, PreGrasp, finger_poses,
+    HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, NUM_JOINTS, finger_poses,
     forward_kinematics, grasp_surface_points,
 };
 pub use sensors::{FEATURE_LEN, FINGER_GRID, NUM_TAXELS, PALM_GRID, SensorFrame};
-pub use trial::{TrialOutcome, run_close_lift_trial};

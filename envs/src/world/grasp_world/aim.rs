@@ -6,9 +6,9 @@ use rapier3d::prelude::*;
 
 use super::super::config::{AimMode, Domain};
 use super::super::hand::HandConfig;
-use super::super::hand::PreGrasp;
 use super::{ApproachReport, FootprintAim, GraspWorld, Phase, gauss};
 use crate::error::{Error, Result};
+use crate::grasp::PreGrasp;
 
 impl GraspWorld {
     /// Hand frame pose facing down (+z_h = world -z) at `xy`, palm height `z`, yaw `yaw`.
