@@ -2,7 +2,7 @@
 //! termination and truncation of each).
 
 mod alias;
-pub mod grasp;
+pub mod grasp_env;
 pub mod lift;
 mod model_tables;
 pub mod physics_common;
@@ -10,7 +10,7 @@ pub mod registry;
 pub mod transfer;
 pub mod transfer_model;
 
-pub use grasp::{GraspConfig, GraspEnv};
+pub use grasp_env::{GraspConfig, GraspEnv};
 pub use lift::{LiftConfig, LiftEnv, TickRewards};
 pub use physics_common::{LiftRule, PhysicsEnvConfig};
 pub use registry::{EnvSpec, RegisteredEnv, make, make_vec, registered_ids};

@@ -6,9 +6,8 @@ use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use crate::api::{EnvError, EnvResult, RgbImage};
-use crate::grasp::{
-    GraspRoutine, GraspTypes, PreGrasp, RoutineStep, Synergy, from_hand_config, to_hand_config,
-};
+use crate::grasp::trial::{command_step, tick_travel};
+use crate::grasp::{GraspRoutine, GraspTypes, PreGrasp, Synergy, from_hand_config};
 use crate::world::{GraspWorld, SceneConfig, SensorFrame};
 
 /// A finger progressed on a routine step when it moved more than this, rad (as `grasp::trial`).
@@ -199,34 +198,15 @@ pub(crate) fn drive_until(
     routine: &mut dyn GraspRoutine,
     mut stop: impl FnMut(u32, &SensorFrame) -> bool,
 ) -> EnvResult<(u32, u32, bool)> {
-    let cfg = world.config();
-    let per_tick =
-        f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32);
+    let per_tick = tick_travel(world);
     let mut progressed = [true; 3];
     let (mut steps, mut ticks) = (0u32, 0u32);
     loop {
-        let measured = from_hand_config(&world.hand_config());
-        let mut moved = [0.0f32; 3];
-        match routine.next_step(&measured, progressed) {
-            RoutineStep::Done => return Ok((steps, ticks, false)),
-            RoutineStep::Flex(d) => {
-                let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
-                let part = d.map(|v| (v / f64::from(k)) as f32);
-                for _ in 0..k {
-                    let r = world.command_flex(part)?;
-                    for (m, p) in moved.iter_mut().zip(r.progress) {
-                        *m += p;
-                    }
-                }
-                ticks += k;
-            }
-            RoutineStep::Command(q) => {
-                let r = world.command_joints(&to_hand_config(&q))?;
-                moved = r.progress;
-                ticks += 1;
-            }
-        }
+        let step = routine.next_step(&from_hand_config(&world.hand_config()), progressed);
+        let Some((k, moved)) = command_step(world, step, per_tick)? else {
+            return Ok((steps, ticks, false));
+        };
+        ticks += k;
         steps += 1;
         progressed = moved.map(|m| m > PROGRESS_EPS);
         if stop(steps, world.sensors()) {

@@ -80,6 +80,47 @@ pub struct SfrTrial {
     pub physics_steps: u64,
 }
 
+/// One tick's largest proximal travel, rad: larger routine steps are split over several ticks
+/// so a step moves by what the routine drew (the world cuts increments beyond it).
+#[must_use]
+pub fn tick_travel(world: &GraspWorld) -> f64 {
+    let cfg = world.config();
+    f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32)
+}
+
+/// Commands one routine step (`Done` commands nothing and gives `None`), splitting a flex over
+/// ticks of at most `per_tick` travel. Returns the ticks taken and each finger's summed joint
+/// motion.
+///
+/// # Errors
+/// World errors (wrong phase, divergence).
+pub fn command_step(
+    world: &mut GraspWorld,
+    step: RoutineStep,
+    per_tick: f64,
+) -> Result<Option<(u32, [f32; 3])>> {
+    match step {
+        RoutineStep::Done => Ok(None),
+        RoutineStep::Flex(d) => {
+            let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
+            let part = d.map(|v| (v / f64::from(k)) as f32);
+            let mut moved = [0.0f32; 3];
+            for _ in 0..k {
+                let r = world.command_flex(part)?;
+                for (m, p) in moved.iter_mut().zip(r.progress) {
+                    *m += p;
+                }
+            }
+            Ok(Some((k, moved)))
+        }
+        RoutineStep::Command(q) => {
+            let r = world.command_joints(&to_hand_config(&q))?;
+            Ok(Some((1, r.progress)))
+        }
+    }
+}
+
 /// Drives `routine` on a world whose hand is in the pile, calling `on_step` with the sensor
 /// frame after every routine step. Returns (steps, ticks).
 ///
@@ -90,32 +131,16 @@ pub fn drive_routine(
     routine: &mut dyn GraspRoutine,
     on_step: &mut dyn FnMut(&SensorFrame),
 ) -> Result<(u32, u32)> {
-    let cfg = world.config();
-    // One tick's largest proximal travel: larger SFR steps are split over several ticks so a
-    // step moves by what the routine drew (the world cuts increments beyond it).
-    let per_tick =
-        f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32);
+    let per_tick = tick_travel(world);
     let mut progressed = [true; 3];
     let (mut steps, mut ticks) = (0u32, 0u32);
     loop {
         let before = world.hand_config();
-        let measured = from_hand_config(&before);
-        match routine.next_step(&measured, progressed) {
-            RoutineStep::Done => break,
-            RoutineStep::Flex(d) => {
-                let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
-                let part = d.map(|v| (v / f64::from(k)) as f32);
-                for _ in 0..k {
-                    world.command_flex(part)?;
-                }
-                ticks += k;
-            }
-            RoutineStep::Command(q) => {
-                world.command_joints(&to_hand_config(&q))?;
-                ticks += 1;
-            }
-        }
+        let step = routine.next_step(&from_hand_config(&before), progressed);
+        let Some((k, _)) = command_step(world, step, per_tick)? else {
+            break;
+        };
+        ticks += k;
         steps += 1;
         progressed = closing_progress(&before, &world.hand_config());
         on_step(world.sensors());

@@ -213,3 +213,13 @@ impl GraspWorld {
         self.broke
     }
 }
+
+/// A small world for the unit tests beside each part of the impl: `count` objects, 2 cached
+/// piles.
+#[cfg(test)]
+pub(super) fn test_world(count: usize) -> GraspWorld {
+    let mut c = SceneConfig::default();
+    c.pile.count = count;
+    c.pile.cache_size = 2;
+    GraspWorld::new(c, 3).expect("world")
+}

@@ -169,3 +169,38 @@ impl GraspWorld {
             .fold(self.hand_pose.translation.z, f32::min)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_world;
+    use crate::world::HandConfig;
+
+    #[test]
+    fn open_fingers_hang_below_the_palm_and_closing_raises_them() {
+        let w = test_world(1);
+        let palm = w.hand_pose().translation.z;
+        let open = w.lowest_hand_z(&HandConfig::default());
+        assert!(
+            open < palm - 0.1,
+            "fingers point down: {open} vs palm {palm}"
+        );
+        let closed = HandConfig {
+            proximal: [1.5; 3],
+            ..HandConfig::default()
+        };
+        assert!(w.lowest_hand_z(&closed) > open);
+    }
+
+    #[test]
+    fn a_parked_hand_feels_no_force_and_kinematic_targets_are_not_lead_clamped() {
+        let w = test_world(1);
+        let f = w.measure_forces();
+        assert_eq!(f.palm, 0.0);
+        assert!(f.proximal.iter().chain(&f.distal).all(|v| *v == 0.0));
+        let q = HandConfig {
+            proximal: [1.0, 0.5, 0.2],
+            ..HandConfig::default()
+        };
+        assert_eq!(w.lead_clamped(q), q);
+    }
+}

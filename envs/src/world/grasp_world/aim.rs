@@ -240,3 +240,57 @@ impl GraspWorld {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_world;
+    use crate::error::Error;
+    use crate::grasp::PreGrasp;
+    use crate::world::Phase;
+
+    #[test]
+    fn the_palm_is_kept_inside_the_wall_margin() {
+        let mut w = test_world(3);
+        let (source, _) = w.bins();
+        let far = [source.centre[0] + 10.0, source.centre[1] - 10.0];
+        let pg = PreGrasp::from_degrees(0.0, 30.0, 30.0);
+        let r = w.approach_pose(&pg, far, 0.5).unwrap();
+        let margin = w.config().motion.wall_margin;
+        for a in 0..2 {
+            let d = (r.target[a] - source.centre[a]).abs();
+            assert!(d <= source.half[a] - margin + 1e-6, "axis {a}: {d}");
+        }
+        assert_eq!(r.target[2], 0.5);
+        assert_eq!(w.phase(), Phase::InPile);
+        assert!(r.palm_height < w.bins().0.height + 0.35);
+    }
+
+    #[test]
+    fn approach_checks_its_inputs_and_phase() {
+        let mut w = test_world(2);
+        let pg = PreGrasp::from_degrees(0.0, 30.0, 30.0);
+        let e = w.approach(&pg, Some([f32::NAN, 0.0])).unwrap_err();
+        assert!(matches!(e, Error::InvalidConfig { .. }), "{e}");
+        let bad = PreGrasp {
+            f3: f64::INFINITY,
+            ..pg
+        };
+        assert!(w.approach(&bad, None).is_err());
+        w.approach(&pg, None).unwrap();
+        assert!(matches!(w.approach(&pg, None), Err(Error::InvalidPhase(_))));
+    }
+
+    #[test]
+    fn aim_points_lie_in_the_source_bin() {
+        let w = test_world(6);
+        let (source, _) = w.bins();
+        let d = w.densest_point(0.05);
+        assert!(source.contains_xy(d[0], d[1], 0.0), "{d:?}");
+        let aim = w.plan_footprint_aim();
+        assert!(source.contains_xy(aim.target[0], aim.target[1], 0.0));
+        assert!(
+            aim.count >= 1.0,
+            "the aim covers the object it is centred on"
+        );
+    }
+}

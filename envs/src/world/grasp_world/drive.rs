@@ -254,3 +254,67 @@ impl GraspWorld {
         self.lead_clamped(q)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_world;
+    use crate::error::Error;
+    use crate::grasp::PreGrasp;
+    use crate::world::HandConfig;
+
+    fn in_empty_corner() -> super::GraspWorld {
+        let mut w = test_world(1);
+        let b = w.object_positions()[0];
+        let xy = [-b[0].signum() * 0.1, -b[1].signum() * 0.1];
+        w.approach_pose(&PreGrasp::from_degrees(0.0, 20.0, 20.0), xy, 0.0)
+            .unwrap();
+        w
+    }
+
+    #[test]
+    fn the_coupled_drive_moves_the_distal_by_a_third() {
+        let mut w = in_empty_corner();
+        let q0 = w.hand_config();
+        let r = w.command_flex([0.03, 0.0, -0.03]).unwrap();
+        let q1 = w.hand_config();
+        assert!(
+            (q1.proximal[0] - q0.proximal[0] - 0.03).abs() < 1e-5,
+            "{q1:?}"
+        );
+        assert!((q1.distal[0] - q0.distal[0] - 0.01).abs() < 1e-5, "{q1:?}");
+        assert_eq!(q1.proximal[1], q0.proximal[1]);
+        assert!(q1.proximal[2] < q0.proximal[2]);
+        assert!(!r.stalled && r.progress[0] > 0.0 && r.progress[1] == 0.0);
+        assert_eq!(r.broke_away, [false; 3]);
+    }
+
+    #[test]
+    fn joint_targets_are_clamped_to_the_limits() {
+        let mut w = in_empty_corner();
+        let far = HandConfig {
+            spread: 10.0,
+            proximal: [10.0; 3],
+            distal: [10.0; 3],
+        };
+        for _ in 0..200 {
+            w.command_joints(&far).unwrap();
+        }
+        assert!(w.hand_config().within(w.limits()), "{:?}", w.hand_config());
+        let e = w.command_flex([f32::NAN, 0.0, 0.0]).unwrap_err();
+        assert!(matches!(e, Error::InvalidConfig { .. }), "{e}");
+    }
+
+    #[test]
+    fn reopen_returns_to_the_pregrasp() {
+        let mut w = in_empty_corner();
+        let pre = w.hand_config();
+        w.close_to_stop(5).unwrap();
+        assert_ne!(w.hand_config(), pre);
+        w.reopen().unwrap();
+        let back = w.hand_config().to_array();
+        for (a, b) in back.iter().zip(pre.to_array()) {
+            assert!((a - b).abs() < 1e-4, "{back:?} vs {pre:?}");
+        }
+        assert_eq!(w.broke_away(), [false; 3]);
+    }
+}

@@ -163,3 +163,49 @@ impl GraspWorld {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_world;
+    use crate::error::Error;
+    use crate::grasp::PreGrasp;
+    use crate::world::Phase;
+
+    #[test]
+    fn reset_restores_the_cached_pile_bit_for_bit() {
+        let mut w = test_world(4);
+        w.reset(7).unwrap();
+        let h0 = w.state_hash();
+        w.approach(&PreGrasp::from_degrees(0.0, 40.0, 40.0), None)
+            .unwrap();
+        w.close_to_stop(10).unwrap();
+        assert_ne!(w.state_hash(), h0, "the trial moved something");
+        w.reset(7).unwrap();
+        assert_eq!(w.state_hash(), h0);
+        assert_eq!(w.phase(), Phase::Parked);
+        // Seeds with the same index modulo the cache pick the same pile.
+        w.reset(9).unwrap();
+        assert_eq!(w.state_hash(), h0);
+    }
+
+    #[test]
+    fn a_pile_index_past_the_cache_is_a_config_error() {
+        let mut w = test_world(2);
+        let e = w.prepare_pile(2).unwrap_err();
+        assert!(matches!(e, Error::InvalidConfig { .. }), "{e}");
+        assert!(e.to_string().contains("pile index"), "{e}");
+    }
+
+    #[test]
+    fn redrop_leaves_the_objects_falling_in_the_source_bin() {
+        let mut w = test_world(3);
+        let s0 = w.total_steps();
+        w.redrop(0, 5);
+        assert_eq!(w.total_steps(), s0 + 5);
+        let (source, _) = w.bins();
+        for p in w.object_positions() {
+            assert!(source.contains_xy(p[0], p[1], 0.0), "{p:?}");
+            assert!(p[2] > 0.0);
+        }
+    }
+}

@@ -168,3 +168,35 @@ impl GraspWorld {
         h
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_world;
+    use crate::grasp::PreGrasp;
+
+    #[test]
+    fn a_parked_sim_hand_senses_nothing_but_its_joints() {
+        let w = test_world(2);
+        let s = w.sensors();
+        assert_eq!(s.peak_taxel(), 0.0);
+        assert!(s.strain.iter().all(|v| *v == 0.0));
+        assert_eq!(s.joints, w.hand_config().to_array());
+        assert!(w.hand_contacts().is_empty());
+    }
+
+    #[test]
+    fn pressing_the_pile_is_felt_and_hashed() {
+        let mut w = test_world(6);
+        let h0 = w.state_hash();
+        let r = w
+            .approach(&PreGrasp::from_degrees(0.0, 40.0, 40.0), None)
+            .unwrap();
+        w.close_to_stop(30).unwrap();
+        assert_ne!(w.state_hash(), h0);
+        let contacts = w.hand_contacts();
+        if r.pressed {
+            assert!(!contacts.is_empty());
+        }
+        assert!(contacts.iter().all(|c| c.2.is_finite() && c.2 >= 0.0));
+    }
+}

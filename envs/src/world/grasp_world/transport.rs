@@ -102,17 +102,7 @@ impl GraspWorld {
         let goal = Vector::new(d[0], d[1], goal.z);
         let carry = self.move_palm(goal, self.cfg.motion.lift_speed, 0.0, squeeze);
         let open = self.open_and_wait();
-        self.phase = Phase::Parked;
-        self.hand_pose = self.park_pose(self.source.centre);
-        self.q = HandConfig::default();
-        self.teleport_hand();
-        self.update_sensors();
-        let counts = self.counts();
-        Ok(ReleaseReport {
-            counts,
-            transferred: counts.destination.saturating_sub(before),
-            steps: up + carry + open,
-        })
+        Ok(self.park_released(before, up + carry + open))
     }
 
     /// Opens the lifted hand over the source bin (objects drop back), waits, parks the hand.
@@ -120,17 +110,23 @@ impl GraspWorld {
         self.require(Phase::Lifted, "drop_back")?;
         let before = self.counts().destination;
         let steps = self.open_and_wait();
+        Ok(self.park_released(before, steps))
+    }
+
+    /// Parks the opened hand above the source bin and reports the release: `before` is the
+    /// destination count before it, `steps` the physics steps it took.
+    fn park_released(&mut self, before: usize, steps: u32) -> ReleaseReport {
         self.phase = Phase::Parked;
         self.hand_pose = self.park_pose(self.source.centre);
         self.q = HandConfig::default();
         self.teleport_hand();
         self.update_sensors();
         let counts = self.counts();
-        Ok(ReleaseReport {
+        ReleaseReport {
             counts,
             transferred: counts.destination.saturating_sub(before),
             steps,
-        })
+        }
     }
 
     /// Where every object is now; the four counts always sum to N.
@@ -155,5 +151,46 @@ impl GraspWorld {
             }
         }
         c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_world;
+    use crate::error::Error;
+    use crate::grasp::PreGrasp;
+    use crate::world::Phase;
+
+    #[test]
+    fn lift_then_release_cycles_the_phases_and_keeps_every_object_counted() {
+        let mut w = test_world(4);
+        assert!(matches!(w.carry_and_release(), Err(Error::InvalidPhase(_))));
+        w.approach(&PreGrasp::from_degrees(0.0, 55.0, 75.0), None)
+            .unwrap();
+        w.close_to_stop(40).unwrap();
+        let lift = w.lift().unwrap();
+        assert_eq!(w.phase(), Phase::Lifted);
+        assert_eq!(lift.counts.total(), 4);
+        assert_eq!(lift.in_hand, lift.counts.hand);
+        assert!(lift.steps > 0);
+        assert!(matches!(w.lift(), Err(Error::InvalidPhase(_))));
+        let rel = w.carry_and_release().unwrap();
+        assert_eq!(w.phase(), Phase::Parked);
+        assert_eq!(rel.counts.total(), 4);
+        assert_eq!(rel.counts.hand, 0, "an open parked hand holds nothing");
+        assert!(rel.transferred <= lift.in_hand);
+    }
+
+    #[test]
+    fn drop_back_keeps_the_objects_out_of_the_destination() {
+        let mut w = test_world(3);
+        w.approach(&PreGrasp::from_degrees(0.0, 55.0, 75.0), None)
+            .unwrap();
+        w.close_to_stop(40).unwrap();
+        w.lift().unwrap();
+        let rel = w.drop_back().unwrap();
+        assert_eq!(rel.transferred, 0);
+        assert_eq!(rel.counts.destination, 0);
+        assert_eq!(w.phase(), Phase::Parked);
     }
 }
