@@ -1,13 +1,14 @@
 //! What the physics-backed envs share: the world config, the grasp types (`grasps.json` or the
 //! built-in default), the lift-decision rules, and driving a synergy tick by tick.
 
+use mogt_mdp::seed::{Rng, rng_from_seed};
+use rand::RngCore;
 use serde::{Deserialize, Serialize};
 
 use crate::api::{EnvError, EnvResult, RgbImage};
-use crate::grasp::{
-    GraspError, GraspRoutine, GraspTypes, RoutineStep, Synergy, from_hand_config, to_hand_config,
-};
-use crate::world::{GraspWorld, PreGrasp, SceneConfig, SensorFrame};
+use crate::grasp::trial::{command_step, tick_travel};
+use crate::grasp::{GraspRoutine, GraspTypes, PreGrasp, Synergy, from_hand_config};
+use crate::world::{GraspWorld, SceneConfig, SensorFrame};
 
 /// A finger progressed on a routine step when it moved more than this, rad (as `grasp::trial`).
 const PROGRESS_EPS: f32 = 1e-4;
@@ -54,12 +55,10 @@ impl PhysicsEnvConfig {
     }
 }
 
-/// The crate error for a grasp-module error (world errors pass through unchanged).
-pub(crate) fn grasp_err(e: GraspError) -> EnvError {
-    match e {
-        GraspError::World(w) => w,
-        other => EnvError::config("grasps", other.to_string()),
-    }
+/// A bad grasp file or grasp type is a config error of the env's `grasps` (whatever went
+/// wrong reading it), so bindings report it as one.
+pub(crate) fn grasp_err(e: EnvError) -> EnvError {
+    EnvError::config("grasps", e.to_string())
 }
 
 /// One grasp type ready to run: its pre-grasp and synergy.
@@ -87,11 +86,10 @@ pub(crate) fn load_grasps(cfg: &PhysicsEnvConfig) -> EnvResult<Vec<ReadyGrasp>> 
         .grasps
         .iter()
         .map(|g| {
-            let pre = g.pre_grasp();
             Ok(ReadyGrasp {
                 name: g.name.clone(),
-                pre: pre.to_world(),
-                synergy: g.synergy().map_err(grasp_err)?,
+                pre: g.pre_grasp(),
+                synergy: g.synergy(&cfg.scene.hand).map_err(grasp_err)?,
             })
         })
         .collect()
@@ -107,6 +105,19 @@ pub(crate) fn build_world(cfg: &PhysicsEnvConfig) -> EnvResult<GraspWorld> {
     }
     cfg.scene.validate()?;
     GraspWorld::new(cfg.scene.clone(), cfg.world_seed)
+}
+
+/// Starts a physics episode: reseeds `rng` when `seed` is given (an env never seeded runs from
+/// seed 0) and resets the world to the pile its next draw picks.
+pub(crate) fn reset_world(
+    world: &mut GraspWorld,
+    rng: &mut Rng,
+    seed: Option<u64>,
+) -> EnvResult<()> {
+    if let Some(s) = seed {
+        *rng = rng_from_seed(s);
+    }
+    world.reset(rng.next_u64())
 }
 
 /// Renders the world as an [`RgbImage`].
@@ -187,34 +198,15 @@ pub(crate) fn drive_until(
     routine: &mut dyn GraspRoutine,
     mut stop: impl FnMut(u32, &SensorFrame) -> bool,
 ) -> EnvResult<(u32, u32, bool)> {
-    let cfg = world.config();
-    let per_tick =
-        f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32);
+    let per_tick = tick_travel(world);
     let mut progressed = [true; 3];
     let (mut steps, mut ticks) = (0u32, 0u32);
     loop {
-        let measured = from_hand_config(&world.hand_config());
-        let mut moved = [0.0f32; 3];
-        match routine.next_step(&measured, progressed) {
-            RoutineStep::Done => return Ok((steps, ticks, false)),
-            RoutineStep::Flex(d) => {
-                let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
-                let part = d.map(|v| (v / f64::from(k)) as f32);
-                for _ in 0..k {
-                    let r = world.command_flex(part)?;
-                    for (m, p) in moved.iter_mut().zip(r.progress) {
-                        *m += p;
-                    }
-                }
-                ticks += k;
-            }
-            RoutineStep::Command(q) => {
-                let r = world.command_joints(&to_hand_config(&q))?;
-                moved = r.progress;
-                ticks += 1;
-            }
-        }
+        let step = routine.next_step(&from_hand_config(&world.hand_config()), progressed);
+        let Some((k, moved)) = command_step(world, step, per_tick)? else {
+            return Ok((steps, ticks, false));
+        };
+        ticks += k;
         steps += 1;
         progressed = moved.map(|m| m > PROGRESS_EPS);
         if stop(steps, world.sensors()) {

@@ -1,5 +1,6 @@
 //! One grasp trial on the physics world: reset to a pile, approach with a pre-grasp, run a
-//! [`GraspRoutine`] (SFR or synergy) tick by tick, record the end-grasp, lift and count.
+//! [`GraspRoutine`] (SFR or synergy) tick by tick, record the end-grasp, lift and count; and
+//! the scripted close-to-stop-and-lift trial (`mogt grasp`, tests, benches).
 
 use serde::{Deserialize, Serialize};
 
@@ -79,6 +80,47 @@ pub struct SfrTrial {
     pub physics_steps: u64,
 }
 
+/// One tick's largest proximal travel, rad: larger routine steps are split over several ticks
+/// so a step moves by what the routine drew (the world cuts increments beyond it).
+#[must_use]
+pub fn tick_travel(world: &GraspWorld) -> f64 {
+    let cfg = world.config();
+    f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32)
+}
+
+/// Commands one routine step (`Done` commands nothing and gives `None`), splitting a flex over
+/// ticks of at most `per_tick` travel. Returns the ticks taken and each finger's summed joint
+/// motion.
+///
+/// # Errors
+/// World errors (wrong phase, divergence).
+pub fn command_step(
+    world: &mut GraspWorld,
+    step: RoutineStep,
+    per_tick: f64,
+) -> Result<Option<(u32, [f32; 3])>> {
+    match step {
+        RoutineStep::Done => Ok(None),
+        RoutineStep::Flex(d) => {
+            let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
+            let part = d.map(|v| (v / f64::from(k)) as f32);
+            let mut moved = [0.0f32; 3];
+            for _ in 0..k {
+                let r = world.command_flex(part)?;
+                for (m, p) in moved.iter_mut().zip(r.progress) {
+                    *m += p;
+                }
+            }
+            Ok(Some((k, moved)))
+        }
+        RoutineStep::Command(q) => {
+            let r = world.command_joints(&to_hand_config(&q))?;
+            Ok(Some((1, r.progress)))
+        }
+    }
+}
+
 /// Drives `routine` on a world whose hand is in the pile, calling `on_step` with the sensor
 /// frame after every routine step. Returns (steps, ticks).
 ///
@@ -89,32 +131,16 @@ pub fn drive_routine(
     routine: &mut dyn GraspRoutine,
     on_step: &mut dyn FnMut(&SensorFrame),
 ) -> Result<(u32, u32)> {
-    let cfg = world.config();
-    // One tick's largest proximal travel: larger SFR steps are split over several ticks so a
-    // step moves by what the routine drew (the world cuts increments beyond it).
-    let per_tick =
-        f64::from(cfg.hand.proximal_speed * world.dt() * cfg.physics.steps_per_tick as f32);
+    let per_tick = tick_travel(world);
     let mut progressed = [true; 3];
     let (mut steps, mut ticks) = (0u32, 0u32);
     loop {
         let before = world.hand_config();
-        let measured = from_hand_config(&before);
-        match routine.next_step(&measured, progressed) {
-            RoutineStep::Done => break,
-            RoutineStep::Flex(d) => {
-                let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let k = ((big / per_tick) - 1e-9).ceil().max(1.0) as u32;
-                let part = d.map(|v| (v / f64::from(k)) as f32);
-                for _ in 0..k {
-                    world.command_flex(part)?;
-                }
-                ticks += k;
-            }
-            RoutineStep::Command(q) => {
-                world.command_joints(&to_hand_config(&q))?;
-                ticks += 1;
-            }
-        }
+        let step = routine.next_step(&from_hand_config(&before), progressed);
+        let Some((k, _)) = command_step(world, step, per_tick)? else {
+            break;
+        };
+        ticks += k;
         steps += 1;
         progressed = closing_progress(&before, &world.hand_config());
         on_step(world.sensors());
@@ -157,7 +183,7 @@ pub fn run_sfr_trial(
     let s0 = world.total_steps();
     let mut sfr = Sfr::new(*config, &pregrasp.joints(), seeds.routine)?;
     world.reset(seeds.pile)?;
-    world.approach(&pregrasp.to_world(), None)?;
+    world.approach(pregrasp, None)?;
     let (steps, ticks) = drive_routine(world, &mut sfr, on_step)?;
     let stop = if sfr.steps() >= config.max_steps {
         StopReason::Completed
@@ -183,7 +209,7 @@ pub fn run_synergy_trial(
     let s0 = world.total_steps();
     let mut syn = synergy.clone();
     world.reset(pile_seed)?;
-    world.approach(&pregrasp.to_world(), None)?;
+    world.approach(pregrasp, None)?;
     let (steps, ticks) = drive_routine(world, &mut syn, on_step)?;
     let stop = if (steps as usize) < syn.waypoints() + syn.config().max_hold_steps {
         StopReason::Stalled
@@ -193,11 +219,49 @@ pub fn run_synergy_trial(
     finish(world, s0, steps, ticks, stop)
 }
 
+/// Outcome of one close-to-stop-and-lift trial.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrialOutcome {
+    /// Objects held after the lift.
+    pub lifted: usize,
+    /// Objects outside both bins after the lift.
+    pub spilled: usize,
+    /// Final joint values [spread, proximal F1..F3, distal F1..F3], rad.
+    pub final_joints: [f32; 7],
+    /// Largest taxel force seen at the end of the close, N.
+    pub peak_taxel: f32,
+    /// Physics steps the trial took.
+    pub steps: u64,
+}
+
+/// Resets to `pile_seed`, approaches with `pregrasp` (seeded jitter), closes until the fingers
+/// stop (at most `max_ticks` ticks), lifts and counts.
+pub fn run_close_lift_trial(
+    world: &mut GraspWorld,
+    pregrasp: &PreGrasp,
+    pile_seed: u64,
+    max_ticks: u32,
+) -> Result<TrialOutcome> {
+    let s0 = world.total_steps();
+    world.reset(pile_seed)?;
+    world.approach(pregrasp, None)?;
+    let close = world.close_to_stop(max_ticks)?;
+    let peak = world.sensors().peak_taxel();
+    let lift = world.lift()?;
+    Ok(TrialOutcome {
+        lifted: lift.in_hand,
+        spilled: lift.counts.spilled,
+        final_joints: close.final_config.to_array(),
+        peak_taxel: peak,
+        steps: world.total_steps() - s0,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::grasp::{SynergyConfig, clamp_to_limits};
-    use crate::world::SceneConfig;
+    use crate::world::{HandSpec, SceneConfig};
 
     fn world() -> GraspWorld {
         let mut c = SceneConfig::default();
@@ -218,7 +282,7 @@ mod tests {
         assert!(a.ticks >= a.steps);
         assert_eq!(frames.len(), a.steps as usize);
         assert!(a.held + a.spilled <= 12);
-        let c = clamp_to_limits(a.end_grasp);
+        let c = clamp_to_limits(a.end_grasp, &HandSpec::default());
         assert!(
             c.iter()
                 .zip(&a.end_grasp)
@@ -244,7 +308,13 @@ mod tests {
         end[1] += 0.5;
         end[2] += 0.5;
         end[3] += 0.5;
-        let syn = Synergy::new(SynergyConfig::default(), &p.joints(), &end).unwrap();
+        let syn = Synergy::new(
+            SynergyConfig::default(),
+            &p.joints(),
+            &end,
+            &HandSpec::default(),
+        )
+        .unwrap();
         let mut w = world();
         let t = run_synergy_trial(&mut w, &p, &syn, 7, &mut |_| {}).unwrap();
         let cfg = syn.config();
@@ -277,14 +347,15 @@ mod tests {
         let mut total = 0;
         for name in ["cppg2", "cppg3", "bepg"] {
             let g = types.get(name).unwrap();
-            let (p, syn) = (g.pre_grasp(), g.synergy().unwrap());
+            let (p, syn) = (g.pre_grasp(), g.synergy(&HandSpec::default()).unwrap());
             // Lifting as soon as the path ends (no hold) is what the fix removed.
             let no_hold = SynergyConfig {
                 hold_steps: 0,
                 max_hold_steps: 0,
                 ..SynergyConfig::default()
             };
-            let quick = Synergy::new(no_hold, &p.joints(), &g.end_grasp()).unwrap();
+            let quick =
+                Synergy::new(no_hold, &p.joints(), &g.end_grasp(), &HandSpec::default()).unwrap();
             let (mut sfr, mut synergy) = (0, 0);
             for i in 0..trials {
                 let seeds = TrialSeeds::derive(3, p.key(), i);
