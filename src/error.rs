@@ -42,9 +42,9 @@ pub enum Error {
     /// The sweep or the selection failed.
     #[error(transparent)]
     Agents(#[from] mogt_agents::Error),
-    /// Saving or loading grasp types failed.
+    /// The physics layer failed (grasp types, world, envs).
     #[error(transparent)]
-    Grasp(#[from] mogt_envs::grasp::GraspError),
+    Envs(#[from] mogt_envs::Error),
 }
 
 impl Error {
