@@ -7,9 +7,13 @@ mod actions;
 mod bench;
 mod env;
 mod errors;
+mod evaluate;
+mod exceptions;
 mod fork;
 mod mdp;
+mod resolve;
 mod spaces;
+mod sweep;
 mod vec;
 
 /// The native module `mogt._mogt`.
@@ -24,6 +28,12 @@ fn _mogt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(env::default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(env::test_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(mdp::mdp_solve, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::mdp_evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_merge, m)?)?;
+    m.add_function(wrap_pyfunction!(resolve::default_model_json, m)?)?;
+    m.add_function(wrap_pyfunction!(resolve::action_names, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_rust_vec_step, m)?)?;
     Ok(())
 }

@@ -34,7 +34,8 @@ def test_every_id_is_registered_with_both_entry_points() -> None:
     assert MODEL_ID in ALL_IDS
     for env_id in ALL_IDS:
         spec = gym.spec(env_id)
-        assert spec.entry_point == "mogt.env:MogtEnv"
+        # One subclass of MogtEnv per id, whose class-level metadata is that id's.
+        assert spec.entry_point == f"mogt.registration:{mogt.registration.class_name(env_id)}"
         assert spec.vector_entry_point == "mogt.vector:MogtVectorEnv"
 
 

@@ -3,6 +3,8 @@
 ``import mogt`` registers every environment id of the Rust registry with Gymnasium, so
 ``gymnasium.make("mogt/TransferModel-v0")`` and ``gymnasium.make_vec("mogt/TransferModel-v0",
 num_envs=64)`` work (the latter returns the native :class:`mogt.vector.MogtVectorEnv`).
+``mogt.mdp`` solves and evaluates MOGT models, ``mogt.sweep`` runs the sweep stage, and
+``mogt.ray`` (``pip install mogt[ray]``, imported on demand) runs it on a Ray cluster.
 """
 
 from __future__ import annotations
@@ -11,13 +13,16 @@ import os
 
 from mogt import _mogt
 from mogt._mogt import (
+    FileError,
     InvalidAction,
     InvalidConfig,
     InvalidModel,
+    MissingFile,
     MogtError,
     NeedsReset,
     SolverError,
     UnknownEnv,
+    UnsupportedRenderMode,
     __version__,
 )
 
@@ -25,7 +30,7 @@ from mogt._mogt import (
 if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_mogt._after_fork_in_child)
 
-from mogt import mdp  # noqa: E402
+from mogt import mdp, sweep  # noqa: E402
 from mogt.env import MogtEnv  # noqa: E402
 from mogt.registration import env_ids, register_envs  # noqa: E402
 from mogt.vector import MogtVectorEnv  # noqa: E402
@@ -33,17 +38,21 @@ from mogt.vector import MogtVectorEnv  # noqa: E402
 register_envs()
 
 __all__ = [
+    "FileError",
     "InvalidAction",
     "InvalidConfig",
     "InvalidModel",
+    "MissingFile",
     "MogtEnv",
     "MogtError",
     "MogtVectorEnv",
     "NeedsReset",
     "SolverError",
     "UnknownEnv",
+    "UnsupportedRenderMode",
     "__version__",
     "env_ids",
     "mdp",
     "register_envs",
+    "sweep",
 ]

@@ -7,26 +7,37 @@ import numpy.typing as npt
 
 __version__: str
 
+from gymnasium.error import ResetNeeded
+
 class MogtError(Exception):
     """Base class of every error raised by mogt; the message is the Rust error's."""
 
-class InvalidAction(MogtError):
+class InvalidAction(MogtError, ValueError):
     """The action is outside the action space (range, NaN, length, dtype or shape)."""
 
-class NeedsReset(MogtError):
+class NeedsReset(MogtError, ResetNeeded):
     """step() on an ended episode (or before the first reset)."""
 
-class InvalidModel(MogtError):
+class InvalidModel(MogtError, ValueError):
     """The MDP model (dict / JSON) is malformed or inconsistent."""
 
-class InvalidConfig(MogtError):
+class InvalidConfig(MogtError, ValueError):
     """An environment or solver configuration is malformed or out of range."""
 
-class UnknownEnv(MogtError):
+class UnknownEnv(MogtError, LookupError):
     """No environment is registered under this id."""
 
-class SolverError(MogtError):
+class SolverError(MogtError, RuntimeError):
     """A solver failed."""
+
+class UnsupportedRenderMode(InvalidConfig, TypeError):
+    """The env has no renderer for this render_mode."""
+
+class MissingFile(MogtError, FileNotFoundError):
+    """A file named in a config does not exist."""
+
+class FileError(MogtError, OSError):
+    """Reading or writing a file failed for another reason than its absence."""
 
 SpaceDesc = dict[str, Any]
 
@@ -76,6 +87,26 @@ def env_ids() -> list[str]: ...
 def default_config_json(env_id: str) -> str: ...
 def test_config_json(env_id: str) -> str: ...
 def mdp_solve(model_json: str, solver: str) -> str: ...
+def mdp_evaluate(
+    model_json: str, policy_json: str, episodes: int = 0, seed: int = 0, max_steps: int = 100000
+) -> str: ...
+def default_model_json() -> str: ...
+def action_names(env_id: str, config_json: str | None = None) -> list[str] | None: ...
+def sweep_config_json(
+    grid: str = "paper",
+    trials: int | None = None,
+    objects: int | None = None,
+    seed: int | None = None,
+    traces: bool = True,
+) -> str: ...
+def sweep_run(
+    out_dir: str,
+    config_json: str,
+    shard_index: int = 0,
+    shard_count: int = 1,
+    threads: int | None = None,
+) -> str: ...
+def sweep_merge(inputs: list[str], out_dir: str) -> int: ...
 def bench_rust_vec_step(
     env_id: str,
     config_json: str | None,

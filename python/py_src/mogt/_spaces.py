@@ -8,7 +8,7 @@ import numpy as np
 from gymnasium import spaces
 
 
-def to_gym_space(desc: dict[str, Any]) -> spaces.Space:
+def to_gym_space(desc: dict[str, Any]) -> spaces.Space[Any]:
     """Builds the Gymnasium space described by ``desc`` (the native module's space description)."""
     kind = desc["kind"]
     if kind == "box":

@@ -28,4 +28,8 @@ def solve(model: Mapping[str, Any] | str, solver: str = "vi") -> dict[str, Any]:
             raise _mogt.InvalidModel(f"the model is not JSON-serialisable: {e}") from None
     if solver not in SOLVERS:
         raise _mogt.InvalidConfig(f"unknown solver {solver!r}; expected one of {SOLVERS}")
-    return json.loads(_mogt.mdp_solve(text, solver))
+    return dict(json.loads(_mogt.mdp_solve(text, solver)))
+
+
+# Policy evaluation lives in its own module; it is part of this one's API.
+from mogt._evaluate import evaluate as evaluate  # noqa: E402

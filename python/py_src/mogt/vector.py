@@ -9,16 +9,21 @@ copies instead.
 
 from __future__ import annotations
 
+import dataclasses
 import json
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from gymnasium.envs.registration import EnvSpec
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
 
 from mogt import _mogt
 from mogt._spaces import ObsUnflattener, to_gym_space
-from mogt.env import config_to_json, options_to_json
+from mogt._json import check_seed, config_to_json, options_to_json
+from mogt.env import check_render_mode, resolve_config
 
 _MODES = {
     AutoresetMode.NEXT_STEP: "next_step",
@@ -47,7 +52,7 @@ def _rebuild(
     )
 
 
-class MogtVectorEnv(VectorEnv):
+class MogtVectorEnv(VectorEnv[NDArray[np.float32], NDArray[Any], NDArray[Any]]):
     """``num_envs`` copies of a mogt env stepped together in Rust.
 
     Args:
@@ -83,10 +88,9 @@ class MogtVectorEnv(VectorEnv):
         self._vec = _mogt.VecEnv(env_id, config_to_json(self._config), self.num_envs, _MODES[mode])
         meta = self._vec.metadata()
         render_modes = list(meta["render_modes"])
-        if render_mode is not None and render_mode not in render_modes:
-            raise _mogt.InvalidConfig(
-                f"render_mode {render_mode!r} is not supported by {env_id}; supported: {render_modes}"
-            )
+        check_render_mode(env_id, render_mode, render_modes)
+        self._max_episode_steps: int | None = meta["max_episode_steps"]
+        self._spec: EnvSpec | None = None
         self.render_mode = render_mode
         self.metadata = {"autoreset_mode": mode, "render_modes": render_modes, "render_fps": 4}
         obs_desc, act_desc = self._vec.spaces()
@@ -120,13 +124,21 @@ class MogtVectorEnv(VectorEnv):
         options: dict[str, Any] | None = None,
     ) -> tuple[Any, dict[str, Any]]:
         """Resets every env (or those of ``options["reset_mask"]``); env ``i`` gets ``seed + i``."""
-        super().reset(seed=seed if isinstance(seed, int) else None)
-        seeds = self._seeds(seed)
-        options = dict(options) if options else {}
-        mask = options.pop("reset_mask", None)
+        # Everything is checked before np_random is reseeded, so a rejected call changes nothing.
+        if options is not None and not isinstance(options, Mapping):
+            raise _mogt.InvalidConfig(
+                f"reset options must be a dict (or None), got {type(options).__name__}"
+            )
+        opts = dict(options) if options else {}
+        mask = opts.pop("reset_mask", None)
         if mask is not None:
             mask = self._check_mask(mask)
-        self._vec.reset(seeds, None if mask is None else mask.tolist(), options_to_json(options))
+        options_json = options_to_json(opts)
+        seeds = self._check_seeds(seed)
+        # An int seed (validated above) also seeds np_random; a list seeds only the Rust envs.
+        super().reset(seed=int(seed) if isinstance(seed, (int, np.integer)) else None)
+        seeds = self._seeds(seeds)
+        self._vec.reset(seeds, None if mask is None else mask.tolist(), options_json)
         info = self._info.copy()
         if mask is not None:
             # Rows that were not reset keep their last step's info; report only the reset ones.
@@ -149,6 +161,31 @@ class MogtVectorEnv(VectorEnv):
     def env_id(self) -> str:
         """The registered id."""
         return self._env_id
+
+    @property
+    def spec(self) -> EnvSpec | None:
+        """The spec ``gymnasium.make_vec`` gave, with ``max_episode_steps`` set to the
+        sub-environments' truncation limit (from their config)."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        if value is not None and value.max_episode_steps != self._max_episode_steps:
+            value = dataclasses.replace(value, max_episode_steps=self._max_episode_steps)
+        self._spec = value
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The sub-environments' config with every default resolved (as ``MogtEnv.config``)."""
+        return resolve_config(
+            self._env_id, config_json_of(self), self._max_episode_steps, self.single_observation_space
+        )
+
+    @property
+    def action_names(self) -> list[str] | None:
+        """The name of each discrete action, by index (``None`` where actions are unnamed)."""
+        names = _mogt.action_names(self._env_id, config_to_json(self._config))
+        return None if names is None else list(names)
 
     def __reduce__(self) -> tuple[Any, ...]:
         mode = self.metadata["autoreset_mode"].value
@@ -176,31 +213,44 @@ class MogtVectorEnv(VectorEnv):
         self._final_mask = bools[2 * n + nk : 3 * n + nk]
         final_present = bools[3 * n + nk :].reshape(n, k)
         self.info_keys = tuple(keys)
-        self._info = {}
-        self._final_info = {}
+        self._info: dict[str, NDArray[Any]] = {}
+        self._final_info: dict[str, NDArray[Any]] = {}
         for j, key in enumerate(keys):
             self._info[key] = info_values[:, j]
             self._info["_" + key] = info_present[:, j]
             self._final_info[key] = final_values[:, j]
             self._final_info["_" + key] = final_present[:, j]
 
-    def _seeds(self, seed: int | list[int | None] | None) -> list[int | None] | None:
+    def _check_seeds(self, seed: object) -> list[int | None] | None:
+        """The seed of each env (``None``: no seed given); raises ``InvalidConfig`` for a seed
+        outside ``[0, 2**64 - num_envs]`` or a list of the wrong length."""
         if seed is None:
-            if self._rust_seeded:
-                return None
-            seed = int(self.np_random.integers(0, 2**62))
-        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-            if seed < 0:
-                raise _mogt.InvalidConfig(f"seed must be non-negative, got {seed}")
-            self._rust_seeded = True
-            return [int(seed) + i for i in range(self.num_envs)]
-        seeds = list(seed)
+            return None
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)):
+            first = check_seed(seed, count=self.num_envs)
+            assert first is not None
+            return [first + i for i in range(self.num_envs)]
+        if isinstance(seed, (str, bytes)) or not hasattr(seed, "__iter__"):
+            raise _mogt.InvalidConfig(
+                f"seed must be an integer, a list of num_envs seeds or None, got {type(seed).__name__}"
+            )
+        seeds = [check_seed(s) for s in seed]
         if len(seeds) != self.num_envs:
             raise _mogt.InvalidConfig(
                 f"a list of seeds must have num_envs={self.num_envs} entries, got {len(seeds)}"
             )
-        self._rust_seeded = self._rust_seeded or all(s is not None for s in seeds)
-        return [None if s is None else int(s) for s in seeds]
+        return seeds
+
+    def _seeds(self, checked: list[int | None] | None) -> list[int | None] | None:
+        """The seeds to pass to Rust: ``checked``, or on a first unseeded reset ones drawn from
+        ``np_random``, or ``None`` (continue every env's RNG)."""
+        if checked is None:
+            if self._rust_seeded:
+                return None
+            first = int(self.np_random.integers(0, 2**62))
+            checked = [first + i for i in range(self.num_envs)]
+        self._rust_seeded = self._rust_seeded or all(s is not None for s in checked)
+        return checked
 
     def _check_mask(self, mask: Any) -> np.ndarray:
         if not isinstance(mask, np.ndarray):
@@ -241,5 +291,6 @@ def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
 
 
 def config_json_of(env: MogtVectorEnv) -> dict[str, Any]:
-    """The full Rust config of the sub-environments (defaults filled in)."""
-    return json.loads(env._vec.config_json())
+    """The Rust config of the sub-environments as it is (0 / None where defaults apply)."""
+    cfg: dict[str, Any] = json.loads(env._vec.config_json())
+    return cfg

@@ -1,0 +1,119 @@
+"""Scale-out on Ray (``pip install mogt[ray]``): the shards of a sweep as Ray tasks, merged into
+the directory ``mogt sweep`` writes. Ray schedules; mogt adds no scheduler of its own.
+
+Shard results reach the driver one of two ways (docs/ray.md):
+
+- through Ray's object store (default): each task runs its shard in a private temporary
+  directory and returns the files' bytes; the driver writes them out and merges. Works on any
+  cluster, no shared file system needed.
+- through a shared path (``shared_dir=``): each task writes its shard to
+  ``shared_dir/shard-I-of-N`` on a file system every node sees (NFS, a single machine) and
+  returns only the path.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from mogt import _mogt
+from mogt import sweep as _sweep
+from mogt._json import dumps
+
+__all__ = ["sweep", "run_shard"]
+
+
+def _ray() -> Any:
+    try:
+        import ray
+    except ImportError as e:  # pragma: no cover - exercised only without the extra
+        raise ImportError("mogt.ray needs Ray: pip install 'mogt[ray]'") from e
+    return ray
+
+
+def _read_tree(root: Path) -> dict[str, bytes]:
+    """Every file under ``root``, by path relative to it."""
+    return {
+        p.relative_to(root).as_posix(): p.read_bytes()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
+
+
+def _write_tree(root: Path, files: dict[str, bytes]) -> None:
+    for rel, data in files.items():
+        path = root / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(data)
+
+
+def run_shard(
+    config_json: str, index: int, count: int, shared_dir: str | None, threads: int
+) -> tuple[dict[str, Any], str | dict[str, bytes]]:
+    """The body of one Ray task: runs shard ``index`` of ``count``; returns its summary and
+    either the shard directory (``shared_dir`` given) or the shard's files."""
+    name = f"shard-{index}-of-{count}"
+    cfg = dict(json.loads(config_json))
+    if shared_dir is not None:
+        out = Path(shared_dir) / name
+        summary = _sweep.run(out, cfg, shard=(index, count), threads=threads)
+        return summary, str(out)
+    with tempfile.TemporaryDirectory(prefix=f"mogt-{name}-") as tmp:
+        summary = _sweep.run(tmp, cfg, shard=(index, count), threads=threads)
+        return summary, _read_tree(Path(tmp))
+
+
+def sweep(
+    out_dir: str | os.PathLike[str],
+    grid: str = "small",
+    trials: int = 10,
+    seed: int = 0,
+    shards: int = 2,
+    objects: int = 30,
+    *,
+    sweep_config: dict[str, Any] | None = None,
+    shared_dir: str | os.PathLike[str] | None = None,
+    cpus_per_shard: int = 1,
+    traces: bool = True,
+) -> dict[str, Any]:
+    """Runs a sweep as ``shards`` Ray tasks and merges them into ``out_dir``, which then holds
+    exactly what ``mogt sweep --grid G --trials T --seed S --objects K --out OUT_DIR`` writes.
+
+    Uses the Ray cluster this process is connected to (``ray.init(address=...)``; Ray starts a
+    local one if none). ``sweep_config`` (a full ``SweepConfig`` dict, see
+    :func:`mogt.sweep.config`) replaces grid / trials / seed / objects / traces. Each task asks
+    Ray for ``cpus_per_shard`` CPUs and runs that many threads. ``shared_dir``: pass shards
+    through that path instead of the object store. Returns ``{"out", "merged_trials",
+    "shards"}`` (the shard summaries).
+    """
+    ray = _ray()
+    if not isinstance(shards, int) or isinstance(shards, bool) or shards < 1:
+        raise _mogt.InvalidConfig(f"shards must be a positive integer, got {shards!r}")
+    if cpus_per_shard < 1:
+        raise _mogt.InvalidConfig(f"cpus_per_shard must be >= 1, got {cpus_per_shard!r}")
+    cfg = sweep_config or _sweep.config(grid, trials, objects, seed, traces)
+    config_json = dumps(cfg, "the sweep config")
+    out = Path(out_dir)
+    task = ray.remote(num_cpus=cpus_per_shard)(run_shard)
+    shared = None if shared_dir is None else os.fspath(shared_dir)
+    refs = [task.remote(config_json, i, shards, shared, cpus_per_shard) for i in range(shards)]
+    results = ray.get(refs)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=".mogt-shards-", dir=out.parent))
+    try:
+        inputs: list[str] = []
+        for i, (_, payload) in enumerate(results):
+            if isinstance(payload, str):
+                inputs.append(payload)
+            else:
+                shard_dir = staging / f"shard-{i}-of-{shards}"
+                _write_tree(shard_dir, payload)
+                inputs.append(str(shard_dir))
+        merged = _sweep.merge(inputs, out)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return {"out": str(out), "merged_trials": merged, "shards": [s for s, _ in results]}
