@@ -19,8 +19,10 @@ if [ ! -x "$VENV/bin/python" ]; then
     "$PYTHON" -m venv "$VENV"
 fi
 VENV="$(cd "$VENV" && pwd)"
+# ray (no torch, ~1 min the first time): the mogt.ray tests on a local 2-node cluster; mypy: the
+# package's typing test. Torch-based suites (SB3, RLlib) skip here: scripts/test-ecosystem.sh.
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
-    "maturin>=1.9.4,<2" "gymnasium>=1.0,<2" "numpy>=1.23" "pytest>=7"
+    "maturin>=1.9.4,<2" "gymnasium>=1.0,<2" "numpy>=1.23" "pytest>=7" "ray[default]>=2.9" mypy
 # Non-fatal: a feature mismatch only costs build time (the wheel recompiles the env stack).
 "$VENV/bin/python" python/tools/check_feature_unification.py || echo "WARNING: see python/tools/check_feature_unification.py"
 WHEELS="${CARGO_TARGET_DIR:-target}/mogt-wheels"

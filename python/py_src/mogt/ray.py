@@ -9,6 +9,10 @@ Shard results reach the driver one of two ways (docs/ray.md):
 - through a shared path (``shared_dir=``): each task writes its shard to
   ``shared_dir/shard-I-of-N`` on a file system every node sees (NFS, a single machine) and
   returns only the path.
+
+:func:`register_rllib` registers every id with RLlib so that an env runner with
+``num_envs_per_env_runner=N`` and ``gym_env_vectorize_mode="vector_entry_point"`` steps the
+native :class:`mogt.MogtVectorEnv` (N envs in one Rust call) instead of N Python envs.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from mogt import _mogt
 from mogt import sweep as _sweep
 from mogt._json import dumps
 
-__all__ = ["sweep", "run_shard"]
+__all__ = ["register_rllib", "run_shard", "sweep"]
 
 
 def _ray() -> Any:
@@ -117,3 +121,40 @@ def sweep(
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return {"out": str(out), "merged_trials": merged, "shards": [s for s, _ in results]}
+
+
+def _rllib_creator(env_id: str) -> Any:
+    """The RLlib env creator of ``env_id``: a native vector env when RLlib asks for
+    ``num_envs``, else a single env."""
+
+    def create(env_config: Any) -> Any:
+        from mogt.registration import env_class
+        from mogt.vector import MogtVectorEnv
+
+        cfg = dict(env_config or {})
+        num_envs = cfg.pop("num_envs", None)
+        if num_envs is None:
+            return env_class(env_id)(env_id=env_id, **cfg)
+        # RLlib keeps per-env slices of the returned arrays in its episodes, so they must not
+        # be the buffers the next step overwrites.
+        cfg.setdefault("copy", True)
+        return MogtVectorEnv(int(num_envs), env_id, **cfg)
+
+    return create
+
+
+def register_rllib(env_ids: list[str] | None = None) -> list[str]:
+    """Registers ``env_ids`` (default: every mogt id) with RLlib's env registry under their
+    Gymnasium ids; returns the ids. Configure the algorithm with
+    ``.environment("mogt/TransferModel-v0", env_config={...})`` and
+    ``.env_runners(num_envs_per_env_runner=64, gym_env_vectorize_mode="vector_entry_point")``
+    to sample from the native vector env (docs/rllib.md)."""
+    _ray()
+    from ray.tune.registry import register_env
+
+    from mogt.registration import env_ids as all_ids
+
+    ids = list(env_ids) if env_ids is not None else all_ids()
+    for env_id in ids:
+        register_env(env_id, _rllib_creator(env_id))
+    return ids
