@@ -13,13 +13,17 @@ pub enum Error {
         reason: String,
     },
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    // Not a `#[source]`: the message already holds the OS error, and `{:#}` would print it twice.
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: String,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
+    /// Writing an output file or locking an output directory failed (mogt-mdp's `io`).
+    #[error(transparent)]
+    Output(#[from] mogt_mdp::MdpError),
     /// A record or config file is malformed.
     #[error("{path}: {reason}")]
     Format {
@@ -58,9 +62,9 @@ pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> Error {
 }
 
 pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
-    move |source| Error::Io {
+    move |error| Error::Io {
         path: path.display().to_string(),
-        source,
+        error,
     }
 }
 

@@ -35,6 +35,14 @@ pub enum MdpError {
         /// The underlying error.
         message: String,
     },
+    /// An output directory is locked by another writer (see [`crate::io::DirLock`]).
+    #[error("{path} is in use by {holder} (lock file {lock}); wait for it to finish or use another directory", lock = crate::io::LOCK_FILE)]
+    Locked {
+        /// The directory.
+        path: String,
+        /// Who holds the lock, e.g. `process 1234`.
+        holder: String,
+    },
 }
 
 impl MdpError {

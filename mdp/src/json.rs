@@ -3,27 +3,161 @@
 //! serde_json's own messages give a line and column but not the field, and it rejects the
 //! `NaN`/`Infinity` tokens that Python's `json.dumps` writes. So model files are first parsed to a
 //! [`serde_json::Value`] (retrying with such tokens quoted, so that the field holding one can be
-//! named), then each field is read by hand with its JSON path in every error.
+//! named), then each field is read by hand with its JSON path in every error. Serde-derived
+//! configs are read with [`from_json`], whose errors carry the field path too. Duplicate keys are
+//! rejected in both: JSON leaves them undefined and serde_json would keep the last one.
+
+use std::cell::RefCell;
+use std::collections::HashSet;
 
 use crate::error::{MdpError, Result};
+use serde::de::{DeserializeOwned, DeserializeSeed, MapAccess, SeqAccess, Visitor};
 use serde_json::{Map, Value};
+
+/// Longest value quoted in an error message, characters; longer ones are cut with `...`.
+const QUOTE_MAX: usize = 80;
+
+/// `s` for an error message: cut to a readable length, so a huge input is not echoed back.
+#[must_use]
+pub fn excerpt(s: &str) -> String {
+    match s.char_indices().nth(QUOTE_MAX) {
+        Some((i, _)) => format!("{}... ({} bytes)", &s[..i], s.len()),
+        None => s.to_string(),
+    }
+}
+
+/// Parses a serde type from `text`; `what` names the document. Errors name the field path
+/// (`scene.pile.count`); duplicate keys are rejected.
+///
+/// # Errors
+/// [`MdpError::Json`] for malformed text, [`MdpError::Invalid`] naming the field otherwise.
+pub fn from_json<T: DeserializeOwned>(text: &str, what: &str) -> Result<T> {
+    reject_duplicate_keys(text)?;
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if inner.is_syntax() || inner.is_eof() || path == "." {
+            MdpError::Json(format!("malformed {what} JSON: {inner}"))
+        } else {
+            MdpError::invalid(path, inner.to_string())
+        }
+    })?;
+    de.end()
+        .map_err(|e| MdpError::Json(format!("malformed {what} JSON: {e}")))?;
+    Ok(value)
+}
+
+/// Fails with the path of the first key that appears twice in one object of `text` (which must
+/// already be known to parse, possibly after [`quote_non_finite`]).
+fn reject_duplicate_keys(text: &str) -> Result<()> {
+    let found = RefCell::new(None);
+    let seed = NoDuplicates {
+        path: String::new(),
+        found: &found,
+    };
+    // Syntax errors are left to the real parse, which names the nearest field.
+    let _ = seed.deserialize(&mut serde_json::Deserializer::from_str(text));
+    match found.into_inner() {
+        Some(path) => Err(MdpError::invalid(
+            path,
+            "duplicate key (each field may appear once)",
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Walks a JSON document, recording the path of the first duplicated key.
+struct NoDuplicates<'a> {
+    path: String,
+    found: &'a RefCell<Option<String>>,
+}
+
+impl<'de> DeserializeSeed<'de> for NoDuplicates<'_> {
+    type Value = ();
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> std::result::Result<(), D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> Visitor<'de> for NoDuplicates<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("any JSON value")
+    }
+    fn visit_bool<E>(self, _: bool) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_i64<E>(self, _: i64) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_u64<E>(self, _: u64) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_f64<E>(self, _: f64) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_str<E>(self, _: &str) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_unit<E>(self) -> std::result::Result<(), E> {
+        Ok(())
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<(), A::Error> {
+        let mut i = 0usize;
+        loop {
+            let child = NoDuplicates {
+                path: format!("{}[{i}]", self.path),
+                found: self.found,
+            };
+            if seq.next_element_seed(child)?.is_none() {
+                return Ok(());
+            }
+            i += 1;
+        }
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<(), A::Error> {
+        let mut seen = HashSet::new();
+        while let Some(key) = map.next_key::<String>()? {
+            let path = join(&self.path, &excerpt(&key));
+            if !seen.insert(key) {
+                *self.found.borrow_mut() = Some(path);
+                return Err(serde::de::Error::custom("duplicate key"));
+            }
+            map.next_value_seed(NoDuplicates {
+                path,
+                found: self.found,
+            })?;
+        }
+        Ok(())
+    }
+}
 
 /// Parses `text` to a JSON object; `what` names the document in errors.
 pub(crate) fn parse_object(text: &str, what: &str) -> Result<Map<String, Value>> {
     let value = match serde_json::from_str::<Value>(text) {
-        Ok(v) => v,
-        Err(strict) => match serde_json::from_str::<Value>(&quote_non_finite(text)) {
-            // Only non-finite number tokens were wrong: the field readers will name them.
-            Ok(v) => v,
-            Err(_) => {
-                let near = last_key_before(text, strict.line(), strict.column())
-                    .map(|k| format!(" (near field `{k}`)"))
-                    .unwrap_or_default();
-                return Err(MdpError::Json(format!(
-                    "malformed {what} JSON{near}: {strict}"
-                )));
+        Ok(v) => {
+            reject_duplicate_keys(text)?;
+            v
+        }
+        Err(strict) => {
+            let quoted = quote_non_finite(text);
+            match serde_json::from_str::<Value>(&quoted) {
+                // Only non-finite number tokens were wrong: the field readers will name them.
+                Ok(v) => {
+                    reject_duplicate_keys(&quoted)?;
+                    v
+                }
+                Err(_) => {
+                    let near = last_key_before(text, strict.line(), strict.column())
+                        .map(|k| format!(" (near field `{k}`)"))
+                        .unwrap_or_default();
+                    return Err(MdpError::Json(format!(
+                        "malformed {what} JSON{near}: {strict}"
+                    )));
+                }
             }
-        },
+        }
     };
     match value {
         Value::Object(map) => Ok(map),
@@ -80,15 +214,22 @@ pub(crate) fn as_f64(v: &Value, field: &str) -> Result<f64> {
     }
 }
 
-/// Reads a non-negative integer that fits `u32`.
-pub(crate) fn as_u32(v: &Value, field: &str) -> Result<u32> {
+/// Reads a non-negative integer of at most `max`.
+pub(crate) fn as_u32(v: &Value, field: &str, max: u32) -> Result<u32> {
+    let too_large = |x: &dyn std::fmt::Display| {
+        MdpError::invalid(field, format!("{x} is too large (at most {max})"))
+    };
     if let Some(x) = v.as_u64() {
-        return u32::try_from(x).map_err(|_| {
-            MdpError::invalid(field, format!("{x} is too large (at most {})", u32::MAX))
-        });
+        return match u32::try_from(x) {
+            Ok(x) if x <= max => Ok(x),
+            _ => Err(too_large(&x)),
+        };
     }
     if let Some(x) = v.as_f64() {
-        if x.is_finite() && x.fract() == 0.0 && x >= 0.0 && x <= f64::from(u32::MAX) {
+        if x.is_finite() && x.fract() == 0.0 && x >= 0.0 {
+            if x > f64::from(max) {
+                return Err(too_large(&x));
+            }
             // 10.0 is accepted as 10; truncation cannot happen (checked above).
             #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
             return Ok(x as u32);
@@ -258,8 +399,58 @@ mod tests {
 
     #[test]
     fn u32_rejects_negative_and_fraction() {
-        assert!(as_u32(&serde_json::json!(-1), "n").is_err());
-        assert!(as_u32(&serde_json::json!(1.5), "n").is_err());
-        assert_eq!(as_u32(&serde_json::json!(10.0), "n").unwrap(), 10);
+        assert!(as_u32(&serde_json::json!(-1), "n", 100).is_err());
+        assert!(as_u32(&serde_json::json!(1.5), "n", 100).is_err());
+        assert_eq!(as_u32(&serde_json::json!(10.0), "n", 100).unwrap(), 10);
+        let err = as_u32(&serde_json::json!(101), "n", 100).unwrap_err().to_string();
+        assert!(err.contains("at most 100"), "{err}");
+        assert!(as_u32(&serde_json::json!(1e12), "n", 100).is_err());
+    }
+
+    #[test]
+    fn duplicate_keys_are_rejected_with_their_path() {
+        let err = parse_object(r#"{"n": 10, "n": 20}"#, "model").unwrap_err().to_string();
+        assert!(err.contains("`n`") && err.contains("duplicate"), "{err}");
+        let err = parse_object(r#"{"a": [{"x": NaN, "x": 1}]}"#, "model")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("a[0].x"), "{err}");
+        assert!(parse_object(r#"{"a": {"x": 1}, "b": {"x": 1}}"#, "model").is_ok());
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Outer {
+        inner: Inner,
+    }
+    #[derive(Debug, serde::Deserialize)]
+    #[allow(dead_code)]
+    struct Inner {
+        count: u32,
+    }
+
+    #[test]
+    fn serde_errors_name_the_field_path() {
+        let err = from_json::<Outer>(r#"{"inner": {"count": -1}}"#, "config")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("`inner.count`"), "{err}");
+        let err = from_json::<Outer>(r#"{"inner": {"count": 1}} x"#, "config")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("malformed config JSON"), "{err}");
+        let err = from_json::<Outer>(r#"{"inner": {"count": 1, "count": 2}}"#, "config")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("inner.count") && err.contains("duplicate"), "{err}");
+    }
+
+    #[test]
+    fn long_values_are_cut_in_messages() {
+        let long = "x".repeat(10_000);
+        let e = excerpt(&long);
+        assert!(e.len() < 120 && e.ends_with("(10000 bytes)"), "{e}");
+        assert_eq!(excerpt("BEPG"), "BEPG");
     }
 }

@@ -9,7 +9,8 @@
 
 pub mod error;
 pub mod estimate;
-mod json;
+pub mod io;
+pub mod json;
 pub mod model;
 pub mod montecarlo;
 pub mod pile;

@@ -13,6 +13,10 @@ pub const PMF_TOLERANCE: f64 = 1e-6;
 pub const MAX_N: u32 = 10_000_000;
 /// Largest accepted number of outcomes per pmf (q + 1).
 pub const MAX_OUTCOMES: usize = 1024;
+/// Largest accepted number of actions (the paper has 4; the solvers scan all per state).
+pub const MAX_ACTIONS: usize = 100_000;
+/// Longest accepted action name, bytes.
+pub const MAX_NAME_LEN: usize = 256;
 
 /// What happens when a lift would put more than n objects in the receiving bin.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -204,12 +208,14 @@ impl MogtMdp {
             map.get("n")
                 .ok_or_else(|| MdpError::invalid("n", "missing field"))?,
             "n",
+            MAX_N,
         )?;
         let actions_v = json::as_array(
             map.get("actions")
                 .ok_or_else(|| MdpError::invalid("actions", "missing field"))?,
             "actions",
         )?;
+        check_action_count(actions_v.len())?;
         let mut actions = Vec::with_capacity(actions_v.len());
         for (i, a) in actions_v.iter().enumerate() {
             actions.push(parse_action(a, &format!("actions[{i}]"))?);
@@ -222,7 +228,7 @@ impl MogtMdp {
                 other => {
                     return Err(MdpError::invalid(
                         "semantics",
-                        format!("`{other}` is not one of: return, terminal"),
+                        format!("`{}` is not one of: return, terminal", json::excerpt(other)),
                     ));
                 }
             },
@@ -236,7 +242,10 @@ impl MogtMdp {
                 other => {
                     return Err(MdpError::invalid(
                         "overshoot_reward",
-                        format!("`{other}` is not one of: penalty, state, state+penalty"),
+                        format!(
+                            "`{}` is not one of: penalty, state, state+penalty",
+                            json::excerpt(other)
+                        ),
                     ));
                 }
             },
@@ -452,6 +461,42 @@ fn parse_action(v: &serde_json::Value, path: &str) -> Result<GraspAction> {
     Ok(GraspAction { name, probs, cost })
 }
 
+/// Fails when a model has more than [`MAX_ACTIONS`] actions (checked before they are read).
+pub(crate) fn check_action_count(len: usize) -> Result<()> {
+    if len > MAX_ACTIONS {
+        return Err(MdpError::invalid(
+            "actions",
+            format!("{len} actions; at most {MAX_ACTIONS}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks action names: non-empty, at most [`MAX_NAME_LEN`] bytes, unique (hashed, so linear in
+/// the number of actions).
+pub(crate) fn validate_names<'a>(names: impl Iterator<Item = &'a str>) -> Result<()> {
+    let mut seen = std::collections::HashMap::new();
+    for (i, name) in names.enumerate() {
+        let field = || format!("actions[{i}].name");
+        if name.is_empty() {
+            return Err(MdpError::invalid(field(), "empty name"));
+        }
+        if name.len() > MAX_NAME_LEN {
+            return Err(MdpError::invalid(
+                field(),
+                format!("{} bytes long; at most {MAX_NAME_LEN}", name.len()),
+            ));
+        }
+        if let Some(j) = seen.insert(name, i) {
+            return Err(MdpError::invalid(
+                field(),
+                format!("duplicate name `{name}` (also actions[{j}])"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Checks one pmf: non-empty, finite, non-negative, summing to 1 within [`PMF_TOLERANCE`].
 pub(crate) fn validate_pmf(probs: &[f64], field: &str) -> Result<()> {
     if probs.is_empty() {
@@ -506,19 +551,9 @@ fn validate(spec: &MogtModelSpec) -> Result<()> {
             "at least one action is needed",
         ));
     }
+    check_action_count(spec.actions.len())?;
+    validate_names(spec.actions.iter().map(|a| a.name.as_str()))?;
     for (i, a) in spec.actions.iter().enumerate() {
-        if a.name.is_empty() {
-            return Err(MdpError::invalid(
-                format!("actions[{i}].name"),
-                "empty name",
-            ));
-        }
-        if let Some(j) = spec.actions[..i].iter().position(|b| b.name == a.name) {
-            return Err(MdpError::invalid(
-                format!("actions[{i}].name"),
-                format!("duplicate name `{}` (also actions[{j}])", a.name),
-            ));
-        }
         validate_pmf(&a.probs, &format!("actions[{i}].probs"))?;
         if !a.cost.is_finite() || a.cost < 0.0 {
             return Err(MdpError::invalid(

@@ -123,8 +123,8 @@ impl PileMdp {
             map.get(k)
                 .ok_or_else(|| MdpError::invalid(k, "missing field"))
         };
-        let n = json::as_u32(get("n")?, "n")?;
-        let source = json::as_u32(get("source")?, "source")?;
+        let n = json::as_u32(get("n")?, "n", crate::model::MAX_N)?;
+        let source = json::as_u32(get("source")?, "source", crate::model::MAX_N)?;
         let mut actions = Vec::new();
         for (i, a) in json::as_array(get("actions")?, "actions")?
             .iter()
@@ -161,6 +161,7 @@ impl PileMdp {
                             to.get("max_left")
                                 .ok_or_else(|| MdpError::invalid(g("max_left"), "missing field"))?,
                             &g("max_left"),
+                            u32::MAX,
                         )?,
                         probs: json::as_f64_vec(
                             to.get("probs")
@@ -230,14 +231,9 @@ impl PileMdp {
                 "at least one action is needed",
             ));
         }
+        crate::model::validate_names(spec.actions.iter().map(|a| a.name.as_str()))?;
         for (i, a) in spec.actions.iter().enumerate() {
             let p = format!("actions[{i}]");
-            if a.name.is_empty() || spec.actions[..i].iter().any(|b| b.name == a.name) {
-                return Err(MdpError::invalid(
-                    format!("{p}.name"),
-                    "empty or duplicate name",
-                ));
-            }
             validate_pmf(&a.probs, &format!("{p}.probs"))?;
             for (j, t) in a.by_source.iter().enumerate() {
                 validate_pmf(&t.probs, &format!("{p}.by_source[{j}].probs"))?;

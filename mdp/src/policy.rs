@@ -243,7 +243,8 @@ impl TablePolicy {
                 MdpError::invalid(
                     field,
                     format!(
-                        "`{s}` is not an action of the model (have: {})",
+                        "`{}` is not an action of the model (have: {})",
+                        json::excerpt(s),
                         actions
                             .iter()
                             .map(|a| a.name.as_str())
@@ -278,10 +279,7 @@ impl TablePolicy {
 
     /// Reads a policy file from disk.
     pub fn from_file(path: &Path, actions: &[GraspAction]) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| MdpError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = crate::io::read_input(path, "policy", crate::io::MAX_INPUT_BYTES)?;
         let name = path
             .file_name()
             .map_or_else(|| "file".to_string(), |f| f.to_string_lossy().into_owned());
@@ -367,7 +365,21 @@ pub fn make_policy(model: &MogtMdp, choice: &PolicyChoice) -> Result<Box<dyn Pol
         }
         PolicyChoice::Naive => Box::new(NaivePolicy::new(model.actions())?),
         PolicyChoice::Single => Box::new(SinglePolicy::new(model.actions())?),
-        PolicyChoice::File(p) => Box::new(TablePolicy::from_file(p, model.actions())?),
+        PolicyChoice::File(p) => {
+            let t = TablePolicy::from_file(p, model.actions())?;
+            let n = model.n() as usize;
+            // A longer table was made for another model; a shorter one fails in `act`.
+            if let Some(len) = t.as_linear().map(<[usize]>::len).filter(|&l| l > n) {
+                return Err(MdpError::invalid(
+                    "policy",
+                    format!(
+                        "{}: {len} entries but the model has n = {n} states to act in",
+                        p.display()
+                    ),
+                ));
+            }
+            Box::new(t)
+        }
     })
 }
 

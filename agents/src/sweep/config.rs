@@ -8,6 +8,11 @@ use crate::error::{Error, Result, format_err, invalid, io};
 use mogt_envs::grasp::{PreGraspGrid, SfrConfig};
 use mogt_envs::world::SceneConfig;
 
+/// The most pre-grasps a sweep's grid may have (the paper's has 9,000).
+pub const MAX_PREGRASPS: u64 = 1_000_000;
+/// The most trials one sweep (all shards together) may have: its work list is built in memory.
+pub const MAX_SWEEP_TRIALS: u64 = 10_000_000;
+
 /// Everything that determines a sweep's records.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -45,10 +50,39 @@ impl SweepConfig {
     /// # Errors
     /// The first invalid field.
     pub fn validate(&self) -> Result<()> {
+        // Sized before the grid is built: the grid and the work list scale with these counts.
+        let mut pregrasps = 1u64;
+        for (field, range) in [
+            ("grid.spread", &self.grid.spread),
+            ("grid.f12", &self.grid.f12),
+            ("grid.f3", &self.grid.f3),
+        ] {
+            pregrasps = pregrasps.saturating_mul(range.values(field)?.len() as u64);
+        }
+        if pregrasps > MAX_PREGRASPS {
+            return Err(invalid(
+                "grid",
+                format!("{pregrasps} pre-grasps; at most {MAX_PREGRASPS}"),
+            ));
+        }
         self.grid.build()?;
         self.sfr.validate()?;
+        self.scene
+            .validate()
+            .map_err(|e| invalid("scene", e.to_string()))?;
         if self.trials == 0 || self.trials > 1_000_000 {
             return Err(invalid("trials", "must be in 1..=1000000"));
+        }
+        let total = pregrasps * u64::from(self.trials);
+        if total > MAX_SWEEP_TRIALS {
+            return Err(invalid(
+                "trials",
+                format!(
+                    "{pregrasps} pre-grasps x {} trials = {total} trials; a sweep has at most \
+                     {MAX_SWEEP_TRIALS} (shard it, or use fewer trials)",
+                    self.trials
+                ),
+            ));
         }
         Ok(())
     }
@@ -131,6 +165,8 @@ pub struct SweepFiles {
     pub trials: std::path::PathBuf,
     /// `traces{suffix}.bin`.
     pub traces: std::path::PathBuf,
+    /// `traces{suffix}.crc`: a checksum per trace block (`integrity`).
+    pub sums: std::path::PathBuf,
 }
 
 impl SweepFiles {
@@ -142,20 +178,9 @@ impl SweepFiles {
             manifest: dir.join(format!("sweep{s}.json")),
             trials: dir.join(format!("trials{s}.csv")),
             traces: dir.join(format!("traces{s}.bin")),
+            sums: dir.join(format!("traces{s}.crc")),
         }
     }
-}
-
-/// Writes `text` to `path` through a temp file and a rename.
-///
-/// # Errors
-/// I/O errors naming the file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io(path))
 }
 
 impl SweepManifest {
@@ -182,7 +207,7 @@ impl SweepManifest {
     pub fn save(&self, path: &Path) -> Result<()> {
         let text =
             serde_json::to_string_pretty(self).map_err(|e| format_err(path, e.to_string()))?;
-        write_atomic(path, (text + "\n").as_bytes())
+        Ok(mogt_mdp::io::write_atomic(path, (text + "\n").as_bytes())?)
     }
 
     /// Fails with [`Error::ConfigMismatch`] unless `other` has the same config and shard.

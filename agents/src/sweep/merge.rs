@@ -3,10 +3,12 @@
 use std::path::{Path, PathBuf};
 
 use super::config::{Shard, SweepFiles, SweepManifest};
+use super::integrity::{CRC_MAGIC, block_crc, encode_sums, verify_sweep};
 use super::record::{HEADER, TrialRecord, read_csv};
 use super::runner::work_list;
 use super::trace::{HEADER_LEN, TraceScale, decode_block};
 use crate::error::{Result, format_err, invalid, io};
+use mogt_mdp::io::{DirLock, LOCK_FILE, check_output_dir, sync_dir, write_atomic};
 use mogt_envs::grasp::PreGraspSet;
 use mogt_envs::world::SensorFrame;
 
@@ -27,11 +29,13 @@ fn shard_manifests(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, SweepManifest)>> {
 }
 
 /// Merges complete shards found in `inputs` into a whole sweep in `out`: `trials.csv` in global
-/// order with trace offsets into the new `traces.bin`, and `sweep.json`. The result is
-/// byte-identical to an unsharded run of the same config.
+/// order with trace offsets into the new `traces.bin`, its checksums, and `sweep.json`. The
+/// result is byte-identical to an unsharded run of the same config. `out` must be empty or hold
+/// this same sweep; it is locked while the merge writes.
 ///
 /// # Errors
-/// Missing, duplicate, incomplete or mismatched shards.
+/// Missing, duplicate, incomplete, corrupt or mismatched shards; a non-empty `out` holding
+/// something else; `out` locked by another process.
 pub fn merge_shards(inputs: &[PathBuf], out: &Path) -> Result<usize> {
     let found = shard_manifests(inputs)?;
     let Some((_, first)) = found.first() else {
@@ -74,7 +78,9 @@ pub fn merge_shards(inputs: &[PathBuf], out: &Path) -> Result<usize> {
         };
         let files = SweepFiles::new(dir, shard);
         let recs = read_csv(&files.trials)?;
-        if recs.len() != work_list(&set, config.trials, shard).len() {
+        let work = work_list(&set, config.trials, shard);
+        verify_sweep(&recs, &work, &files)?;
+        if recs.len() != work.len() {
             return Err(format_err(
                 &files.trials,
                 "shard is incomplete; rerun it to finish",
@@ -103,10 +109,17 @@ pub fn merge_shards(inputs: &[PathBuf], out: &Path) -> Result<usize> {
     }
     let t = u64::from(config.trials);
     rows.sort_by_key(|(r, _)| u64::from(r.pregrasp_id) * t + u64::from(r.trial));
-    std::fs::create_dir_all(out).map_err(io(out))?;
+    let merged = SweepManifest {
+        shard: Shard::WHOLE,
+        ..first.clone()
+    };
+    check_output_dir(out)?;
+    let _lock = DirLock::acquire(out)?;
     let files = SweepFiles::new(out, Shard::WHOLE);
+    refuse_other_contents(out, &files, &merged)?;
     let mut csv = format!("{HEADER}\n");
     let mut bin = scale.map_or_else(Vec::new, |h| h.to_vec());
+    let mut sums = CRC_MAGIC.to_vec();
     for (r, block) in &rows {
         let r = TrialRecord {
             trace_offset: bin.len() as u64,
@@ -114,15 +127,41 @@ pub fn merge_shards(inputs: &[PathBuf], out: &Path) -> Result<usize> {
         };
         r.write_csv(&mut csv);
         bin.extend_from_slice(block);
+        sums.extend(encode_sums(&[block_crc(block)]));
     }
-    super::config::write_atomic(&files.traces, &bin)?;
-    super::config::write_atomic(&files.trials, csv.as_bytes())?;
-    SweepManifest {
-        shard: Shard::WHOLE,
-        ..first.clone()
+    // The manifest goes first and last: without it a half-merged directory is refused by
+    // resume and select instead of being taken for a finished sweep.
+    if files.manifest.exists() {
+        std::fs::remove_file(&files.manifest).map_err(io(&files.manifest))?;
+        sync_dir(out)?;
     }
-    .save(&files.manifest)?;
+    write_atomic(&files.traces, &bin)?;
+    write_atomic(&files.sums, &sums)?;
+    write_atomic(&files.trials, csv.as_bytes())?;
+    merged.save(&files.manifest)?;
     Ok(rows.len())
+}
+
+/// Fails unless `out` is empty (but for a lock file) or holds the same whole sweep as `merged`.
+fn refuse_other_contents(out: &Path, files: &SweepFiles, merged: &SweepManifest) -> Result<()> {
+    if files.manifest.exists() {
+        return SweepManifest::load(&files.manifest)?.ensure_same(merged, &files.manifest);
+    }
+    for e in std::fs::read_dir(out).map_err(io(out))? {
+        let name = e.map_err(io(out))?.file_name();
+        if name != LOCK_FILE {
+            return Err(invalid(
+                "out",
+                format!(
+                    "{} is not empty and holds no sweep.json of this sweep (found {}); merge \
+                     into an empty directory",
+                    out.display(),
+                    name.to_string_lossy()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A loaded sweep: manifest, pre-grasp set and records.
@@ -139,10 +178,12 @@ pub struct SweepData {
 }
 
 impl SweepData {
-    /// Loads the whole (or merged) sweep in `dir`.
+    /// Loads the whole (or merged) sweep in `dir`, checking its rows, trace offsets and lengths
+    /// and trace checksums as a resume would.
     ///
     /// # Errors
-    /// Missing files, format errors, records outside the grid.
+    /// Missing files, format errors, records outside the grid, duplicated or misplaced rows,
+    /// missing or corrupt traces.
     pub fn load(dir: &Path) -> Result<Self> {
         let files = SweepFiles::new(dir, Shard::WHOLE);
         let manifest = SweepManifest::load(&files.manifest)?;
@@ -154,6 +195,9 @@ impl SweepData {
                 format!("pre-grasp id {} outside the grid", r.pregrasp_id),
             ));
         }
+        // The checks resume makes: rows in order, no duplicates, traces present and intact.
+        let work = work_list(&set, manifest.config.trials, Shard::WHOLE);
+        verify_sweep(&records, &work, &files)?;
         Ok(Self {
             dir: dir.to_path_buf(),
             manifest,

@@ -2,6 +2,7 @@
 //! reproducible, resumable and shardable, with CSV records, binary traces and the config beside.
 
 pub mod config;
+pub mod integrity;
 pub mod merge;
 pub mod record;
 pub mod runner;

@@ -6,10 +6,11 @@
 //! that ran it. Results of a chunk are collected in order before they are written, so the files
 //! are byte-identical for any thread count, chunk size or interruption pattern.
 //!
-//! Crash safety: a chunk's trace blocks are appended and flushed before its CSV rows, and a CSV
-//! row is the commit record. On start the complete CSV rows are read back and checked against the
-//! shard's work list, a partial last row is cut, and the traces file is cut to the end of the
-//! last committed block; the run continues with the next trial.
+//! Crash safety: a chunk's trace blocks and then their checksums are appended and synced before
+//! its CSV rows, and a CSV row is the commit record. On start the complete CSV rows are read back
+//! and checked against the shard's work list and the trace checksums, a partial last row is cut,
+//! and the traces file is cut to the end of the last committed block; the run continues with the
+//! next trial. One process writes a directory at a time ([`DirLock`]).
 
 use std::io::Write as _;
 use std::path::Path;
@@ -19,9 +20,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use super::config::{FORMAT_VERSION, Shard, SweepConfig, SweepFiles, SweepManifest};
+use super::integrity::{
+    CRC_HEADER_LEN, CRC_MAGIC, block_crc, check_rows, encode_sums, read_sums, trace_crcs,
+    verify_sums,
+};
 use super::record::{HEADER, TrialRecord, parse_csv};
-use super::trace::{HEADER_LEN, TraceEncoder, TraceScale};
-use crate::error::{Result, format_err, io};
+use super::trace::{TraceEncoder, TraceScale};
+use crate::error::{Result, format_err, invalid, io};
+use mogt_mdp::io::{DirLock, check_output_dir, write_atomic};
 use mogt_envs::grasp::{PreGrasp, PreGraspSet, SfrTrial, TrialSeeds};
 use mogt_envs::world::SensorFrame;
 
@@ -98,6 +104,8 @@ pub struct RunOptions<'a> {
     pub max_new_trials: Option<usize>,
     /// Called after every chunk with (trials done, trials in the shard).
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Continue a directory that holds data but no manifest, as this configuration.
+    pub force: bool,
 }
 
 impl Default for RunOptions<'_> {
@@ -107,6 +115,7 @@ impl Default for RunOptions<'_> {
             stop: None,
             max_new_trials: None,
             progress: None,
+            force: false,
         }
     }
 }
@@ -130,6 +139,25 @@ impl RunSummary {
     }
 }
 
+/// Fails when `files` hold trial data but no manifest: their configuration is unknown, and
+/// adopting them under this run's would mislabel them.
+fn refuse_orphan_data(files: &SweepFiles) -> Result<()> {
+    for p in [&files.trials, &files.traces, &files.sums] {
+        if std::fs::metadata(p).is_ok_and(|m| m.len() > 0) {
+            return Err(invalid(
+                "out",
+                format!(
+                    "{} holds sweep data but no {}, so its configuration is unknown; use another \
+                     directory, or --force to continue it as this configuration",
+                    p.display(),
+                    files.manifest.display()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The (pre-grasp index, trial) pairs of `shard`, in global-index order.
 #[must_use]
 pub fn work_list(set: &PreGraspSet, trials: u32, shard: Shard) -> Vec<(u32, u32)> {
@@ -140,57 +168,26 @@ pub fn work_list(set: &PreGraspSet, trials: u32, shard: Shard) -> Vec<(u32, u32)
         .collect()
 }
 
-/// Reads what a previous run left, checks it against the work list and cuts any partial tail.
-/// Returns the number of committed trials and the end of the committed traces.
+/// Reads what a previous run left, checks it against the work list, the traces and their
+/// checksums, and cuts any partial tail. Returns the number of committed trials and the end of
+/// the committed traces.
 fn recover(files: &SweepFiles, work: &[(u32, u32)], scale: TraceScale) -> Result<(usize, u64)> {
     let (records, complete) = match std::fs::read_to_string(&files.trials) {
         Ok(text) => parse_csv(&text, &files.trials)?,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => (Vec::new(), 0),
         Err(e) => return Err(io(&files.trials)(e)),
     };
-    if records.len() > work.len() {
-        return Err(format_err(
-            &files.trials,
-            "more rows than the shard has trials",
-        ));
-    }
-    let mut end = HEADER_LEN;
-    for (k, r) in records.iter().enumerate() {
-        if (r.pregrasp_id, r.trial) != work[k] {
-            return Err(format_err(
-                &files.trials,
-                format!("row {} is not trial {:?} of this shard", k + 2, work[k]),
-            ));
-        }
-        if r.trace_offset != end {
-            return Err(format_err(
-                &files.trials,
-                format!("row {}: trace offset {} != {end}", k + 2, r.trace_offset),
-            ));
-        }
-        end += u64::from(r.trace_len);
-    }
+    let end = check_rows(&records, work, &files.trials)?;
     // Cut a partial CSV line (or write the header into a new/empty file).
     if complete == 0 {
-        std::fs::write(&files.trials, format!("{HEADER}\n")).map_err(io(&files.trials))?;
+        write_atomic(&files.trials, format!("{HEADER}\n").as_bytes())?;
     } else {
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(&files.trials)
-            .map_err(io(&files.trials))?;
-        f.set_len(complete as u64).map_err(io(&files.trials))?;
+        cut(&files.trials, complete as u64)?;
     }
     // Traces: keep the header and the committed blocks.
     let have = std::fs::metadata(&files.traces).map_or(0, |m| m.len());
-    if have < end {
-        if have == 0 && records.is_empty() {
-            std::fs::write(&files.traces, scale.header()).map_err(io(&files.traces))?;
-        } else {
-            return Err(format_err(
-                &files.traces,
-                format!("{have} bytes, the records need {end}"),
-            ));
-        }
+    if have == 0 && records.is_empty() {
+        write_atomic(&files.traces, &scale.header())?;
     } else {
         let mut h = [0u8; 16];
         let mut f = std::fs::File::open(&files.traces).map_err(io(&files.traces))?;
@@ -201,13 +198,46 @@ fn recover(files: &SweepFiles, work: &[(u32, u32)], scale: TraceScale) -> Result
                 "trace scales differ from this run's",
             ));
         }
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(&files.traces)
-            .map_err(io(&files.traces))?;
-        f.set_len(end).map_err(io(&files.traces))?;
     }
+    let crcs = trace_crcs(&files.traces, &records, end)?;
+    match read_sums(&files.sums)? {
+        Some(sums) => {
+            verify_sums(&crcs, &sums, &files.sums)?;
+            cut(&files.sums, CRC_HEADER_LEN + 4 * records.len() as u64)?;
+        }
+        // New, or written before checksums existed: checksum the blocks that are there.
+        None => {
+            let mut bytes = CRC_MAGIC.to_vec();
+            bytes.extend(encode_sums(&crcs));
+            write_atomic(&files.sums, &bytes)?;
+        }
+    }
+    cut(&files.traces, end)?;
     Ok((records.len(), end))
+}
+
+/// Truncates `path` to `len` bytes and syncs it.
+fn cut(path: &Path, len: u64) -> Result<()> {
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io(path))?;
+    f.set_len(len).and_then(|()| f.sync_all()).map_err(io(path))
+}
+
+/// Appends `bytes` to `file` and syncs the data, so what follows it on disk is written after.
+fn append_synced(file: &mut std::fs::File, bytes: &[u8], path: &Path) -> Result<()> {
+    file.write_all(bytes)
+        .and_then(|()| file.sync_data())
+        .map_err(io(path))
+}
+
+/// Opens `path` for appending.
+fn open_append(path: &Path) -> Result<std::fs::File> {
+    std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(io(path))
 }
 
 /// Runs (or resumes) shard `shard` of the sweep `config` into `dir`.
@@ -224,8 +254,14 @@ pub fn run_sweep<R: TrialRunner>(
     opts: &RunOptions<'_>,
 ) -> Result<RunSummary> {
     config.validate()?;
+    if opts.chunk == 0 {
+        return Err(invalid("chunk", "must be at least 1"));
+    }
     let set = config.grid.build()?;
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    // Everything is validated (the scene by building a world) before anything is written.
+    let first = runner.worker()?;
+    check_output_dir(dir)?;
+    let _lock = DirLock::acquire(dir)?;
     let files = SweepFiles::new(dir, shard);
     let manifest = SweepManifest {
         format: FORMAT_VERSION,
@@ -235,27 +271,25 @@ pub fn run_sweep<R: TrialRunner>(
     if files.manifest.exists() {
         SweepManifest::load(&files.manifest)?.ensure_same(&manifest, &files.manifest)?;
     } else {
+        if !opts.force {
+            refuse_orphan_data(&files)?;
+        }
         manifest.save(&files.manifest)?;
     }
     let work = work_list(&set, config.trials, shard);
     let scale = runner.trace_scale();
     let (resumed, mut end) = recover(&files, &work, scale)?;
-    let mut csv = std::fs::OpenOptions::new()
-        .append(true)
-        .open(&files.trials)
-        .map_err(io(&files.trials))?;
-    let mut bin = std::fs::OpenOptions::new()
-        .append(true)
-        .open(&files.traces)
-        .map_err(io(&files.traces))?;
+    let mut csv = open_append(&files.trials)?;
+    let mut bin = open_append(&files.traces)?;
+    let mut sums = open_append(&files.sums)?;
     let pool = Pool {
-        free: Mutex::new(Vec::new()),
+        free: Mutex::new(vec![first]),
     };
     let mut done = resumed;
     let limit = opts
         .max_new_trials
         .map_or(work.len(), |m| (resumed + m).min(work.len()));
-    let chunk = opts.chunk.max(1);
+    let chunk = opts.chunk;
     if let Some(p) = opts.progress {
         p(done, work.len());
     }
@@ -288,19 +322,19 @@ pub fn run_sweep<R: TrialRunner>(
             .collect();
         let mut rows = String::new();
         let mut blocks = Vec::new();
+        let mut crcs = Vec::with_capacity(items.len());
         for (&(pid, trial), r) in items.iter().zip(results) {
             let (t, block) = r?;
             let p = set.items()[pid as usize];
             TrialRecord::new(&p, trial, &t, end, block.len() as u32).write_csv(&mut rows);
             end += block.len() as u64;
+            crcs.push(block_crc(&block));
             blocks.extend_from_slice(&block);
         }
-        bin.write_all(&blocks)
-            .and_then(|()| bin.flush())
-            .map_err(io(&files.traces))?;
-        csv.write_all(rows.as_bytes())
-            .and_then(|()| csv.flush())
-            .map_err(io(&files.trials))?;
+        // Commit order: blocks, their checksums, then the rows that point at them, each synced.
+        append_synced(&mut bin, &blocks, &files.traces)?;
+        append_synced(&mut sums, &encode_sums(&crcs), &files.sums)?;
+        append_synced(&mut csv, rows.as_bytes(), &files.trials)?;
         done += items.len();
         if let Some(p) = opts.progress {
             p(done, work.len());
