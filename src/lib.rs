@@ -6,4 +6,5 @@ pub use mogt_envs as envs;
 pub use mogt_mdp as mdp;
 
 pub mod cli;
+pub mod output;
 pub mod report;

@@ -97,6 +97,22 @@ impl SelectConfig {
         }
         Ok(())
     }
+
+    /// [`Self::validate`], and every target at most the pile's `objects` (a larger one could
+    /// never be lifted: its CPPG would be chosen on P = 0).
+    ///
+    /// # Errors
+    /// The first invalid field.
+    pub fn validate_for_pile(&self, objects: usize) -> Result<()> {
+        self.validate()?;
+        if let Some(t) = self.targets.iter().find(|&&t| t as usize > objects) {
+            return Err(invalid(
+                "select.targets",
+                format!("target {t} is more than the {objects} objects in the pile"),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// One re-evaluated candidate pre-grasp.
@@ -473,7 +489,7 @@ pub fn select<R: TrialRunner>(
     runner: &R,
     cfg: &SelectConfig,
 ) -> Result<(GraspTypes, SelectionReport)> {
-    cfg.validate()?;
+    cfg.validate_for_pile(data.manifest.config.scene.pile.count)?;
     let pairs: Vec<(u32, u32)> = data
         .records
         .iter()

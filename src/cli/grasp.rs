@@ -73,6 +73,9 @@ pub struct GraspReport {
     pub mean_lifted: f64,
 }
 
+/// Most trials one `mogt grasp` runs (each is a physics simulation of about a second).
+pub const MAX_TRIALS: u64 = 1_000_000;
+
 fn check_deg(name: &str, v: f32, max: f32) -> anyhow::Result<()> {
     if !(v.is_finite() && (0.0..=max).contains(&v)) {
         anyhow::bail!("--{name} must be a number of degrees in [0, {max}], got {v}");
@@ -85,8 +88,11 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
     check_deg("spread", args.spread, 180.0)?;
     check_deg("f12", args.f12, 140.0)?;
     check_deg("f3", args.f3, 140.0)?;
-    if args.trials == 0 {
-        anyhow::bail!("--trials must be at least 1");
+    if args.trials == 0 || args.trials > MAX_TRIALS {
+        anyhow::bail!("--trials must be in 1..={MAX_TRIALS}, got {}", args.trials);
+    }
+    if let Some(path) = &args.render {
+        crate::output::check_png_output(path)?;
     }
     let domain: Domain = args
         .domain
@@ -111,9 +117,8 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
         });
     }
     if let Some(path) = &args.render {
-        world
-            .write_png(path, 640, 480)
-            .with_context(|| format!("writing {}", path.display()))?;
+        let png = crate::output::png_bytes(&world.render_rgb(640, 480)?, 640, 480)?;
+        mogt_mdp::io::write_atomic(path, &png)?;
     }
     let max = results.iter().map(|r| r.lifted).max().unwrap_or(0);
     let mut histogram = vec![0u64; max + 1];

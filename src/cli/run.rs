@@ -99,11 +99,7 @@ impl RunConfig {
     pub fn load(path: Option<&Path>) -> anyhow::Result<Self> {
         match path {
             None => Self::from_json_str(DEFAULT_CONFIG).context("embedded examples/run.json"),
-            Some(p) => {
-                let text = std::fs::read_to_string(p)
-                    .with_context(|| format!("reading {}", p.display()))?;
-                Self::from_json_str(&text).with_context(|| p.display().to_string())
-            }
+            Some(p) => crate::output::read_json_config(p, "run config"),
         }
     }
 }
@@ -205,6 +201,8 @@ pub fn chart(report: &MdpRunReport, n: u32) -> BarChart {
 /// Runs `mogt run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let mut config = RunConfig::load(args.config.as_deref())?;
+    crate::output::check_run_outputs(&args.out)?;
+    let _lock = mogt_mdp::io::DirLock::acquire(&args.out)?;
     if let Some(stage) = config.grasps.clone() {
         let actions = super::select::run_grasp_stage(&stage, &args.out, config.mdp.model.n)?;
         if stage.use_for_mdp {

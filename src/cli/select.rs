@@ -75,6 +75,10 @@ pub fn run_grasp_stage(
     n: u32,
 ) -> anyhow::Result<Vec<mogt_mdp::GraspAction>> {
     let sweep_dir = out.join("sweep");
+    // Validated before the sweep runs, so a bad selection config costs no trials.
+    stage.sweep.validate()?;
+    stage.select.validate_for_pile(stage.sweep.scene.pile.count)?;
+    crate::output::check_select_outputs(&out.join("grasps").join("grasps.json"))?;
     let runner = WorldRunner::of(&stage.sweep);
     let bar = indicatif::ProgressBar::new(0);
     let progress = |done: usize, total: usize| {
@@ -128,7 +132,7 @@ fn write_outputs(
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    types.save(out)?;
+    write_atomic(out, (serde_json::to_string_pretty(types)? + "\n").as_bytes())?;
     write_atomic(
         &dir.join("selection.json"),
         serde_json::to_string_pretty(report)?.as_bytes(),
@@ -225,15 +229,14 @@ pub fn run(args: &SelectArgs) -> anyhow::Result<()> {
         );
     }
     let mut cfg: SelectConfig = match &args.config {
-        Some(p) => serde_json::from_str(
-            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
-        )
-        .with_context(|| format!("parsing {}", p.display()))?,
+        Some(p) => crate::output::read_json_config(p, "select config")?,
         None => SelectConfig::default(),
     };
     if let Some(t) = args.eval_trials {
         cfg.eval_trials = t;
     }
+    cfg.validate_for_pile(data.manifest.config.scene.pile.count)?;
+    crate::output::check_select_outputs(&args.out)?;
     let runner = WorldRunner::of(&data.manifest.config);
     let go = || select(&data, &runner, &cfg);
     let (types, report) = match args.threads {

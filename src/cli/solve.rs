@@ -24,7 +24,11 @@ pub fn parse_solver(s: &str) -> Result<SolverKind, String> {
 
 /// Reads a model file.
 pub fn read_model_text(path: &std::path::Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("reading model {}", path.display()))
+    Ok(mogt_mdp::io::read_input(
+        path,
+        "model",
+        mogt_mdp::io::MAX_INPUT_BYTES,
+    )?)
 }
 
 /// Whether MODEL.json text is the pile-aware form (has a top-level `source`).
@@ -39,6 +43,9 @@ pub fn is_pile_model(text: &str) -> bool {
 /// Runs `mogt solve`.
 pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let text = read_model_text(&args.model)?;
+    if let Some(path) = &args.out {
+        mogt_mdp::io::check_output(path)?;
+    }
     let opts = SolveOptions::default();
     let json = if is_pile_model(&text) {
         let model = PileMdp::from_json_str(&text)

@@ -59,6 +59,10 @@ pub struct SweepArgs {
     /// Stop after this many new trials (the run is resumable).
     #[arg(long)]
     pub max_trials: Option<usize>,
+    /// Continue an --out directory that holds trial data but no sweep.json, taking the data
+    /// as this configuration's (it is still checked against the work list and checksums).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Subcommands of `mogt sweep`.
@@ -93,11 +97,7 @@ pub fn cpu_seconds() -> Option<f64> {
 /// An unreadable or invalid `--config` file.
 pub fn config_of(args: &SweepArgs) -> anyhow::Result<SweepConfig> {
     let mut c = match &args.config {
-        Some(p) => {
-            let text =
-                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-            serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?
-        }
+        Some(p) => crate::output::read_json_config(p, "sweep config")?,
         None => SweepConfig {
             grid: match args.grid {
                 GridName::Paper => PreGraspGrid::paper(),
@@ -157,6 +157,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         chunk: args.chunk,
         max_new_trials: args.max_trials,
         progress: Some(&progress),
+        force: args.force,
         ..RunOptions::default()
     };
     let start = Instant::now();

@@ -4,6 +4,12 @@
 mod font;
 pub mod plot;
 
-/// The one atomic, durable output writer (refuses symlinks and special files).
-pub use mogt_mdp::io::write_atomic;
+/// Writes an output file with the one atomic, durable writer, [`mogt_mdp::io::write_atomic`]
+/// (refuses symlinks and special files).
+///
+/// # Errors
+/// The writer's error, naming the path.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
+    Ok(mogt_mdp::io::write_atomic(path, bytes)?)
+}
 

@@ -1,0 +1,123 @@
+//! Inputs and outputs of the commands, checked before any work runs (docs/reliability.md):
+//! config files are read bounded and parsed with field paths, and every output path is checked
+//! writable (and not a symlink or special file) before the first trial, so a bad `--out` or
+//! `--render` fails at once instead of after the work.
+
+use std::path::Path;
+
+use anyhow::Context as _;
+use mogt_mdp::io::{MAX_INPUT_BYTES, check_output, check_output_dir, read_input};
+use serde::de::DeserializeOwned;
+
+/// Reads a JSON config file of type `T`; errors name the file and the field path.
+///
+/// # Errors
+/// An unreadable, too large or invalid file.
+pub fn read_json_config<T: DeserializeOwned>(path: &Path, what: &str) -> anyhow::Result<T> {
+    let text = read_input(path, what, MAX_INPUT_BYTES)?;
+    mogt_mdp::json::from_json(&text, what).with_context(|| format!("parsing {}", path.display()))
+}
+
+/// Checks a `--render` path: a `.png` name (the only format written) that can be written.
+///
+/// # Errors
+/// Another extension, or an unwritable path.
+pub fn check_png_output(path: &Path) -> anyhow::Result<()> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if !ext.eq_ignore_ascii_case("png") {
+        anyhow::bail!(
+            "{}: only PNG images are written; give a file name ending in .png",
+            path.display()
+        );
+    }
+    Ok(check_output(path)?)
+}
+
+/// The files `mogt select --out FILE` writes beside `FILE`.
+pub const SELECT_SIBLINGS: [&str; 3] = ["selection.json", "model.json", "table1.md"];
+
+/// Checks every output of `mogt select --out FILE`: FILE, its siblings and `plots/`.
+///
+/// # Errors
+/// The first unwritable or special path.
+pub fn check_select_outputs(out: &Path) -> anyhow::Result<()> {
+    check_output(out)?;
+    let dir = out
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    for name in SELECT_SIBLINGS {
+        check_output(&dir.join(name))?;
+    }
+    Ok(check_output_dir(&dir.join("plots"))?)
+}
+
+/// The files `mogt run --out DIR` writes in `DIR`.
+pub const RUN_OUTPUTS: [&str; 4] = [
+    "report.json",
+    "config.json",
+    "policies.svg",
+    "policies.png",
+];
+
+/// Checks every output of `mogt run --out DIR`.
+///
+/// # Errors
+/// The first unwritable or special path.
+pub fn check_run_outputs(dir: &Path) -> anyhow::Result<()> {
+    check_output_dir(dir)?;
+    for name in RUN_OUTPUTS {
+        check_output(&dir.join(name))?;
+    }
+    Ok(())
+}
+
+/// PNG bytes of an 8-bit RGB image.
+///
+/// # Errors
+/// `rgb` is not `width * height * 3` bytes, or encoding failed.
+pub fn png_bytes(rgb: &[u8], width: u32, height: u32) -> anyhow::Result<Vec<u8>> {
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, width, height);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().context("PNG header")?;
+    w.write_image_data(rgb).context("PNG data")?;
+    w.finish().context("PNG end")?;
+    Ok(out)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn render_paths_must_be_png() {
+        let dir = tempfile::tempdir().unwrap();
+        let err = check_png_output(&dir.path().join("x.jpg")).unwrap_err().to_string();
+        assert!(err.contains(".png"), "{err}");
+        assert!(check_png_output(&dir.path().join("x.PNG")).is_ok());
+    }
+
+    #[test]
+    fn png_bytes_decode_back() {
+        let bytes = png_bytes(&[1, 2, 3, 4, 5, 6], 2, 1).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"));
+        assert!(png_bytes(&[1, 2], 2, 1).is_err());
+    }
+
+    #[test]
+    fn config_errors_name_the_field_path() {
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct C {
+            a: u32,
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("c.json");
+        std::fs::write(&p, r#"{"a": "x"}"#).unwrap();
+        let err = format!("{:#}", read_json_config::<C>(&p, "config").unwrap_err());
+        assert!(err.contains("`a`") && err.contains("c.json"), "{err}");
+    }
+}
