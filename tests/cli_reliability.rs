@@ -30,16 +30,16 @@ fn fails(o: &Output) -> String {
 fn specials(dir: &Path) -> Vec<(PathBuf, &'static str)> {
     let target = dir.join("target.txt");
     std::fs::write(&target, "keep").expect("write");
-    let link = dir.join("link.json");
+    let link = dir.join("link.png");
     std::os::unix::fs::symlink(&target, &link).expect("symlink");
     let mut out = vec![(link, "symlink")];
-    let fifo = dir.join("fifo");
+    let fifo = dir.join("fifo.png");
     if Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success()) {
         out.push((fifo, "fifo"));
     } else {
         println!("skipping the FIFO case: mkfifo failed");
     }
-    let dev = dir.join("null");
+    let dev = dir.join("null.png");
     // 1:3 is /dev/null's device number: harmless if it were written through.
     if Command::new("mknod")
         .args([s(&dev), "c", "1", "3"])
@@ -69,9 +69,10 @@ fn kind(p: &Path) -> &'static str {
 #[test]
 fn outputs_never_replace_symlinks_fifos_or_devices() {
     let tmp = tempfile::tempdir().expect("tempdir");
+    let model = paper();
     for (p, what) in specials(tmp.path()) {
         let runs = [
-            vec!["solve", s(&paper()), "--out", s(&p)],
+            vec!["solve", s(&model), "--out", s(&p)],
             vec!["grasp", "--trials", "1", "--objects", "3", "--render", s(&p)],
         ];
         for args in runs {

@@ -59,11 +59,12 @@ fn two_concurrent_sweeps_leave_the_files_of_one_uninterrupted_run() {
             .spawn()
             .expect("spawn")
     };
-    let first = spawn();
+    let mut first = spawn();
     // Start the second once the first holds the lock (its pid is in the lock file).
     let pid = first.id().to_string();
     while std::fs::read_to_string(d.join(".mogt.lock")).map_or(true, |t| t.trim() != pid) {
-        std::thread::yield_now();
+        assert!(first.try_wait().expect("wait").is_none(), "first sweep ended early");
+        std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let second = spawn().wait_with_output().expect("second");
     let first = first.wait_with_output().expect("first");
