@@ -53,12 +53,7 @@ pub fn check_select_outputs(out: &Path) -> anyhow::Result<()> {
 }
 
 /// The files `mogt run --out DIR` writes in `DIR`.
-pub const RUN_OUTPUTS: [&str; 4] = [
-    "report.json",
-    "config.json",
-    "policies.svg",
-    "policies.png",
-];
+pub const RUN_OUTPUTS: [&str; 4] = ["report.json", "config.json", "policies.svg", "policies.png"];
 
 /// Checks every output of `mogt run --out DIR`.
 ///
@@ -95,7 +90,9 @@ mod tests {
     #[test]
     fn render_paths_must_be_png() {
         let dir = tempfile::tempdir().unwrap();
-        let err = check_png_output(&dir.path().join("x.jpg")).unwrap_err().to_string();
+        let err = check_png_output(&dir.path().join("x.jpg"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains(".png"), "{err}");
         assert!(check_png_output(&dir.path().join("x.PNG")).is_ok());
     }

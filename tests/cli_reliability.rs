@@ -34,7 +34,11 @@ fn specials(dir: &Path) -> Vec<(PathBuf, &'static str)> {
     std::os::unix::fs::symlink(&target, &link).expect("symlink");
     let mut out = vec![(link, "symlink")];
     let fifo = dir.join("fifo.png");
-    if Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success()) {
+    if Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
         out.push((fifo, "fifo"));
     } else {
         println!("skipping the FIFO case: mkfifo failed");
@@ -54,7 +58,9 @@ fn specials(dir: &Path) -> Vec<(PathBuf, &'static str)> {
 }
 
 fn kind(p: &Path) -> &'static str {
-    let t = std::fs::symlink_metadata(p).expect("still there").file_type();
+    let t = std::fs::symlink_metadata(p)
+        .expect("still there")
+        .file_type();
     if t.is_symlink() {
         "symlink"
     } else if t.is_fifo() {
@@ -73,7 +79,15 @@ fn outputs_never_replace_symlinks_fifos_or_devices() {
     for (p, what) in specials(tmp.path()) {
         let runs = [
             vec!["solve", s(&model), "--out", s(&p)],
-            vec!["grasp", "--trials", "1", "--objects", "3", "--render", s(&p)],
+            vec![
+                "grasp",
+                "--trials",
+                "1",
+                "--objects",
+                "3",
+                "--render",
+                s(&p),
+            ],
         ];
         for args in runs {
             let err = fails(&mogt(&args));
@@ -88,8 +102,16 @@ fn outputs_never_replace_symlinks_fifos_or_devices() {
     // A regular file is replaced as before.
     let out = tmp.path().join("sol.json");
     std::fs::write(&out, "old").expect("write");
-    assert!(mogt(&["solve", s(&paper()), "--out", s(&out)]).status.success());
-    assert!(std::fs::read_to_string(&out).expect("read").contains("\"policy\""));
+    assert!(
+        mogt(&["solve", s(&paper()), "--out", s(&out)])
+            .status
+            .success()
+    );
+    assert!(
+        std::fs::read_to_string(&out)
+            .expect("read")
+            .contains("\"policy\"")
+    );
 }
 
 #[test]
@@ -116,7 +138,10 @@ fn duplicate_keys_and_oversized_models_are_rejected_naming_the_limit() {
     assert!(err.contains("`n`") && err.contains("duplicate"), "{err}");
     let p = model_file(tmp.path(), &format!(r#"{{"n": 5000000000, {acts}}}"#));
     let err = fails(&mogt(&["solve", s(&p)]));
-    assert!(err.contains("at most 10000000") && !err.contains("4294967295"), "{err}");
+    assert!(
+        err.contains("at most 10000000") && !err.contains("4294967295"),
+        "{err}"
+    );
     let long = "x".repeat(100_000);
     let p = model_file(
         tmp.path(),
@@ -147,7 +172,10 @@ fn many_actions_with_a_duplicate_at_the_end_are_checked_quickly() {
         &format!(r#"{{"n": 3, "actions": [{}]}}"#, many.join(",")),
     );
     let err = fails(&mogt(&["solve", s(&p)]));
-    assert!(err.contains("actions[90000].name") && err.contains("actions[0]"), "{err}");
+    assert!(
+        err.contains("actions[90000].name") && err.contains("actions[0]"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -172,7 +200,11 @@ fn a_policy_file_longer_than_n_is_rejected() {
     let err = fails(&mogt(&["evaluate", s(&p), "--policy", s(&pol)]));
     assert!(err.contains("3 entries") && err.contains("n = 2"), "{err}");
     std::fs::write(&pol, r#"{"policy": ["A", "A"]}"#).expect("write");
-    assert!(mogt(&["evaluate", s(&p), "--policy", s(&pol)]).status.success());
+    assert!(
+        mogt(&["evaluate", s(&p), "--policy", s(&pol)])
+            .status
+            .success()
+    );
 }
 
 #[test]
@@ -183,7 +215,10 @@ fn run_validates_the_grasp_stage_and_outputs_before_the_sweep() {
     std::fs::write(&cfg, r#"{"grasps": {"select": {"eval_trials": 0}}}"#).expect("write");
     let err = fails(&mogt(&["run", "--config", s(&cfg), "--out", s(&out)]));
     assert!(err.contains("eval_trials"), "{err}");
-    assert!(!out.join("sweep").exists(), "the sweep ran before validation");
+    assert!(
+        !out.join("sweep").exists(),
+        "the sweep ran before validation"
+    );
     // report.json taken by a directory: refused before anything runs.
     std::fs::create_dir_all(out.join("report.json")).expect("mkdir");
     std::fs::write(&cfg, r#"{"mdp": {"episodes": 10}}"#).expect("write");
@@ -195,5 +230,9 @@ fn run_validates_the_grasp_stage_and_outputs_before_the_sweep() {
     let err = fails(&mogt(&["run", "--config", s(&cfg), "--out", s(&out)]));
     assert!(err.contains("in use by process"), "{err}");
     drop(lock);
-    assert!(mogt(&["run", "--config", s(&cfg), "--out", s(&out)]).status.success());
+    assert!(
+        mogt(&["run", "--config", s(&cfg), "--out", s(&out)])
+            .status
+            .success()
+    );
 }

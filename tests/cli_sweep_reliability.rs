@@ -10,7 +10,15 @@ use std::path::Path;
 use std::process::{Child, Output, Stdio};
 
 fn sweep(cfg: &Path, out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec!["sweep", "--config", s(cfg), "--out", s(out), "--threads", "1"];
+    let mut args = vec![
+        "sweep",
+        "--config",
+        s(cfg),
+        "--out",
+        s(out),
+        "--threads",
+        "1",
+    ];
     args.extend_from_slice(extra);
     mogt().args(&args).output().expect("spawn mogt")
 }
@@ -20,7 +28,12 @@ fn stderr(o: &Output) -> String {
 }
 
 fn fails(o: &Output) -> String {
-    assert_eq!(o.status.code(), Some(1), "expected a clean failure: {}", stderr(o));
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "expected a clean failure: {}",
+        stderr(o)
+    );
     stderr(o)
 }
 
@@ -38,7 +51,10 @@ fn a_locked_directory_is_refused_at_once_naming_the_holder() {
     let d = tmp.path().join("d");
     let lock = mogt_mdp::io::DirLock::acquire(&d).expect("lock");
     let err = fails(&sweep(&cfg, &d, &[]));
-    assert!(err.contains(&format!("process {}", std::process::id())), "{err}");
+    assert!(
+        err.contains(&format!("process {}", std::process::id())),
+        "{err}"
+    );
     assert!(err.contains(".mogt.lock"), "{err}");
     assert!(!d.join("sweep.json").exists() && !d.join("trials.csv").exists());
     drop(lock);
@@ -53,7 +69,15 @@ fn two_concurrent_sweeps_leave_the_files_of_one_uninterrupted_run() {
     let d = tmp.path().join("d");
     let spawn = || -> Child {
         mogt()
-            .args(["sweep", "--config", s(&cfg), "--out", s(&d), "--threads", "1"])
+            .args([
+                "sweep",
+                "--config",
+                s(&cfg),
+                "--out",
+                s(&d),
+                "--threads",
+                "1",
+            ])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
@@ -63,7 +87,10 @@ fn two_concurrent_sweeps_leave_the_files_of_one_uninterrupted_run() {
     // Start the second once the first holds the lock (its pid is in the lock file).
     let pid = first.id().to_string();
     while std::fs::read_to_string(d.join(".mogt.lock")).map_or(true, |t| t.trim() != pid) {
-        assert!(first.try_wait().expect("wait").is_none(), "first sweep ended early");
+        assert!(
+            first.try_wait().expect("wait").is_none(),
+            "first sweep ended early"
+        );
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let second = spawn().wait_with_output().expect("second");
@@ -84,7 +111,10 @@ fn data_without_a_manifest_is_refused_unless_forced() {
     assert!(sweep(&cfg, &d, &["--max-trials", "5"]).status.success());
     std::fs::remove_file(d.join("sweep.json")).expect("rm");
     let err = fails(&sweep(&cfg, &d, &["--seed", "7"]));
-    assert!(err.contains("--force") && err.contains("sweep.json"), "{err}");
+    assert!(
+        err.contains("--force") && err.contains("sweep.json"),
+        "{err}"
+    );
     assert!(!d.join("sweep.json").exists());
     assert!(sweep(&cfg, &d, &["--force"]).status.success());
     assert_eq!(sweep_files(&d), reference(tmp.path(), &cfg));
@@ -140,7 +170,15 @@ fn oversized_sweeps_and_grasp_runs_fail_before_allocating() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let d = tmp.path().join("d");
     let o = mogt()
-        .args(["sweep", "--grid", "paper", "--trials", "1000000", "--out", s(&d)])
+        .args([
+            "sweep",
+            "--grid",
+            "paper",
+            "--trials",
+            "1000000",
+            "--out",
+            s(&d),
+        ])
         .output()
         .expect("spawn");
     let err = fails(&o);
@@ -202,7 +240,10 @@ fn select_validates_its_config_and_outputs_before_any_trial() {
     let cfg = tmp.path().join("select.json");
     std::fs::write(&cfg, r#"{"targets": [1, 100]}"#).expect("write");
     let err = fails(&select(&d, &["--config", s(&cfg)]));
-    assert!(err.contains("select.targets") && err.contains("10 objects"), "{err}");
+    assert!(
+        err.contains("select.targets") && err.contains("10 objects"),
+        "{err}"
+    );
     std::fs::write(&cfg, r#"{"k_max": 3, "k_max": 4}"#).expect("write");
     let err = fails(&select(&d, &["--config", s(&cfg)]));
     assert!(err.contains("k_max"), "{err}");

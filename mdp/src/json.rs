@@ -402,14 +402,18 @@ mod tests {
         assert!(as_u32(&serde_json::json!(-1), "n", 100).is_err());
         assert!(as_u32(&serde_json::json!(1.5), "n", 100).is_err());
         assert_eq!(as_u32(&serde_json::json!(10.0), "n", 100).unwrap(), 10);
-        let err = as_u32(&serde_json::json!(101), "n", 100).unwrap_err().to_string();
+        let err = as_u32(&serde_json::json!(101), "n", 100)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("at most 100"), "{err}");
         assert!(as_u32(&serde_json::json!(1e12), "n", 100).is_err());
     }
 
     #[test]
     fn duplicate_keys_are_rejected_with_their_path() {
-        let err = parse_object(r#"{"n": 10, "n": 20}"#, "model").unwrap_err().to_string();
+        let err = parse_object(r#"{"n": 10, "n": 20}"#, "model")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("`n`") && err.contains("duplicate"), "{err}");
         let err = parse_object(r#"{"a": [{"x": NaN, "x": 1}]}"#, "model")
             .unwrap_err()
@@ -443,7 +447,10 @@ mod tests {
         let err = from_json::<Outer>(r#"{"inner": {"count": 1, "count": 2}}"#, "config")
             .unwrap_err()
             .to_string();
-        assert!(err.contains("inner.count") && err.contains("duplicate"), "{err}");
+        assert!(
+            err.contains("inner.count") && err.contains("duplicate"),
+            "{err}"
+        );
     }
 
     #[test]

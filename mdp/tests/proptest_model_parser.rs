@@ -91,7 +91,11 @@ const VALID: &str = r#"{"n": 10, "discount": 0.95, "semantics": "return",
 
 /// A valid model with a few bytes replaced, inserted or removed.
 fn mutated() -> impl Strategy<Value = String> {
-    let edit = (0usize..VALID.len(), 0u8..4, prop::sample::select(b"{}[]\",:0-9.eE \\N".to_vec()));
+    let edit = (
+        0usize..VALID.len(),
+        0u8..4,
+        prop::sample::select(b"{}[]\",:0-9.eE \\N".to_vec()),
+    );
     prop::collection::vec(edit, 1..4).prop_map(|edits| {
         let mut b = VALID.as_bytes().to_vec();
         for (at, op, c) in edits {

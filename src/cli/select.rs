@@ -77,7 +77,9 @@ pub fn run_grasp_stage(
     let sweep_dir = out.join("sweep");
     // Validated before the sweep runs, so a bad selection config costs no trials.
     stage.sweep.validate()?;
-    stage.select.validate_for_pile(stage.sweep.scene.pile.count)?;
+    stage
+        .select
+        .validate_for_pile(stage.sweep.scene.pile.count)?;
     crate::output::check_select_outputs(&out.join("grasps").join("grasps.json"))?;
     let runner = WorldRunner::of(&stage.sweep);
     let bar = indicatif::ProgressBar::new(0);
@@ -132,7 +134,10 @@ fn write_outputs(
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    write_atomic(out, (serde_json::to_string_pretty(types)? + "\n").as_bytes())?;
+    write_atomic(
+        out,
+        (serde_json::to_string_pretty(types)? + "\n").as_bytes(),
+    )?;
     write_atomic(
         &dir.join("selection.json"),
         serde_json::to_string_pretty(report)?.as_bytes(),

@@ -12,4 +12,3 @@ pub mod plot;
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
     Ok(mogt_mdp::io::write_atomic(path, bytes)?)
 }
-

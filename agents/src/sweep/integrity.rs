@@ -114,7 +114,10 @@ pub fn read_sums(path: &Path) -> Result<Option<Vec<u32>>> {
         return Ok(None);
     }
     if !bytes.starts_with(CRC_MAGIC) {
-        return Err(format_err(path, "not a mogt trace checksum file (bad magic)"));
+        return Err(format_err(
+            path,
+            "not a mogt trace checksum file (bad magic)",
+        ));
     }
     Ok(Some(
         bytes[CRC_HEADER_LEN as usize..]
@@ -132,11 +135,7 @@ pub fn verify_sums(crcs: &[u32], sums: &[u32], sums_path: &Path) -> Result<()> {
     if sums.len() < crcs.len() {
         return Err(format_err(
             sums_path,
-            format!(
-                "{} checksums for {} trace blocks",
-                sums.len(),
-                crcs.len()
-            ),
+            format!("{} checksums for {} trace blocks", sums.len(), crcs.len()),
         ));
     }
     if let Some(k) = crcs.iter().zip(sums).position(|(a, b)| a != b) {

@@ -8,9 +8,9 @@ use super::record::{HEADER, TrialRecord, read_csv};
 use super::runner::work_list;
 use super::trace::{HEADER_LEN, TraceScale, decode_block};
 use crate::error::{Result, format_err, invalid, io};
-use mogt_mdp::io::{DirLock, LOCK_FILE, check_output_dir, sync_dir, write_atomic};
 use mogt_envs::grasp::PreGraspSet;
 use mogt_envs::world::SensorFrame;
+use mogt_mdp::io::{DirLock, LOCK_FILE, check_output_dir, sync_dir, write_atomic};
 
 /// Finds the shard manifests (`sweep.shard-I-of-N.json`) in `dirs`.
 fn shard_manifests(dirs: &[PathBuf]) -> Result<Vec<(PathBuf, SweepManifest)>> {

@@ -3,8 +3,9 @@
 //! Angles are degrees (people read the file); the pre-grasp angles are written with 3 decimals
 //! and the end-grasp with 6, so rewriting a parsed row gives the same bytes.
 
-use std::fmt::Write as _;
 use std::path::Path;
+
+use serde::{Deserialize, Serialize, Serializer};
 
 use crate::error::{Result, format_err};
 use mogt_envs::grasp::{PreGrasp, SfrTrial, StopReason};
@@ -45,6 +46,111 @@ fn round(x: f64, d: i32) -> f64 {
     (x * s).round() / s
 }
 
+fn fixed3<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_str(&format_args!("{v:.3}"))
+}
+
+fn fixed6<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_str(&format_args!("{v:.6}"))
+}
+
+/// The CSV row: the columns of [`HEADER`], in order (csv + serde read and write it).
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Row {
+    pregrasp_id: u32,
+    trial: u32,
+    #[serde(serialize_with = "fixed3")]
+    spread_deg: f64,
+    #[serde(serialize_with = "fixed3")]
+    f12_deg: f64,
+    #[serde(serialize_with = "fixed3")]
+    f3_deg: f64,
+    held: u32,
+    spilled: u32,
+    steps: u32,
+    ticks: u32,
+    stop: StopReason,
+    #[serde(serialize_with = "fixed6")]
+    end_spread_deg: f64,
+    #[serde(serialize_with = "fixed6")]
+    end_p1_deg: f64,
+    #[serde(serialize_with = "fixed6")]
+    end_p2_deg: f64,
+    #[serde(serialize_with = "fixed6")]
+    end_p3_deg: f64,
+    #[serde(serialize_with = "fixed6")]
+    end_d1_deg: f64,
+    #[serde(serialize_with = "fixed6")]
+    end_d2_deg: f64,
+    #[serde(serialize_with = "fixed6")]
+    end_d3_deg: f64,
+    trace_offset: u64,
+    trace_len: u32,
+}
+
+impl From<&TrialRecord> for Row {
+    fn from(r: &TrialRecord) -> Self {
+        let [spread_deg, f12_deg, f3_deg] = r.pregrasp_deg;
+        let [
+            end_spread_deg,
+            end_p1_deg,
+            end_p2_deg,
+            end_p3_deg,
+            end_d1_deg,
+            end_d2_deg,
+            end_d3_deg,
+        ] = r.end_grasp_deg;
+        Self {
+            pregrasp_id: r.pregrasp_id,
+            trial: r.trial,
+            spread_deg,
+            f12_deg,
+            f3_deg,
+            held: r.held,
+            spilled: r.spilled,
+            steps: r.steps,
+            ticks: r.ticks,
+            stop: r.stop,
+            end_spread_deg,
+            end_p1_deg,
+            end_p2_deg,
+            end_p3_deg,
+            end_d1_deg,
+            end_d2_deg,
+            end_d3_deg,
+            trace_offset: r.trace_offset,
+            trace_len: r.trace_len,
+        }
+    }
+}
+
+impl From<Row> for TrialRecord {
+    fn from(r: Row) -> Self {
+        Self {
+            pregrasp_id: r.pregrasp_id,
+            trial: r.trial,
+            pregrasp_deg: [r.spread_deg, r.f12_deg, r.f3_deg],
+            held: r.held,
+            spilled: r.spilled,
+            steps: r.steps,
+            ticks: r.ticks,
+            stop: r.stop,
+            end_grasp_deg: [
+                r.end_spread_deg,
+                r.end_p1_deg,
+                r.end_p2_deg,
+                r.end_p3_deg,
+                r.end_d1_deg,
+                r.end_d2_deg,
+                r.end_d3_deg,
+            ],
+            trace_offset: r.trace_offset,
+            trace_len: r.trace_len,
+        }
+    }
+}
+
 impl TrialRecord {
     /// The record of a finished trial (angles rounded as they are written).
     #[must_use]
@@ -67,65 +173,15 @@ impl TrialRecord {
 
     /// Appends the CSV line (with newline) to `out`.
     pub fn write_csv(&self, out: &mut String) {
-        let [s, a, b] = self.pregrasp_deg;
-        let stop = match self.stop {
-            StopReason::Stalled => "stalled",
-            StopReason::Completed => "completed",
-        };
-        let _ = write!(
-            out,
-            "{},{},{s:.3},{a:.3},{b:.3},{},{},{},{},{stop}",
-            self.pregrasp_id, self.trial, self.held, self.spilled, self.steps, self.ticks
-        );
-        for v in &self.end_grasp_deg {
-            let _ = write!(out, ",{v:.6}");
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(Vec::new());
+        // Writing numbers and fixed words into memory cannot fail.
+        let _ = w.serialize(Row::from(self));
+        if let Ok(bytes) = w.into_inner() {
+            out.push_str(&String::from_utf8_lossy(&bytes));
         }
-        let _ = writeln!(out, ",{},{}", self.trace_offset, self.trace_len);
-    }
-
-    /// Parses one CSV line (no newline); `what` names the place for errors.
-    ///
-    /// # Errors
-    /// A wrong field count or an unparsable field.
-    pub fn parse_csv(line: &str, path: &Path, line_no: usize) -> Result<Self> {
-        let f: Vec<&str> = line.split(',').collect();
-        let err = |m: String| format_err(path, format!("line {line_no}: {m}"));
-        if f.len() != 19 {
-            return Err(err(format!("{} fields, expected 19", f.len())));
-        }
-        fn num<T: std::str::FromStr>(
-            s: &str,
-            name: &str,
-            err: &dyn Fn(String) -> crate::Error,
-        ) -> Result<T> {
-            s.parse().map_err(|_| err(format!("bad {name} {s:?}")))
-        }
-        let stop = match f[9] {
-            "stalled" => StopReason::Stalled,
-            "completed" => StopReason::Completed,
-            other => return Err(err(format!("bad stop {other:?}"))),
-        };
-        let mut end = [0.0; 7];
-        for (k, e) in end.iter_mut().enumerate() {
-            *e = num(f[10 + k], "end-grasp angle", &err)?;
-        }
-        Ok(Self {
-            pregrasp_id: num(f[0], "pregrasp_id", &err)?,
-            trial: num(f[1], "trial", &err)?,
-            pregrasp_deg: [
-                num(f[2], "spread_deg", &err)?,
-                num(f[3], "f12_deg", &err)?,
-                num(f[4], "f3_deg", &err)?,
-            ],
-            held: num(f[5], "held", &err)?,
-            spilled: num(f[6], "spilled", &err)?,
-            steps: num(f[7], "steps", &err)?,
-            ticks: num(f[8], "ticks", &err)?,
-            stop,
-            end_grasp_deg: end,
-            trace_offset: num(f[17], "trace_offset", &err)?,
-            trace_len: num(f[18], "trace_len", &err)?,
-        })
     }
 }
 
@@ -133,19 +189,43 @@ impl TrialRecord {
 /// byte length of the complete part (a partial last line, left by a kill, is not counted).
 ///
 /// # Errors
-/// A missing or wrong header, or a malformed complete line.
+/// A missing or wrong header, or a malformed complete line (naming its line number).
 pub fn parse_csv(text: &str, path: &Path) -> Result<(Vec<TrialRecord>, usize)> {
     let complete = text.rfind('\n').map_or(0, |i| i + 1);
     let body = &text[..complete];
-    let mut lines = body.lines();
-    let mut records = Vec::new();
-    match lines.next() {
-        None => return Ok((records, 0)),
+    match body.lines().next() {
+        None => return Ok((Vec::new(), 0)),
         Some(h) if h == HEADER => {}
-        Some(h) => return Err(format_err(path, format!("unexpected header {h:?}"))),
+        Some(h) => {
+            return Err(format_err(
+                path,
+                format!("unexpected header {:?}", mogt_mdp::json::excerpt(h)),
+            ));
+        }
     }
-    for (i, line) in lines.enumerate() {
-        records.push(TrialRecord::parse_csv(line, path, i + 2)?);
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(body.as_bytes());
+    let mut records = Vec::new();
+    for (i, row) in reader.deserialize::<Row>().enumerate() {
+        let row = row.map_err(|e| {
+            let line = e.position().map_or(i as u64 + 2, csv::Position::line);
+            let msg = match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => match err.field() {
+                    Some(f) => format!(
+                        "bad {} ({err})",
+                        HEADER.split(',').nth(f as usize).unwrap_or("field")
+                    ),
+                    None => err.to_string(),
+                },
+                csv::ErrorKind::UnequalLengths { len, .. } => {
+                    format!("{len} fields, expected 19")
+                }
+                _ => e.to_string(),
+            };
+            format_err(path, format!("line {line}: {msg}"))
+        })?;
+        records.push(row.into());
     }
     Ok((records, complete))
 }

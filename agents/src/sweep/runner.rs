@@ -27,9 +27,9 @@ use super::integrity::{
 use super::record::{HEADER, TrialRecord, parse_csv};
 use super::trace::{TraceEncoder, TraceScale};
 use crate::error::{Result, format_err, invalid, io};
-use mogt_mdp::io::{DirLock, check_output_dir, write_atomic};
 use mogt_envs::grasp::{PreGrasp, PreGraspSet, SfrTrial, TrialSeeds};
 use mogt_envs::world::SensorFrame;
+use mogt_mdp::io::{DirLock, check_output_dir, write_atomic};
 
 /// Runs single trials; one `Worker` (e.g. a physics world) per thread.
 pub trait TrialRunner: Sync {

@@ -195,9 +195,11 @@ mod tests {
         };
         let mut e = TraceEncoder::new(scale);
         e.clear();
-        let mut f = SensorFrame::default();
-        f.joints = [0.5, 1.0, 1.1, 2.4, 0.3, 0.2, 0.8];
-        f.strain = [0.25, -0.5, 0.0];
+        let mut f = SensorFrame {
+            joints: [0.5, 1.0, 1.1, 2.4, 0.3, 0.2, 0.8],
+            strain: [0.25, -0.5, 0.0],
+            ..SensorFrame::default()
+        };
         f.taxels[3] = 2.5;
         f.taxels[95] = 12.0; // clamped to the full scale
         e.push(&f);
@@ -235,7 +237,7 @@ mod proptests {
 
         #[test]
         fn encoded_frames_decode_within_quantisation(
-            joints in proptest::array::uniform7(0.0f32..3.14),
+            joints in proptest::array::uniform7(0.0f32..3.1),
             strain in proptest::array::uniform3(-1.0f32..1.0),
             taxels in proptest::collection::vec((0usize..96, 0.0f32..10.0), 0..20),
         ) {
