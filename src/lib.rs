@@ -8,6 +8,7 @@ pub use mogt_mdp as mdp;
 pub mod chart;
 pub mod cli;
 pub mod error;
+pub mod output;
 pub mod pipeline;
 pub mod report;
 

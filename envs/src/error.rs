@@ -109,6 +109,10 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// Writing an output through the one atomic writer (`mogt_mdp::io`) failed or was refused
+    /// (a symlink or special file at the path).
+    #[error(transparent)]
+    Output(mogt_mdp::MdpError),
     /// A file is not valid JSON for its schema (or could not be encoded as JSON).
     #[error("{path}: {source}")]
     FileJson {

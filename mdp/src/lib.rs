@@ -9,7 +9,8 @@
 
 pub mod error;
 pub mod estimate;
-mod json;
+pub mod io;
+pub mod json;
 pub mod kind;
 pub mod model;
 pub mod montecarlo;

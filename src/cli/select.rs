@@ -42,15 +42,14 @@ pub fn run(args: &SelectArgs) -> anyhow::Result<()> {
         );
     }
     let mut cfg: SelectConfig = match &args.config {
-        Some(p) => serde_json::from_str(
-            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
-        )
-        .with_context(|| format!("parsing {}", p.display()))?,
+        Some(p) => crate::output::read_json_config(p, "select config")?,
         None => SelectConfig::default(),
     };
     if let Some(t) = args.eval_trials {
         cfg.eval_trials = t;
     }
+    cfg.validate_for_pile(data.manifest.config.scene.pile.count)?;
+    crate::output::check_select_outputs(&args.out)?;
     let go = || crate::pipeline::select_and_write(&data, &cfg, &args.out, cfg.model_n);
     let types = match args.threads {
         Some(t) => rayon::ThreadPoolBuilder::new()

@@ -25,12 +25,19 @@ pub fn parse_solver(s: &str) -> Result<SolverKind, String> {
 
 /// Reads a model file.
 pub fn read_model_text(path: &std::path::Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("reading model {}", path.display()))
+    Ok(mogt_mdp::io::read_input(
+        path,
+        "model",
+        mogt_mdp::io::MAX_INPUT_BYTES,
+    )?)
 }
 
 /// Runs `mogt solve`.
 pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let text = read_model_text(&args.model)?;
+    if let Some(path) = &args.out {
+        mogt_mdp::io::check_output(path)?;
+    }
     let report = solve_model_json(&text, args.solver.unwrap_or(DEFAULT_SOLVER))
         .with_context(|| format!("solving model {}", args.model.display()))?;
     let json = serde_json::to_string_pretty(&report)?;

@@ -122,16 +122,7 @@ impl RunConfig {
     pub fn load(path: Option<&Path>) -> Result<Self> {
         match path {
             None => Self::from_json_str(DEFAULT_CONFIG),
-            Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(Error::io(p))?;
-                Self::from_json_str(&text).map_err(|e| match e {
-                    Error::Invalid { reason, .. } => Error::Invalid {
-                        field: p.display().to_string(),
-                        reason,
-                    },
-                    other => other,
-                })
-            }
+            Some(p) => crate::output::read_json_config(p, "run config"),
         }
     }
 }

@@ -27,6 +27,12 @@ pub fn run_grasp_stage(
     progress: Option<Progress<'_>>,
 ) -> Result<Vec<mogt_mdp::GraspAction>> {
     let sweep_dir = out.join("sweep");
+    // Validated before the sweep runs, so a bad selection config or output costs no trials.
+    stage.sweep.validate()?;
+    stage
+        .select
+        .validate_for_pile(stage.sweep.scene.pile.count)?;
+    crate::output::check_select_outputs(&out.join("grasps").join("grasps.json"))?;
     let runner = WorldRunner::of(&stage.sweep);
     let opts = RunOptions {
         progress,

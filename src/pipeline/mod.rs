@@ -31,6 +31,10 @@ pub fn run(
     out: &Path,
     progress: Option<Progress<'_>>,
 ) -> Result<(RunConfig, MdpRunReport)> {
+    // Every output is checked before any stage runs, and one process owns `out` for the whole
+    // run (docs/reliability.md).
+    crate::output::check_run_outputs(out)?;
+    let _lock = mogt_mdp::io::DirLock::acquire(out)?;
     if let Some(stage) = config.grasps.clone() {
         let actions = run_grasp_stage(&stage, out, config.mdp.model.n, progress)?;
         if stage.use_for_mdp {

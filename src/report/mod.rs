@@ -1,30 +1,15 @@
-//! Writing files people and programs read back: every artifact is replaced atomically.
+//! Writing files people and programs read back, through the one atomic, durable writer of
+//! `mogt_mdp::io` (temp file + fsync + rename; symlinks and special files are refused).
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use std::path::Path;
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so a
-/// reader never sees a half-written file and an existing file is only replaced when complete.
+/// Writes `bytes` to `path` with [`mogt_mdp::io::write_atomic`].
 ///
 /// # Errors
-/// [`Error::Io`] naming the file or folder that could not be written.
+/// The writer's error, naming the path.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
-    let name = path.file_name().ok_or_else(|| Error::Invalid {
-        field: "path".into(),
-        reason: format!("{} has no file name", path.display()),
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes).map_err(Error::io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(Error::io(path))
+    Ok(mogt_mdp::io::write_atomic(path, bytes)?)
 }
 
 #[cfg(test)]

@@ -286,22 +286,16 @@ impl GraspTypes {
         Ok(g)
     }
 
-    /// Writes the file (to a temp file in the same directory, then renamed).
+    /// Writes the file with the one atomic, durable writer (`mogt_mdp::io::write_atomic`).
     ///
     /// # Errors
-    /// I/O errors naming the file.
+    /// Encoding or I/O errors naming the file; a symlink or special file at `path` is refused.
     pub fn save(&self, path: &Path) -> Result<()> {
-        let p = path.display().to_string();
         let text = serde_json::to_string_pretty(self).map_err(|source| Error::FileJson {
-            path: p.clone(),
+            path: path.display().to_string(),
             source,
         })?;
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text + "\n").map_err(|source| Error::WriteFile {
-            path: p.clone(),
-            source,
-        })?;
-        std::fs::rename(&tmp, path).map_err(|source| Error::WriteFile { path: p, source })
+        mogt_mdp::io::write_atomic(path, (text + "\n").as_bytes()).map_err(Error::Output)
     }
 }
 

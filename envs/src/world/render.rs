@@ -115,38 +115,40 @@ impl GraspWorld {
         Ok(img)
     }
 
-    /// Renders the scene and writes it as a PNG to `path` (temp file, then rename).
+    /// Renders the scene and writes it as a PNG to `path` (the one atomic writer).
     pub fn write_png(&self, path: &std::path::Path, width: usize, height: usize) -> Result<()> {
         let img = self.render_rgb(width, height)?;
         write_png_image(path, &img, width, height)
     }
 }
 
-/// Writes an RGB image as PNG (temp file, then rename).
+/// PNG bytes of an 8-bit RGB image of `width * height` pixels.
+pub fn png_bytes(img: &[u8], width: usize, height: usize) -> Result<Vec<u8>> {
+    if img.len() != width * height * 3 {
+        return Err(Error::config("img", "length must be width * height * 3"));
+    }
+    let (w, h) = (
+        u32::try_from(width).map_err(|_| Error::config("width", "too large"))?,
+        u32::try_from(height).map_err(|_| Error::config("height", "too large"))?,
+    );
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let image = |e: png::EncodingError| Error::Image(e.to_string());
+    let mut writer = enc.write_header().map_err(image)?;
+    writer.write_image_data(img).map_err(image)?;
+    writer.finish().map_err(image)?;
+    Ok(out)
+}
+
+/// Writes an RGB image as PNG with the one atomic, durable writer (`mogt_mdp::io`).
 pub fn write_png_image(
     path: &std::path::Path,
     img: &[u8],
     width: usize,
     height: usize,
 ) -> Result<()> {
-    if img.len() != width * height * 3 {
-        return Err(Error::config("img", "length must be width * height * 3"));
-    }
-    let tmp = path.with_extension("png.tmp");
-    {
-        let file = std::fs::File::create(&tmp)?;
-        let w = std::io::BufWriter::new(file);
-        let mut enc = png::Encoder::new(w, width as u32, height as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc
-            .write_header()
-            .map_err(|e| Error::Image(e.to_string()))?;
-        writer
-            .write_image_data(img)
-            .map_err(|e| Error::Image(e.to_string()))?;
-        writer.finish().map_err(|e| Error::Image(e.to_string()))?;
-    }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+    let bytes = png_bytes(img, width, height)?;
+    mogt_mdp::io::write_atomic(path, &bytes).map_err(Error::Output)
 }
