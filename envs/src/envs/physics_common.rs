@@ -132,10 +132,11 @@ pub(crate) fn render(world: &GraspWorld, cfg: &PhysicsEnvConfig) -> EnvResult<Rg
 
 /// When to stop flexing and lift (the lift decision of Algorithm 1 until learned estimators
 /// exist; `mogt/Lift-v0` learns this decision instead).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LiftRule {
     /// Lift when the synergy ends (end-grasp reached and held, or stalled).
+    #[default]
     RoutineEnd,
     /// Lift after `ticks` synergy steps (or earlier when it ends).
     FixedTicks {
@@ -155,12 +156,6 @@ pub enum LiftRule {
         /// Re-grasps before lifting regardless.
         max_regrasps: u32,
     },
-}
-
-impl Default for LiftRule {
-    fn default() -> Self {
-        Self::RoutineEnd
-    }
 }
 
 impl LiftRule {
