@@ -1,15 +1,15 @@
 //! What the env configs leave implicit, made visible: the default model of
 //! `mogt/TransferModel-v0` and the name of each discrete action of an env.
-use mogt_envs::api::registry::{RegisteredEnv, parse_config};
+use mogt_envs::registry::{RegisteredEnv, parse_config};
 use mogt_envs::envs::transfer_model::DEFAULT_MODEL_JSON;
 use mogt_envs::envs::{
     LiftEnv, TransferConfig, TransferEnv, TransferModelConfig, TransferModelEnv,
 };
-use mogt_envs::grasp::{GraspError, GraspTypes};
+use mogt_envs::grasp::GraspTypes;
 use pyo3::prelude::*;
 
 use crate::env::parse_json;
-use crate::errors::{InvalidConfig, env_err, io_err};
+use crate::errors::env_err;
 
 /// The model `mogt/TransferModel-v0` uses when its config names none (MODEL.json text).
 #[pyfunction]
@@ -19,14 +19,6 @@ pub fn default_model_json() -> &'static str {
 
 /// `Lift-v0`'s actions, in index order (its module docs: 0 continue, 1 lift, 2 re-open).
 const LIFT_ACTIONS: [&str; 3] = ["continue", "lift", "reopen"];
-
-fn grasp_err(e: GraspError) -> PyErr {
-    let msg = e.to_string();
-    match &e {
-        GraspError::Io { path, source } => io_err(msg, path, source),
-        _ => InvalidConfig::new_err(msg),
-    }
-}
 
 /// The name of each discrete action of the env `env_id` built from `config_json` (grasp types
 /// for the transfer envs), or `None` for an env whose actions are not named (a Box space).
@@ -43,7 +35,7 @@ pub fn action_names(env_id: &str, config_json: Option<&str>) -> PyResult<Option<
         // The grasp types alone (building the env would build a physics world).
         let c: TransferConfig = parse_config(env_id, &cfg).map_err(env_err)?;
         let types = match &c.physics.grasps_path {
-            Some(p) => GraspTypes::load(std::path::Path::new(p)).map_err(grasp_err)?,
+            Some(p) => GraspTypes::load(std::path::Path::new(p)).map_err(env_err)?,
             None => GraspTypes::default(),
         };
         return Ok(Some(types.grasps.into_iter().map(|g| g.name).collect()));
@@ -54,6 +46,6 @@ pub fn action_names(env_id: &str, config_json: Option<&str>) -> PyResult<Option<
         ));
     }
     // Unknown ids raise `UnknownEnv`; the remaining ids have unnamed (Box) actions.
-    mogt_envs::api::registry::spec(env_id).map_err(env_err)?;
+    mogt_envs::registry::spec(env_id).map_err(env_err)?;
     Ok(None)
 }

@@ -19,7 +19,7 @@ fn agents_err(e: AgentsError) -> PyErr {
         | AgentsError::ConfigMismatch { .. }
         | AgentsError::Format { .. }
         | AgentsError::Grasp(_) => InvalidConfig::new_err(msg),
-        AgentsError::Io { path, source } => io_err(msg, path, source),
+        AgentsError::Io { path, error } => io_err(msg, path, error),
         AgentsError::Trial(_) => SolverError::new_err(msg),
         _ => MogtError::new_err(msg),
     }
