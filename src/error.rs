@@ -12,6 +12,14 @@ pub enum Error {
         /// Why it is invalid.
         reason: String,
     },
+    /// A file could not be parsed; the inner error names the field.
+    #[error("parsing {path}: {source}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// What was wrong in it.
+        source: mogt_mdp::MdpError,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

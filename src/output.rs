@@ -15,10 +15,10 @@ use serde::de::DeserializeOwned;
 /// An unreadable, too large or invalid file.
 pub fn read_json_config<T: DeserializeOwned>(path: &Path, what: &str) -> Result<T> {
     let text = read_input(path, what, MAX_INPUT_BYTES)?;
-    Ok(mogt_mdp::json::from_json(
-        &text,
-        &format!("{what} {}", path.display()),
-    )?)
+    mogt_mdp::json::from_json(&text, what).map_err(|source| Error::Parse {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 /// Checks a `--render` path: a `.png` name (the only format written) that can be written.
