@@ -9,12 +9,14 @@ macro_rules! emitln {
     };
 }
 
+pub mod dataset;
 pub mod evaluate;
 pub mod grasp;
 pub mod run;
 pub mod select;
 pub mod solve;
 pub mod sweep;
+pub mod train;
 
 /// The `mogt` command line.
 #[derive(Debug, Parser)]
@@ -44,6 +46,10 @@ pub enum Command {
     Select(select::SelectArgs),
     /// Close-to-stop-and-lift grasp trials from one pre-grasp in the physics world (JSON).
     Grasp(grasp::GraspArgs),
+    /// Per-tick estimator samples (113-D features + labels) from a sweep's traces (.npy).
+    Dataset(dataset::DatasetArgs),
+    /// Train the five tactile quantity estimators on a dataset (models.json, table2.md).
+    Train(train::TrainArgs),
 }
 
 /// Runs a parsed command line.
@@ -55,6 +61,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(args) => sweep::run(&args),
         Command::Select(args) => select::run(&args),
         Command::Grasp(args) => grasp::run(&args),
+        Command::Dataset(args) => dataset::run(&args),
+        Command::Train(args) => train::run(&args),
     }
 }
 

@@ -6,11 +6,13 @@
 //! return the next joint target (or `Done`). This keeps them usable tick by tick from an env's
 //! `step`, from the sweep's trial loop and from tests, without owning a world.
 
+pub mod estimator;
 pub mod grasp_types;
 pub mod pregrasp;
 pub mod sfr;
 pub mod synergy;
 pub mod trial;
+pub mod voting;
 
 pub use grasp_types::{GraspOutcome, GraspRole, GraspType, GraspTypes};
 pub use pregrasp::{AngleRange, PreGrasp, PreGraspGrid, PreGraspSet};

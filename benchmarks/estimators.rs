@@ -1,0 +1,103 @@
+//! Estimator inference: microseconds per sample for all five models at batch 1 and 64 on one
+//! core (the voting rule's per-tick call). Figures and commands: benchmarks/RESULTS.md,
+//! "Estimators".
+//!
+//! Run: `cargo bench -p mogt-estimators --bench estimators` with `MOGT_MODELS=runs/models`
+//! (a `mogt train` output); without it, models trained for one epoch on random rows are used
+//! (the cost does not depend on the weights).
+
+#![allow(missing_docs)] // criterion_group! generates an undocumented fn
+
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use mogt_envs::grasp::estimator::{NUM_ESTIMATORS, QuantityEstimator};
+use mogt_envs::world::{Domain, FEATURE_LEN};
+use mogt_estimators::train::{Curve, FitConfig, TrainProgress};
+use mogt_estimators::{Dataset, DatasetConfig, Estimators, TrainConfig, train_models};
+use rand::{Rng as _, SeedableRng as _};
+
+struct Silent;
+
+impl TrainProgress for Silent {
+    fn model(&mut self, _: mogt_envs::grasp::estimator::EstimatorModel, _: bool) {}
+    fn epoch(&mut self, _: usize, _: &Curve) {}
+}
+
+/// Random rows: 60 trials of 20 rows, labels 0..=4 per trial.
+fn random_dataset() -> Dataset {
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+    let mut d = Dataset::default();
+    for t in 0..60u32 {
+        let label = (t % 5) as u8;
+        for k in 0..20u32 {
+            for _ in 0..FEATURE_LEN {
+                d.features.push(rng.random::<f32>());
+            }
+            d.trial.push(t);
+            d.tick.push(k);
+            d.pregrasp_id.push(0);
+            d.routine.push(0);
+            d.domain.push(0);
+            d.label_final.push(label);
+            d.split.push((t % 3) as u8);
+        }
+    }
+    d
+}
+
+fn models_dir(tmp: &std::path::Path) -> PathBuf {
+    if let Some(dir) = std::env::var_os("MOGT_MODELS") {
+        return PathBuf::from(dir);
+    }
+    let d = random_dataset();
+    let data = tmp.join("data");
+    let m = d
+        .save(&data, &DatasetConfig::default(), "random", Domain::Sim)
+        .expect("dataset");
+    let cfg = TrainConfig {
+        fit: FitConfig {
+            epochs: 1,
+            ..FitConfig::default()
+        },
+        ..TrainConfig::default()
+    };
+    let out = tmp.join("models");
+    train_models(&d, &m, &data, &cfg, &out, None, &mut Silent).expect("train");
+    out
+}
+
+fn inference(c: &mut Criterion) {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let mut est = Estimators::load(&models_dir(tmp.path())).expect("models");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let mut g = c.benchmark_group("estimators");
+    g.sample_size(30)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    for batch in [1usize, 64] {
+        let feats: Vec<f32> = (0..batch * FEATURE_LEN)
+            .map(|i| (i % 7) as f32 * 0.1)
+            .collect();
+        let mut out = vec![0.0f32; batch * NUM_ESTIMATORS];
+        g.throughput(Throughput::Elements(batch as u64));
+        g.bench_with_input(BenchmarkId::new("five_models", batch), &batch, |b, _| {
+            pool.install(|| {
+                b.iter(|| {
+                    est.predict_batch(black_box(&feats), &mut out)
+                        .expect("predict");
+                    black_box(&out);
+                });
+            });
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, inference);
+criterion_main!(benches);

@@ -1,0 +1,212 @@
+//! The paper's voting lift rule as a state machine over per-tick estimator outputs: lift when
+//! the non-zero model says non-zero on `consecutive` ticks in a row and the target's model says
+//! yes on at least one tick of that run; when the routine ends without a vote, re-grasp (at
+//! most `max_regrasps` times), then lift anyway. The env drives it with
+//! [`super::estimator::QuantityEstimator`] outputs (docs/estimators.md).
+
+use serde::{Deserialize, Serialize};
+
+use super::estimator::{EstimatorModel, NUM_ESTIMATORS};
+use crate::error::{Error, Result};
+
+/// The quantity the vote waits for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum VoteTarget {
+    /// Exactly `k` objects (1, 2 or 3): the `k` model (the paper's CPPG-k grasps).
+    Exactly(u32),
+    /// `"at_least_2"`: the >= 2 model (the paper's max-quantity grasps).
+    Named(TargetName),
+}
+
+/// Named targets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetName {
+    /// Two or more objects.
+    #[serde(rename = "at_least_2")]
+    AtLeastTwo,
+}
+
+impl VoteTarget {
+    /// The model whose yes the vote needs.
+    ///
+    /// # Errors
+    /// An exact count outside 1..=3.
+    pub fn model(self) -> Result<EstimatorModel> {
+        match self {
+            Self::Exactly(1) => Ok(EstimatorModel::One),
+            Self::Exactly(2) => Ok(EstimatorModel::Two),
+            Self::Exactly(3) => Ok(EstimatorModel::Three),
+            Self::Exactly(k) => Err(Error::config(
+                "lift.target",
+                format!("expected 1, 2, 3 or \"at_least_2\", got {k}"),
+            )),
+            Self::Named(TargetName::AtLeastTwo) => Ok(EstimatorModel::AtLeastTwo),
+        }
+    }
+}
+
+/// What the env does after a tick or at the routine's end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VoteAction {
+    /// Keep closing.
+    Continue,
+    /// Lift now.
+    Lift,
+    /// Re-open to the pre-grasp and run the routine again.
+    Regrasp,
+}
+
+/// The voting state of one grasp (reset per trial with [`Vote::new`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vote {
+    target: EstimatorModel,
+    consecutive: u32,
+    max_regrasps: u32,
+    streak: u32,
+    target_in_streak: bool,
+    regrasps: u32,
+    ticks: u32,
+}
+
+impl Vote {
+    /// A vote for `target` needing `consecutive` (>= 1) non-zero ticks.
+    ///
+    /// # Errors
+    /// A bad target or `consecutive == 0`.
+    pub fn new(target: VoteTarget, consecutive: u32, max_regrasps: u32) -> Result<Self> {
+        if consecutive == 0 {
+            return Err(Error::config("lift.consecutive", "must be >= 1"));
+        }
+        Ok(Self {
+            target: target.model()?,
+            consecutive,
+            max_regrasps,
+            streak: 0,
+            target_in_streak: false,
+            regrasps: 0,
+            ticks: 0,
+        })
+    }
+
+    /// One tick's probabilities and thresholds (columns in [`EstimatorModel::ALL`] order):
+    /// [`VoteAction::Lift`] once the vote holds, else [`VoteAction::Continue`].
+    pub fn tick(
+        &mut self,
+        probs: &[f32; NUM_ESTIMATORS],
+        thresholds: &[f32; NUM_ESTIMATORS],
+    ) -> VoteAction {
+        self.ticks += 1;
+        let yes = |m: EstimatorModel| probs[m.column()] >= thresholds[m.column()];
+        if yes(EstimatorModel::NonZero) {
+            self.streak += 1;
+        } else {
+            self.streak = 0;
+            self.target_in_streak = false;
+        }
+        if self.streak > 0 && yes(self.target) {
+            self.target_in_streak = true;
+        }
+        if self.streak >= self.consecutive && self.target_in_streak {
+            VoteAction::Lift
+        } else {
+            VoteAction::Continue
+        }
+    }
+
+    /// The routine ended without a vote: [`VoteAction::Regrasp`] while re-grasps remain (the
+    /// count goes up and the streak restarts), else [`VoteAction::Lift`].
+    pub fn routine_ended(&mut self) -> VoteAction {
+        if self.regrasps < self.max_regrasps {
+            self.regrasps += 1;
+            self.streak = 0;
+            self.target_in_streak = false;
+            VoteAction::Regrasp
+        } else {
+            VoteAction::Lift
+        }
+    }
+
+    /// Re-grasps so far.
+    #[must_use]
+    pub fn regrasps(&self) -> u32 {
+        self.regrasps
+    }
+
+    /// Ticks voted on so far (all attempts).
+    #[must_use]
+    pub fn ticks(&self) -> u32 {
+        self.ticks
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const T: [f32; NUM_ESTIMATORS] = [0.5; NUM_ESTIMATORS];
+
+    /// A tick where the non-zero model says `nz` and the `two` model says `two`.
+    fn p(nz: bool, two: bool) -> [f32; NUM_ESTIMATORS] {
+        let v = |b: bool| if b { 0.9 } else { 0.1 };
+        [v(nz), 0.1, v(two), 0.1, 0.1]
+    }
+
+    #[test]
+    fn needs_consecutive_non_zero_ticks_and_one_target_yes() {
+        let mut v = Vote::new(VoteTarget::Exactly(2), 3, 1).unwrap();
+        let script = [
+            (p(true, true), VoteAction::Continue),  // streak 1, target seen
+            (p(true, false), VoteAction::Continue), // streak 2
+            (p(false, false), VoteAction::Continue), // streak broken: target forgotten
+            (p(true, false), VoteAction::Continue), // 1
+            (p(true, false), VoteAction::Continue), // 2
+            (p(true, false), VoteAction::Continue), // 3 but no target yes in this run
+            (p(true, true), VoteAction::Lift),      // 4 with the target's yes
+        ];
+        for (k, (probs, want)) in script.iter().enumerate() {
+            assert_eq!(v.tick(probs, &T), *want, "tick {k}");
+        }
+        assert_eq!(v.ticks(), 7);
+        // The target's yes on the first tick of a run counts once the run is long enough.
+        let mut w = Vote::new(VoteTarget::Exactly(2), 3, 0).unwrap();
+        assert_eq!(w.tick(&p(true, true), &T), VoteAction::Continue);
+        assert_eq!(w.tick(&p(true, false), &T), VoteAction::Continue);
+        assert_eq!(w.tick(&p(true, false), &T), VoteAction::Lift);
+        // A target yes without non-zero does not start a run.
+        let mut x = Vote::new(VoteTarget::Exactly(2), 1, 0).unwrap();
+        assert_eq!(x.tick(&p(false, true), &T), VoteAction::Continue);
+        assert_eq!(x.tick(&p(true, false), &T), VoteAction::Continue);
+    }
+
+    #[test]
+    fn regrasps_up_to_the_limit_then_lift() {
+        let mut v = Vote::new(VoteTarget::Named(TargetName::AtLeastTwo), 3, 2).unwrap();
+        v.tick(&p(true, false), &T);
+        v.tick(&p(true, false), &T);
+        assert_eq!(v.routine_ended(), VoteAction::Regrasp);
+        // The streak restarted: two more non-zero ticks are not three.
+        let at_least_2 = [0.9, 0.1, 0.1, 0.1, 0.9];
+        assert_eq!(v.tick(&at_least_2, &T), VoteAction::Continue);
+        assert_eq!(v.tick(&at_least_2, &T), VoteAction::Continue);
+        assert_eq!(v.routine_ended(), VoteAction::Regrasp);
+        assert_eq!(v.routine_ended(), VoteAction::Lift);
+        assert_eq!(v.regrasps(), 2);
+    }
+
+    #[test]
+    fn config_parsing_and_errors() {
+        let t: VoteTarget = serde_json::from_str("2").unwrap();
+        assert_eq!(t.model().unwrap(), EstimatorModel::Two);
+        let t: VoteTarget = serde_json::from_str("\"at_least_2\"").unwrap();
+        assert_eq!(t.model().unwrap(), EstimatorModel::AtLeastTwo);
+        assert!(serde_json::from_str::<VoteTarget>("\"three\"").is_err());
+        let e = VoteTarget::Exactly(4).model().unwrap_err().to_string();
+        assert!(e.contains("lift.target"), "{e}");
+        let e = Vote::new(VoteTarget::Exactly(1), 0, 0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("consecutive"), "{e}");
+    }
+}

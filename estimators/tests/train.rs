@@ -1,0 +1,205 @@
+//! Training the five models on a tiny separable dataset: precision, determinism, the save /
+//! load round trip and clear errors for bad inputs.
+
+mod common;
+
+use std::path::Path;
+
+use mogt_envs::grasp::estimator::{EstimatorModel, NUM_ESTIMATORS, QuantityEstimator};
+use mogt_envs::world::FEATURE_LEN;
+use mogt_estimators::dataset::{DatasetConfig, from_sweep};
+use mogt_estimators::train::{Curve, FitConfig, TrainProgress};
+use mogt_estimators::{Dataset, Estimators, Split, TrainConfig, train_models};
+
+struct Quiet(usize);
+
+impl TrainProgress for Quiet {
+    fn model(&mut self, _: EstimatorModel, resumed: bool) {
+        self.0 += usize::from(resumed);
+    }
+    fn epoch(&mut self, _: usize, _: &Curve) {}
+}
+
+fn config() -> TrainConfig {
+    TrainConfig {
+        seed: 9,
+        fit: FitConfig {
+            epochs: 25,
+            patience: 6,
+            batch: 32,
+            ..FitConfig::default()
+        },
+        ..TrainConfig::default()
+    }
+}
+
+fn dataset(dir: &Path) -> (Dataset, mogt_estimators::DatasetManifest) {
+    let sweep = dir.join("sweep");
+    common::write_sweep(&sweep, 8);
+    let cfg = DatasetConfig::default();
+    let (d, domain) = from_sweep(&sweep, &cfg, None).unwrap();
+    let m = d.save(&dir.join("data"), &cfg, "sweep", domain).unwrap();
+    (d, m)
+}
+
+#[test]
+fn separable_set_round_trip_and_determinism() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (d, m) = dataset(tmp.path());
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let fa = train_models(
+        &d,
+        &m,
+        Path::new("data"),
+        &config(),
+        &a,
+        None,
+        &mut Quiet(0),
+    )
+    .unwrap();
+    for model in EstimatorModel::ALL {
+        let t = &fa.entry(model).unwrap().test;
+        if t.positives > 0 {
+            assert_eq!(t.precision, 1.0, "{}: {t:?}", model.name());
+            assert!(t.recall >= 0.5, "{}: {t:?}", model.name());
+        }
+        if let Some(rmse) = t.rmse {
+            assert_eq!(rmse, 0.0, "{}", model.name());
+        }
+    }
+    assert!(fa.entry(EstimatorModel::NonZero).unwrap().test.positives > 0);
+    // Same data and seed: the same model files, byte for byte.
+    train_models(
+        &d,
+        &m,
+        Path::new("data"),
+        &config(),
+        &b,
+        None,
+        &mut Quiet(0),
+    )
+    .unwrap();
+    for model in EstimatorModel::ALL {
+        let f = format!("{}.bpk", model.name());
+        assert_eq!(
+            std::fs::read(a.join(&f)).unwrap(),
+            std::fs::read(b.join(&f)).unwrap(),
+            "{f}"
+        );
+    }
+    // A rerun with the same inputs resumes every finished model.
+    let mut q = Quiet(0);
+    train_models(&d, &m, Path::new("data"), &config(), &a, None, &mut q).unwrap();
+    assert_eq!(q.0, 5);
+    // Loaded models reproduce the recorded test metrics, bit for bit across two loads.
+    let rows = d.rows_of(Split::Test);
+    let mut feats = Vec::new();
+    for &r in &rows {
+        feats.extend_from_slice(d.row(r));
+    }
+    let mut ea = Estimators::load(&a).unwrap();
+    let mut eb = Estimators::load(&b).unwrap();
+    let mut pa = vec![0.0; rows.len() * NUM_ESTIMATORS];
+    let mut pb = pa.clone();
+    ea.predict_batch(&feats, &mut pa).unwrap();
+    eb.predict_batch(&feats, &mut pb).unwrap();
+    assert_eq!(
+        pa.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        pb.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    let nz = EstimatorModel::NonZero;
+    let called = (0..rows.len())
+        .filter(|&i| pa[i * NUM_ESTIMATORS + nz.column()] >= ea.threshold(nz))
+        .count();
+    assert_eq!(called, fa.entry(nz).unwrap().test.predicted_positive);
+    let one = ea
+        .predict_one(feats[..FEATURE_LEN].try_into().unwrap())
+        .unwrap();
+    assert_eq!(one[..], pa[..NUM_ESTIMATORS]);
+    // Fine-tuning starts from the base models and records it.
+    let c = tmp.path().join("c");
+    let ft = train_models(
+        &d,
+        &m,
+        Path::new("data"),
+        &TrainConfig {
+            fit: FitConfig {
+                epochs: 2,
+                ..config().fit
+            },
+            ..config()
+        },
+        &c,
+        Some(&a),
+        &mut Quiet(0),
+    )
+    .unwrap();
+    assert_eq!(ft.normalisation, fa.normalisation);
+    assert!(ft.finetuned_from.is_some());
+}
+
+#[test]
+fn bad_inputs_give_clear_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (d, m) = dataset(tmp.path());
+    let dir = tmp.path().join("models");
+    let quick = TrainConfig {
+        fit: FitConfig {
+            epochs: 1,
+            ..FitConfig::default()
+        },
+        ..TrainConfig::default()
+    };
+    train_models(&d, &m, Path::new("data"), &quick, &dir, None, &mut Quiet(0)).unwrap();
+    let mut e = Estimators::load(&dir).unwrap();
+    let mut out = [0.0; NUM_ESTIMATORS];
+    let err = e
+        .predict_batch(&[0.0; FEATURE_LEN - 1], &mut out)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("features"), "{err}");
+    let mut nan = [0.0f32; FEATURE_LEN];
+    nan[5] = f32::NAN;
+    let err = e.predict_batch(&nan, &mut out).unwrap_err().to_string();
+    assert!(err.contains("features[0][5]"), "{err}");
+    let err = e
+        .predict_batch(&[0.0; FEATURE_LEN], &mut [0.0; 3])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("out"), "{err}");
+    std::fs::write(dir.join("two.bpk"), b"not a model").unwrap();
+    let err = Estimators::load(&dir).unwrap_err().to_string();
+    assert!(err.contains("two.bpk"), "{err}");
+    std::fs::remove_file(dir.join("two.bpk")).unwrap();
+    let err = Estimators::load(&dir).unwrap_err().to_string();
+    assert!(err.contains("two.bpk"), "{err}");
+    let err = Estimators::load(tmp.path()).unwrap_err().to_string();
+    assert!(err.contains("models.json"), "{err}");
+    let err = train_models(
+        &Dataset::default(),
+        &m,
+        Path::new("data"),
+        &quick,
+        &dir,
+        None,
+        &mut Quiet(0),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("empty"), "{err}");
+    let err = train_models(
+        &d,
+        &m,
+        Path::new("data"),
+        &TrainConfig {
+            label: mogt_estimators::LabelKind::Counterfactual,
+            ..quick
+        },
+        &dir,
+        None,
+        &mut Quiet(0),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("not yet supported"), "{err}");
+}

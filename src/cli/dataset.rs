@@ -1,0 +1,73 @@
+//! `mogt dataset`: per-tick estimator samples from a sweep's traces (docs/estimators.md).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use mogt_envs::world::Domain;
+use mogt_estimators::dataset::{DatasetConfig, LabelKind, from_sweep};
+
+/// Arguments of `mogt dataset`.
+#[derive(Debug, Args)]
+pub struct DatasetArgs {
+    /// A whole (or merged) sweep directory with traces (`mogt sweep`).
+    #[arg(long)]
+    pub sweep: PathBuf,
+    /// grasps.json of `mogt select`, for new synergy trials (not yet supported).
+    #[arg(long)]
+    pub grasps: Option<PathBuf>,
+    /// New synergy trials per selected grasp type (not yet supported).
+    #[arg(long, default_value_t = 0)]
+    pub synergy_trials: u32,
+    /// Domain the rows must come from (checked against the sweep's scene).
+    #[arg(long)]
+    pub domain: Option<Domain>,
+    /// final, counterfactual (not yet supported) or both (not yet supported).
+    #[arg(long, default_value = "final")]
+    pub labels: LabelKind,
+    /// Seed of the split by trial.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Only these pre-grasp ids of the sweep (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub pregrasps: Vec<u32>,
+    /// Output directory (columns as .npy + manifest.json).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `mogt dataset`.
+///
+/// # Errors
+/// Unsupported options, a bad sweep, I/O errors.
+pub fn run(args: &DatasetArgs) -> anyhow::Result<()> {
+    if args.grasps.is_some() {
+        anyhow::bail!(
+            "`--grasps` is not yet supported: synergy trials are not collected yet \
+             (docs/estimators.md); build the dataset from the sweep alone"
+        );
+    }
+    let cfg = DatasetConfig {
+        labels: args.labels,
+        seed: args.seed,
+        synergy_trials: args.synergy_trials,
+        pregrasps: args.pregrasps.clone(),
+        ..DatasetConfig::default()
+    };
+    let start = Instant::now();
+    let (data, domain) = from_sweep(&args.sweep, &cfg, args.domain)?;
+    let source = args.sweep.display().to_string();
+    let m = data.save(&args.out, &cfg, &source, domain)?;
+    emitln!(
+        "{}",
+        serde_json::json!({
+            "out": args.out.display().to_string(),
+            "samples": m.samples,
+            "trials": m.trials,
+            "domain": domain,
+            "counts": m.counts,
+            "seconds": start.elapsed().as_secs_f64(),
+        })
+    );
+    Ok(())
+}

@@ -1,0 +1,123 @@
+//! `mogt train`: the five estimators on a dataset (docs/estimators.md): model files,
+//! `models.json`, `table2.md`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use mogt_envs::grasp::estimator::EstimatorModel;
+use mogt_estimators::dataset::LabelKind;
+use mogt_estimators::train::{Curve, TrainProgress};
+use mogt_estimators::{Dataset, TrainConfig, table, train_models};
+
+/// Arguments of `mogt train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// A dataset directory (`mogt dataset`).
+    pub data: PathBuf,
+    /// Output models directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Start from the models in this directory (their weights and normalisation).
+    #[arg(long)]
+    pub finetune: Option<PathBuf>,
+    /// Label to train on: final or counterfactual.
+    #[arg(long, default_value = "final")]
+    pub label: LabelKind,
+    /// Maximum epochs per model (early stopping may end sooner) [default: 12].
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Root seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+struct Bar {
+    bar: indicatif::ProgressBar,
+}
+
+impl TrainProgress for Bar {
+    fn model(&mut self, model: EstimatorModel, resumed: bool) {
+        self.bar.set_position(0);
+        self.bar.set_message(format!(
+            "{}{}",
+            model.name(),
+            if resumed { " (resumed)" } else { "" }
+        ));
+    }
+    fn epoch(&mut self, epoch: usize, curve: &Curve) {
+        self.bar.set_position(epoch as u64 + 1);
+        if let Some(v) = curve.val_loss.last() {
+            self.bar
+                .set_message(format!("{} val loss {v:.4}", self.bar.message()));
+        }
+    }
+}
+
+/// Runs `mogt train`.
+///
+/// # Errors
+/// A bad dataset or base models, I/O errors.
+pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
+    let mut cfg = TrainConfig {
+        label: args.label,
+        seed: args.seed,
+        ..TrainConfig::default()
+    };
+    if let Some(e) = args.epochs {
+        cfg.fit.epochs = e;
+    }
+    let (data, manifest) = Dataset::load(&args.data)?;
+    let bar = indicatif::ProgressBar::new(cfg.fit.epochs as u64);
+    bar.set_style(indicatif::ProgressStyle::with_template(
+        "[{elapsed_precise}] {wide_bar} epoch {pos}/{len} {msg}",
+    )?);
+    let start = Instant::now();
+    let result = train_models(
+        &data,
+        &manifest,
+        &args.data,
+        &cfg,
+        &args.out,
+        args.finetune.as_deref(),
+        &mut Bar { bar: bar.clone() },
+    );
+    bar.finish_and_clear();
+    let file = result?;
+    let title = format!(
+        "Table II: {:?} labels, {:?} test split",
+        file.label, file.domain
+    );
+    let md = match file.domain {
+        mogt_envs::world::Domain::Sim => table::table2(&title, Some(&file), None),
+        mogt_envs::world::Domain::Real => table::table2(&title, None, Some(&file)),
+    };
+    mogt_estimators::error::write_atomic(&args.out.join("table2.md"), md.as_bytes())?;
+    let summary: serde_json::Map<String, serde_json::Value> = file
+        .models
+        .iter()
+        .map(|(k, e)| {
+            (
+                k.clone(),
+                serde_json::json!({
+                    "threshold": e.threshold,
+                    "precision": e.test.precision,
+                    "recall": e.test.recall,
+                    "rmse": e.test.rmse,
+                    "best_epoch": e.best_epoch,
+                    "train_seconds": e.train_seconds,
+                    "samples_per_second": e.samples_per_second,
+                }),
+            )
+        })
+        .collect();
+    emitln!(
+        "{}",
+        serde_json::json!({
+            "out": args.out.display().to_string(),
+            "seconds": start.elapsed().as_secs_f64(),
+            "models": summary,
+        })
+    );
+    Ok(())
+}
