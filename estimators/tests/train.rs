@@ -115,7 +115,10 @@ fn separable_set_round_trip_and_determinism() {
     let one = ea
         .predict_one(feats[..FEATURE_LEN].try_into().unwrap())
         .unwrap();
-    assert_eq!(one[..], pa[..NUM_ESTIMATORS]);
+    // A single row runs through other matmul kernels than a batch: equal up to rounding.
+    for (a, b) in one.iter().zip(&pa[..NUM_ESTIMATORS]) {
+        assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+    }
     // Fine-tuning starts from the base models and records it.
     let c = tmp.path().join("c");
     let ft = train_models(

@@ -14,6 +14,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, invalid};
 use crate::model::{Classifier, ClassifierConfig, MODEL_INPUT};
 
+/// Serialises seeded initialisation (see [`fit`]).
+static INIT_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Rows per forward pass when evaluating.
 const EVAL_BATCH: usize = 4096;
 
@@ -136,8 +139,15 @@ pub fn fit(
     }
     let plain = Device::flex();
     let device = plain.clone().autodiff();
-    device.seed(seed);
-    let mut model = arch.init(&device);
+    // burn's seed is process-wide: hold the lock from seeding until the weights are drawn, so
+    // concurrent trainings (threads, tests) cannot interleave their draws.
+    let mut model = {
+        let _guard = INIT_LOCK
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        device.seed(seed);
+        arch.init(&device)
+    };
     if let Some(record) = start {
         model = model
             .try_load_record(record)
