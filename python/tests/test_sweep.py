@@ -33,10 +33,21 @@ def mogt_cli() -> str | None:
     return shutil.which("mogt")
 
 
+LOCK_FILE = ".mogt.lock"
+"""The directory lock (docs/reliability.md): it stays, holding the last writer's pid, so it is
+not part of a sweep's data."""
+
+
+def data_files(d: Path) -> list[Path]:
+    """The files under `d`, relative, without the directory lock."""
+    return sorted(p.relative_to(d) for p in d.rglob("*") if p.is_file() and p.name != LOCK_FILE)
+
+
 def same_tree(a: Path, b: Path) -> None:
-    """Asserts two directories hold the same files with the same bytes."""
-    files_a = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
-    files_b = sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    """Asserts two directories hold the same data files with the same bytes."""
+    files_a = data_files(a)
+    files_b = data_files(b)
+    assert (a / LOCK_FILE).is_file() and (b / LOCK_FILE).is_file()
     assert files_a == files_b
     for rel in files_a:
         assert filecmp.cmp(a / rel, b / rel, shallow=False), rel
