@@ -42,9 +42,6 @@ pub enum Error {
     /// The sweep reader failed.
     #[error(transparent)]
     Sweep(#[from] mogt_agents::Error),
-    /// A pre-grasp or grasp file failed.
-    #[error(transparent)]
-    Grasp(#[from] mogt_envs::grasp::GraspError),
     /// The physics or env layer failed.
     #[error(transparent)]
     Env(#[from] mogt_envs::Error),
