@@ -4,6 +4,7 @@
 mod common;
 
 use std::path::Path;
+use std::sync::Mutex;
 
 use mogt_envs::grasp::estimator::{EstimatorModel, NUM_ESTIMATORS, QuantityEstimator};
 use mogt_envs::world::FEATURE_LEN;
@@ -19,6 +20,10 @@ impl TrainProgress for Quiet {
     }
     fn epoch(&mut self, _: usize, _: &Curve) {}
 }
+
+/// The tests of this file train models; two trainings at once in one process are not
+/// bit-reproducible (burn's random state is process-wide, docs/estimators.md), so they take turns.
+static ONE_TRAINING_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 fn config() -> TrainConfig {
     TrainConfig {
@@ -44,6 +49,9 @@ fn dataset(dir: &Path) -> (Dataset, mogt_estimators::DatasetManifest) {
 
 #[test]
 fn separable_set_round_trip_and_determinism() {
+    let _turn = ONE_TRAINING_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let tmp = tempfile::tempdir().unwrap();
     let (d, m) = dataset(tmp.path());
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
@@ -143,6 +151,9 @@ fn separable_set_round_trip_and_determinism() {
 
 #[test]
 fn bad_inputs_give_clear_errors() {
+    let _turn = ONE_TRAINING_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let tmp = tempfile::tempdir().unwrap();
     let (d, m) = dataset(tmp.path());
     let dir = tmp.path().join("models");
