@@ -1,5 +1,6 @@
 //! The stochastic flexing routine (SFR): a biased random walk of the three fingers from a
-//! pre-grasp, as defined in issue 4 (the original routine of Chen et al. 2021 is not public).
+//! pre-grasp, as specified in docs/selection.md (the original routine of Chen et al. 2021 is not
+//! public).
 //!
 //! Each control step, with the spread held at the pre-grasp value, every finger independently
 //! flexes with probability `flex_probability` or extends, by a uniform random
