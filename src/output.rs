@@ -58,7 +58,6 @@ pub fn check_select_outputs(out: &Path) -> Result<()> {
     Ok(check_output_dir(&dir.join("plots"))?)
 }
 
-
 /// Checks every output of `mogt run --out DIR`.
 ///
 /// # Errors

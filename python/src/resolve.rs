@@ -1,11 +1,11 @@
 //! What the env configs leave implicit, made visible: the default model of
 //! `mogt/TransferModel-v0` and the name of each discrete action of an env.
-use mogt_envs::registry::{RegisteredEnv, parse_config};
 use mogt_envs::envs::transfer_model::DEFAULT_MODEL_JSON;
 use mogt_envs::envs::{
     LiftEnv, TransferConfig, TransferEnv, TransferModelConfig, TransferModelEnv,
 };
 use mogt_envs::grasp::GraspTypes;
+use mogt_envs::registry::{RegisteredEnv, parse_config};
 use pyo3::prelude::*;
 
 use crate::env::parse_json;
