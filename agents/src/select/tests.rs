@@ -1,0 +1,211 @@
+//! Unit tests of pre-grasp and end-grasp selection.
+
+use super::*;
+use crate::sweep::{RunOptions, Shard, SweepConfig, TraceScale, run_sweep};
+use mogt_envs::grasp::{AngleRange, PreGraspGrid, StopReason, TrialSeeds};
+use mogt_envs::world::SensorFrame;
+use mogt_mdp::seed::splitmix64;
+
+/// Stand-in physics: the expected count peaks at spread 60, F1=F2 40, F3 20 (about 3), and
+/// the end-grasp closes further when more is held.
+struct Peaked;
+
+impl TrialRunner for Peaked {
+    type Worker = ();
+    fn worker(&self) -> Result<()> {
+        Ok(())
+    }
+    fn run(
+        &self,
+        _: &mut (),
+        p: &PreGrasp,
+        s: TrialSeeds,
+        _: &mut dyn FnMut(&SensorFrame),
+    ) -> Result<SfrTrial> {
+        let (sd, a, b) = p.degrees();
+        let d2 = ((sd - 60.0) / 60.0).powi(2)
+            + ((a - 40.0) / 12.0).powi(2)
+            + ((b - 20.0) / 20.0).powi(2);
+        let mean = 3.2 * (-d2).exp();
+        let u = (splitmix64(s.routine) >> 11) as f64 / (1u64 << 53) as f64;
+        let held = (mean + u - 0.5).round().max(0.0) as usize;
+        let mut end = p.joints();
+        end[1] += (30.0 + 10.0 * held as f64).to_radians();
+        Ok(SfrTrial {
+            held,
+            spilled: 0,
+            steps: 5,
+            ticks: 5,
+            stop: StopReason::Stalled,
+            end_grasp: end,
+            physics_steps: 0,
+        })
+    }
+    fn trace_scale(&self) -> TraceScale {
+        TraceScale {
+            taxel_full_scale: 10.0,
+            strain_full_scale: 1.0,
+        }
+    }
+}
+
+/// Holds 1 always from a pre-grasp with F3 above 50 deg, else 1 on half the trial seeds.
+struct SureOrCoin;
+
+impl TrialRunner for SureOrCoin {
+    type Worker = ();
+    fn worker(&self) -> Result<()> {
+        Ok(())
+    }
+    fn run(
+        &self,
+        w: &mut (),
+        p: &PreGrasp,
+        s: TrialSeeds,
+        f: &mut dyn FnMut(&SensorFrame),
+    ) -> Result<SfrTrial> {
+        let mut t = Peaked.run(w, p, s, f)?;
+        t.held = usize::from(p.degrees().2 > 50.0 || splitmix64(s.routine) & 1 == 1);
+        Ok(t)
+    }
+    fn trace_scale(&self) -> TraceScale {
+        Peaked.trace_scale()
+    }
+}
+
+#[test]
+fn more_trials_continue_the_same_stream() {
+    let p = PreGrasp::from_degrees(60.0, 40.0, 20.0);
+    let mut a = evaluate(&Peaked, &p, 10, 7).unwrap();
+    a.extend(evaluate_from(&Peaked, &p, 10, 6, 7).unwrap());
+    assert_eq!(a, evaluate(&Peaked, &p, 16, 7).unwrap());
+    assert_ne!(a, evaluate(&Peaked, &p, 16, 8).unwrap());
+}
+
+#[test]
+fn a_tie_for_the_best_is_broken_by_more_trials() {
+    let coin = PreGrasp::from_degrees(0.0, 40.0, 10.0);
+    let sure = PreGrasp::from_degrees(0.0, 40.0, 60.0);
+    let third = PreGrasp::from_degrees(0.0, 40.0, 30.0);
+    // Both best candidates start at P(1) = 0.5 (a tie), the third lower; `sure` is second,
+    // so "first wins" would pick the wrong one.
+    let half = |p: &PreGrasp| {
+        let mut v = evaluate(&SureOrCoin, p, 20, 3).unwrap();
+        for (i, t) in v.iter_mut().enumerate() {
+            t.held = i % 2;
+        }
+        v
+    };
+    let evals = vec![
+        (coin, half(&coin)),
+        (sure, half(&sure)),
+        (third, Vec::new()),
+    ];
+    let score = |o: &GraspOutcome| prob(o, 1);
+    let mut candidates: Vec<Candidate> = evals
+        .iter()
+        .enumerate()
+        .map(|(i, (p, v))| {
+            let o = outcome_of(v);
+            Candidate {
+                pre_grasp: deg(p),
+                cluster_size: 1,
+                score: if i == 2 { 0.1 } else { score(&o) },
+                outcome: o,
+                tie_break: None,
+            }
+        })
+        .collect();
+    assert_eq!(candidates[0].score, candidates[1].score);
+    let chosen = break_ties(&SureOrCoin, 20, 3, &mut candidates, &evals, &score).unwrap();
+    assert_eq!(chosen, 1);
+    let tb = candidates[1].tie_break.as_ref().unwrap();
+    assert_eq!(tb.trials, 40, "one extra round was enough");
+    assert!(score(tb) > score(candidates[0].tie_break.as_ref().unwrap()));
+    assert!(
+        candidates[2].tie_break.is_none(),
+        "only tied candidates get more trials"
+    );
+    // No tie: no extra trials.
+    candidates[0].score = 0.2;
+    for c in &mut candidates {
+        c.tie_break = None;
+    }
+    assert_eq!(
+        break_ties(&SureOrCoin, 20, 3, &mut candidates, &evals, &score).unwrap(),
+        1
+    );
+    assert!(candidates.iter().all(|c| c.tie_break.is_none()));
+}
+
+#[test]
+fn selection_finds_the_peak_and_writes_a_solvable_model() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = SweepConfig {
+        grid: PreGraspGrid {
+            spread: AngleRange::new(0.0, 120.0, 60.0),
+            f12: AngleRange::new(30.0, 60.0, 5.0),
+            f3: AngleRange::new(0.0, 60.0, 10.0),
+        },
+        trials: 6,
+        traces: false,
+        ..SweepConfig::default()
+    };
+    run_sweep(
+        tmp.path(),
+        &config,
+        Shard::WHOLE,
+        &Peaked,
+        &RunOptions::default(),
+    )
+    .unwrap();
+    let data = SweepData::load(tmp.path()).unwrap();
+    let cfg = SelectConfig {
+        eval_trials: 40,
+        ..SelectConfig::default()
+    };
+    let (types, report) = select(&data, &Peaked, &cfg).unwrap();
+    assert_eq!(report.bepg.spread_deg, 60.0);
+    let b = types.get("bepg").unwrap();
+    assert!(
+        (b.pre_grasp.f12_deg - 40.0).abs() < 8.0 && (b.pre_grasp.f3_deg - 20.0).abs() < 15.0,
+        "{b:?}"
+    );
+    assert!(b.sfr_outcome.mean > 2.0);
+    for (k, c) in report.cppg.iter().enumerate() {
+        let best = c.candidates[c.chosen].score;
+        assert!(c.candidates.iter().all(|x| x.score <= best));
+        assert_eq!(types.grasps[k].sfr_outcome, c.candidates[c.chosen].outcome);
+    }
+    // The end-grasp of BEPG sits in the cluster that holds most: F1 closed by >= 50 deg.
+    assert!(b.end_grasp_deg[1] - b.pre_grasp.f12_deg > 45.0, "{b:?}");
+    assert!(types.get("mcpg").unwrap().volume_m3 > 0.0);
+    let model = model_json(&types, 10);
+    let m = mogt_mdp::MogtMdp::from_json_str(&model.to_string()).unwrap();
+    assert_eq!(m.actions().len(), 4);
+    let maps = agp_maps(&data).unwrap();
+    assert_eq!(maps.len(), 3);
+    assert_eq!(maps[1].values.len(), 7);
+}
+
+#[test]
+fn bad_config_is_rejected() {
+    let c = SelectConfig {
+        filter_quantile: 1.0,
+        ..SelectConfig::default()
+    };
+    assert!(
+        c.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("filter_quantile")
+    );
+    assert!(
+        SelectConfig {
+            targets: vec![0],
+            ..SelectConfig::default()
+        }
+        .validate()
+        .is_err()
+    );
+}
