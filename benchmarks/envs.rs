@@ -18,7 +18,7 @@ use mogt_envs::envs::{
     TransferModelEnv,
 };
 use mogt_envs::grasp::trial::drive_routine;
-use mogt_envs::grasp::{GraspRoutine, GraspTypes, RoutineStep, from_hand_config, to_hand_config};
+use mogt_envs::grasp::{GraspRoutine, GraspTypes, RoutineStep};
 use mogt_envs::vec_env::{Parallelism, SeedSpec};
 use mogt_envs::world::{GraspWorld, SceneConfig};
 use mogt_envs::{VecEnv, VecEnvConfig};
@@ -228,12 +228,12 @@ fn physics_envs(c: &mut Criterion) {
                 progressed = [true; 3];
                 return;
             }
-            let measured = from_hand_config(&w2.hand_config());
+            let measured = w2.hand_config().map(f64::from);
             let q = match syn.next_step(&measured, progressed) {
                 RoutineStep::Command(q) => q,
                 _ => measured,
             };
-            let r = w2.command_joints(&to_hand_config(&q)).expect("tick");
+            let r = w2.command_joints(&q.map(|v| v as f32)).expect("tick");
             progressed = r.progress.map(|m| m > 1e-4);
             black_box(w2.sensors().features());
         });

@@ -12,12 +12,8 @@ use std::time::Duration;
 /// The benchmark model: n objects, 4 grasp actions over 0..=5 objects (q = 5).
 pub fn bench_model(n: u32) -> MogtMdp {
     let text = format!(
-        r#"{{"n": {n}, "actions": [
-        {{"name": "BEPG",  "probs": [0.06, 0.16, 0.16, 0.42, 0.15, 0.05]}},
-        {{"name": "CPPG1", "probs": [0.24, 0.52, 0.20, 0.03, 0.005, 0.005]}},
-        {{"name": "CPPG2", "probs": [0.03, 0.22, 0.51, 0.20, 0.03, 0.01]}},
-        {{"name": "CPPG3", "probs": [0.01, 0.08, 0.28, 0.38, 0.21, 0.04]}}],
-        "discount": 0.95}}"#
+        r#"{{"n": {n}, "actions": {}, "discount": 0.95}}"#,
+        include_str!("bench_actions.json")
     );
     MogtMdp::from_json_str(&text).expect("benchmark model is valid")
 }

@@ -7,19 +7,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PYTHON="${PYTHON:-python3}"
-VENV="${MOGT_ECO_VENV:-.venv-eco}"
-if [ ! -x "$VENV/bin/python" ]; then
-    "$PYTHON" -m venv "$VENV"
-fi
-VENV="$(cd "$VENV" && pwd)"
-"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
-    "maturin>=1.9.4,<2" "gymnasium>=1.0,<2" "numpy>=1.23" "pytest>=7" \
+# shellcheck source=lib/python-env.sh
+. scripts/lib/python-env.sh
+install_mogt_venv "${MOGT_ECO_VENV:-.venv-eco}" "${CARGO_TARGET_DIR:-target}/mogt-wheels-eco" \
     torch "stable-baselines3>=2.4" "ray[rllib]>=2.40"
-WHEELS="${CARGO_TARGET_DIR:-target}/mogt-wheels-eco"
-rm -rf "$WHEELS"
-"$VENV/bin/maturin" build --release --locked -m python/Cargo.toml -i "$VENV/bin/python" -o "$WHEELS"
-"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$WHEELS"/mogt-*.whl
 # From python/tests so the installed wheel is imported, not the source tree.
 (cd python/tests && "$VENV/bin/python" -m pytest -q -p no:cacheprovider -rs \
     test_sb3.py test_rllib.py test_docs_examples.py)

@@ -1,37 +1,32 @@
 //! `mogt grasp` as docs/physics.md specifies it: JSON with per-trial outcomes and the histogram.
 
-use std::process::Command;
-
-fn mogt() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mogt"))
-}
+mod common;
+use common::*;
 
 #[test]
 fn grasp_prints_trials_and_histogram_and_renders() {
     let dir = tempfile::tempdir().expect("tmp");
     let png = dir.path().join("scene.png");
-    let out = mogt()
-        .args([
-            "grasp",
-            "--spread",
-            "0",
-            "--f12",
-            "55",
-            "--f3",
-            "85",
-            "--objects",
-            "8",
-            "--trials",
-            "3",
-            "--seed",
-            "4",
-            "--domain",
-            "real",
-            "--render",
-        ])
-        .arg(&png)
-        .output()
-        .expect("run mogt");
+    let png_arg = s(&png);
+    let out = run(&[
+        "grasp",
+        "--spread",
+        "0",
+        "--f12",
+        "55",
+        "--f3",
+        "85",
+        "--objects",
+        "8",
+        "--trials",
+        "3",
+        "--seed",
+        "4",
+        "--domain",
+        "real",
+        "--render",
+        png_arg,
+    ]);
     assert!(
         out.status.success(),
         "{}",
@@ -60,16 +55,10 @@ fn grasp_prints_trials_and_histogram_and_renders() {
 
 #[test]
 fn grasp_rejects_bad_flags() {
-    let out = mogt()
-        .args(["grasp", "--f12", "200", "--trials", "1"])
-        .output()
-        .expect("run");
+    let out = run(&["grasp", "--f12", "200", "--trials", "1"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--f12"));
-    let out = mogt()
-        .args(["grasp", "--domain", "mars", "--trials", "1"])
-        .output()
-        .expect("run");
+    let out = run(&["grasp", "--domain", "mars", "--trials", "1"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("domain"));
 }

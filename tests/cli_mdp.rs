@@ -1,18 +1,22 @@
 //! `mogt solve` / `mogt evaluate` through the built binary: the CLI contract of docs/mdp.md.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::*;
+
 use std::process::{Command, Output};
 
-fn mogt(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mogt"))
-        .args(args)
-        .output()
-        .expect("mogt binary runs")
-}
-
-fn paper() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/paper.json")
+/// `mogt evaluate examples/paper.json --policy POLICY --episodes 0`, parsed.
+fn exact_eval(policy: &str) -> serde_json::Value {
+    let model = paper();
+    json(&run(&[
+        "evaluate",
+        s(&model),
+        "--policy",
+        policy,
+        "--episodes",
+        "0",
+    ]))
 }
 
 fn json(out: &Output) -> serde_json::Value {
@@ -29,23 +33,15 @@ fn json(out: &Output) -> serde_json::Value {
 fn solve_prints_the_solution_schema_for_every_solver() {
     let mut values = Vec::new();
     for solver in ["vi", "pi", "exact"] {
-        let v = json(&mogt(&[
+        let v = json(&run(&[
             "solve",
             paper().to_str().unwrap(),
             "--solver",
             solver,
         ]));
         let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-        for k in [
-            "policy",
-            "values",
-            "expected_lifts",
-            "expected_transfers",
-            "success_probability",
-            "solver",
-            "iterations",
-            "residual",
-        ] {
+        let schema = "policy values expected_lifts expected_transfers success_probability solver";
+        for k in schema.split(' ').chain(["iterations", "residual"]) {
             assert!(keys.contains(&k), "{solver}: missing {k}");
         }
         assert_eq!(keys.len(), 8, "{keys:?}");
@@ -66,29 +62,15 @@ fn solve_prints_the_solution_schema_for_every_solver() {
 fn solve_out_writes_a_file_that_evaluate_reads_as_a_policy() {
     let dir = tempfile::tempdir().unwrap();
     let sol = dir.path().join("SOLUTION.json");
-    let out = mogt(&[
+    let out = run(&[
         "solve",
         paper().to_str().unwrap(),
         "--out",
         sol.to_str().unwrap(),
     ]);
     assert!(out.status.success() && out.stdout.is_empty());
-    let from_file = json(&mogt(&[
-        "evaluate",
-        paper().to_str().unwrap(),
-        "--policy",
-        sol.to_str().unwrap(),
-        "--episodes",
-        "0",
-    ]));
-    let optimal = json(&mogt(&[
-        "evaluate",
-        paper().to_str().unwrap(),
-        "--policy",
-        "optimal",
-        "--episodes",
-        "0",
-    ]));
+    let from_file = exact_eval(sol.to_str().unwrap());
+    let optimal = exact_eval("optimal");
     assert_eq!(from_file["actions"], optimal["actions"]);
     assert_eq!(from_file["expected_lifts"], optimal["expected_lifts"]);
     assert!(from_file.get("monte_carlo").is_none());
@@ -108,7 +90,7 @@ fn evaluate_reports_exact_and_monte_carlo_with_cis_deterministically() {
             "--seed",
             "7",
         ];
-        let v = json(&mogt(&args));
+        let v = json(&run(&args));
         let exact = v["expected_lifts"].as_f64().unwrap();
         let mc = &v["monte_carlo"];
         let (lo, hi) = (
@@ -123,16 +105,9 @@ fn evaluate_reports_exact_and_monte_carlo_with_cis_deterministically() {
             "{policy}: {exact} vs [{lo}, {hi}]"
         );
         assert_eq!(mc["episodes"], 4000);
-        assert_eq!(json(&mogt(&args)), v, "same seed, same output");
+        assert_eq!(json(&run(&args)), v, "same seed, same output");
     }
-    let single = json(&mogt(&[
-        "evaluate",
-        paper().to_str().unwrap(),
-        "--policy",
-        "single",
-        "--episodes",
-        "0",
-    ]));
+    let single = exact_eval("single");
     assert!(
         single["actions"]
             .as_array()
@@ -150,11 +125,11 @@ fn bad(model: &str) -> String {
         vec!["solve", p.to_str().unwrap()],
         vec!["evaluate", p.to_str().unwrap(), "--policy", "naive"],
     ] {
-        let out = mogt(&cmd);
+        let out = run(&cmd);
         assert!(!out.status.success(), "{model} was accepted");
         assert_eq!(out.status.code(), Some(1), "no panic (panics exit 101)");
     }
-    String::from_utf8(mogt(&["solve", p.to_str().unwrap()]).stderr).unwrap()
+    String::from_utf8(run(&["solve", p.to_str().unwrap()]).stderr).unwrap()
 }
 
 #[test]
@@ -207,12 +182,12 @@ fn bad_models_exit_non_zero_naming_the_field() {
 
 #[test]
 fn missing_file_and_bad_flags_fail_cleanly() {
-    let out = mogt(&["solve", "/nonexistent/model.json"]);
+    let out = run(&["solve", "/nonexistent/model.json"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/model.json"));
-    let out = mogt(&["solve", paper().to_str().unwrap(), "--solver", "magic"]);
+    let out = run(&["solve", paper().to_str().unwrap(), "--solver", "magic"]);
     assert!(!out.status.success());
-    let out = mogt(&[
+    let out = run(&[
         "evaluate",
         paper().to_str().unwrap(),
         "--policy",
@@ -230,7 +205,7 @@ fn pile_models_are_solved_too() {
         r#"{"n": 4, "source": 6, "actions": [{"name": "B", "probs": [0.06, 0.16, 0.16, 0.42, 0.20], "drop_probability": 0.1}, {"name": "C", "probs": [0.2, 0.8]}]}"#,
     )
     .unwrap();
-    let v = json(&mogt(&["solve", p.to_str().unwrap()]));
+    let v = json(&run(&["solve", p.to_str().unwrap()]));
     assert_eq!(v["policy"].as_array().unwrap().len(), 4);
     assert_eq!(v["policy"][0].as_array().unwrap().len(), 7);
     let s = v["success_probability"].as_f64().unwrap();
@@ -243,13 +218,7 @@ fn run_writes_the_report_and_rejects_bad_configs() {
     let cfg = dir.path().join("run.json");
     std::fs::write(&cfg, r#"{"mdp": {"episodes": 300, "seed": 3}}"#).unwrap();
     let out = dir.path().join("out");
-    let o = mogt(&[
-        "run",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(&["run", "--config", s(&cfg), "--out", s(&out)]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = String::from_utf8(o.stdout).unwrap();
     for p in ["optimal", "naive", "single"] {
@@ -265,13 +234,7 @@ fn run_writes_the_report_and_rejects_bad_configs() {
     let png = std::fs::read(out.join("policies.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     std::fs::write(&cfg, r#"{"mdp": {"episodez": 3}}"#).unwrap();
-    let o = mogt(&[
-        "run",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(&["run", "--config", s(&cfg), "--out", s(&out)]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("episodez"));
 }

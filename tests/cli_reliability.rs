@@ -1,30 +1,12 @@
 //! Reliability of the single-file commands (docs/reliability.md): outputs never replace a
 //! symlink, FIFO or device; inputs are bounded and strict; validation comes before the work.
 
+mod common;
+use common::*;
+
 use std::os::unix::fs::FileTypeExt as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn mogt(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mogt"))
-        .args(args)
-        .output()
-        .expect("spawn mogt")
-}
-
-fn paper() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/paper.json")
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-fn fails(o: &Output) -> String {
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(1), "expected a clean failure: {err}");
-    err
-}
+use std::process::Command;
 
 /// Special files in `dir`: a symlink to a file, a FIFO, and (as root) a character device.
 fn specials(dir: &Path) -> Vec<(PathBuf, &'static str)> {
@@ -90,7 +72,7 @@ fn outputs_never_replace_symlinks_fifos_or_devices() {
             ],
         ];
         for args in runs {
-            let err = fails(&mogt(&args));
+            let err = fails(&run(&args));
             assert!(err.contains(s(&p)), "{what}: {err}");
             assert_eq!(kind(&p), what, "{args:?} changed the {what}");
         }
@@ -103,7 +85,7 @@ fn outputs_never_replace_symlinks_fifos_or_devices() {
     let out = tmp.path().join("sol.json");
     std::fs::write(&out, "old").expect("write");
     assert!(
-        mogt(&["solve", s(&paper()), "--out", s(&out)])
+        run(&["solve", s(&paper()), "--out", s(&out)])
             .status
             .success()
     );
@@ -118,7 +100,7 @@ fn outputs_never_replace_symlinks_fifos_or_devices() {
 fn render_must_be_png_and_writable_before_trials_run() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let jpg = tmp.path().join("x.jpg");
-    let err = fails(&mogt(&["grasp", "--trials", "1", "--render", s(&jpg)]));
+    let err = fails(&run(&["grasp", "--trials", "1", "--render", s(&jpg)]));
     assert!(err.contains(".png"), "{err}");
     assert!(!jpg.exists());
 }
@@ -134,10 +116,10 @@ fn duplicate_keys_and_oversized_models_are_rejected_naming_the_limit() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let acts = r#""actions": [{"name": "A", "probs": [0.5, 0.5]}]"#;
     let p = model_file(tmp.path(), &format!(r#"{{"n": 10, "n": 20, {acts}}}"#));
-    let err = fails(&mogt(&["solve", s(&p)]));
+    let err = fails(&run(&["solve", s(&p)]));
     assert!(err.contains("`n`") && err.contains("duplicate"), "{err}");
     let p = model_file(tmp.path(), &format!(r#"{{"n": 5000000000, {acts}}}"#));
-    let err = fails(&mogt(&["solve", s(&p)]));
+    let err = fails(&run(&["solve", s(&p)]));
     assert!(
         err.contains("at most 10000000") && !err.contains("4294967295"),
         "{err}"
@@ -147,7 +129,7 @@ fn duplicate_keys_and_oversized_models_are_rejected_naming_the_limit() {
         tmp.path(),
         &format!(r#"{{"n": 3, "actions": [{{"name": "{long}", "probs": [0.5, 0.5]}}]}}"#),
     );
-    let err = fails(&mogt(&["solve", s(&p)]));
+    let err = fails(&run(&["solve", s(&p)]));
     assert!(err.contains("at most 256") && err.len() < 2000, "{err}");
     let many: Vec<String> = (0..100_001)
         .map(|i| format!(r#"{{"name": "a{i}", "probs": [1.0]}}"#))
@@ -156,7 +138,7 @@ fn duplicate_keys_and_oversized_models_are_rejected_naming_the_limit() {
         tmp.path(),
         &format!(r#"{{"n": 3, "actions": [{}]}}"#, many.join(",")),
     );
-    let err = fails(&mogt(&["solve", s(&p)]));
+    let err = fails(&run(&["solve", s(&p)]));
     assert!(err.contains("at most 100000"), "{err}");
 }
 
@@ -171,7 +153,7 @@ fn many_actions_with_a_duplicate_at_the_end_are_checked_quickly() {
         tmp.path(),
         &format!(r#"{{"n": 3, "actions": [{}]}}"#, many.join(",")),
     );
-    let err = fails(&mogt(&["solve", s(&p)]));
+    let err = fails(&run(&["solve", s(&p)]));
     assert!(
         err.contains("actions[90000].name") && err.contains("actions[0]"),
         "{err}"
@@ -183,9 +165,9 @@ fn a_bom_is_accepted_and_gives_the_same_solution() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let text = std::fs::read_to_string(paper()).expect("paper");
     let p = model_file(tmp.path(), &format!("\u{feff}{text}"));
-    let a = mogt(&["solve", s(&p)]);
+    let a = run(&["solve", s(&p)]);
     assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
-    assert_eq!(a.stdout, mogt(&["solve", s(&paper())]).stdout);
+    assert_eq!(a.stdout, run(&["solve", s(&paper())]).stdout);
 }
 
 #[test]
@@ -197,11 +179,11 @@ fn a_policy_file_longer_than_n_is_rejected() {
     );
     let pol = tmp.path().join("policy.json");
     std::fs::write(&pol, r#"{"policy": ["A", "A", "A"]}"#).expect("write");
-    let err = fails(&mogt(&["evaluate", s(&p), "--policy", s(&pol)]));
+    let err = fails(&run(&["evaluate", s(&p), "--policy", s(&pol)]));
     assert!(err.contains("3 entries") && err.contains("n = 2"), "{err}");
     std::fs::write(&pol, r#"{"policy": ["A", "A"]}"#).expect("write");
     assert!(
-        mogt(&["evaluate", s(&p), "--policy", s(&pol)])
+        run(&["evaluate", s(&p), "--policy", s(&pol)])
             .status
             .success()
     );
@@ -213,7 +195,7 @@ fn run_validates_the_grasp_stage_and_outputs_before_the_sweep() {
     let out = tmp.path().join("out");
     let cfg = tmp.path().join("run.json");
     std::fs::write(&cfg, r#"{"grasps": {"select": {"eval_trials": 0}}}"#).expect("write");
-    let err = fails(&mogt(&["run", "--config", s(&cfg), "--out", s(&out)]));
+    let err = fails(&run(&["run", "--config", s(&cfg), "--out", s(&out)]));
     assert!(err.contains("eval_trials"), "{err}");
     assert!(
         !out.join("sweep").exists(),
@@ -222,16 +204,16 @@ fn run_validates_the_grasp_stage_and_outputs_before_the_sweep() {
     // report.json taken by a directory: refused before anything runs.
     std::fs::create_dir_all(out.join("report.json")).expect("mkdir");
     std::fs::write(&cfg, r#"{"mdp": {"episodes": 10}}"#).expect("write");
-    let err = fails(&mogt(&["run", "--config", s(&cfg), "--out", s(&out)]));
+    let err = fails(&run(&["run", "--config", s(&cfg), "--out", s(&out)]));
     assert!(err.contains("report.json"), "{err}");
     // A second run into a directory in use is refused.
     std::fs::remove_dir(out.join("report.json")).expect("rmdir");
     let lock = mogt_mdp::io::DirLock::acquire(&out).expect("lock");
-    let err = fails(&mogt(&["run", "--config", s(&cfg), "--out", s(&out)]));
+    let err = fails(&run(&["run", "--config", s(&cfg), "--out", s(&out)]));
     assert!(err.contains("in use by process"), "{err}");
     drop(lock);
     assert!(
-        mogt(&["run", "--config", s(&cfg), "--out", s(&out)])
+        run(&["run", "--config", s(&cfg), "--out", s(&out)])
             .status
             .success()
     );

@@ -2,7 +2,6 @@
 //! data without a manifest, merge refusal, validation before anything is written, and the
 //! checks `select` and resume make of the rows, trace offsets and trace checksums.
 
-#[path = "sweep_common.rs"]
 mod common;
 use common::*;
 
@@ -10,31 +9,11 @@ use std::path::Path;
 use std::process::{Child, Output, Stdio};
 
 fn sweep(cfg: &Path, out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "sweep",
-        "--config",
-        s(cfg),
-        "--out",
-        s(out),
-        "--threads",
-        "1",
-    ];
-    args.extend_from_slice(extra);
-    mogt().args(&args).output().expect("spawn mogt")
+    run(&[sweep_args(cfg, out, &["--threads", "1"]), extra.to_vec()].concat())
 }
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn fails(o: &Output) -> String {
-    assert_eq!(
-        o.status.code(),
-        Some(1),
-        "expected a clean failure: {}",
-        stderr(o)
-    );
-    stderr(o)
 }
 
 /// A complete reference sweep of the tiny config, files read back.
@@ -46,8 +25,7 @@ fn reference(tmp: &Path, cfg: &Path) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
 
 #[test]
 fn a_locked_directory_is_refused_at_once_naming_the_holder() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let cfg = tiny_config(tmp.path(), 2);
+    let (tmp, cfg) = tiny_setup(2);
     let d = tmp.path().join("d");
     let lock = mogt_mdp::io::DirLock::acquire(&d).expect("lock");
     let err = fails(&sweep(&cfg, &d, &[]));
@@ -64,20 +42,11 @@ fn a_locked_directory_is_refused_at_once_naming_the_holder() {
 
 #[test]
 fn two_concurrent_sweeps_leave_the_files_of_one_uninterrupted_run() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let cfg = tiny_config(tmp.path(), 6);
+    let (tmp, cfg) = tiny_setup(6);
     let d = tmp.path().join("d");
     let spawn = || -> Child {
         mogt()
-            .args([
-                "sweep",
-                "--config",
-                s(&cfg),
-                "--out",
-                s(&d),
-                "--threads",
-                "1",
-            ])
+            .args(sweep_args(&cfg, &d, &["--threads", "1"]))
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
@@ -105,8 +74,7 @@ fn two_concurrent_sweeps_leave_the_files_of_one_uninterrupted_run() {
 
 #[test]
 fn data_without_a_manifest_is_refused_unless_forced() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let cfg = tiny_config(tmp.path(), 2);
+    let (tmp, cfg) = tiny_setup(2);
     let d = tmp.path().join("d");
     assert!(sweep(&cfg, &d, &["--max-trials", "5"]).status.success());
     std::fs::remove_file(d.join("sweep.json")).expect("rm");
@@ -122,8 +90,7 @@ fn data_without_a_manifest_is_refused_unless_forced() {
 
 #[test]
 fn a_rejected_scene_writes_nothing_and_the_valid_rerun_runs() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let cfg = tiny_config(tmp.path(), 2);
+    let (tmp, cfg) = tiny_setup(2);
     let d = tmp.path().join("d");
     let err = fails(&sweep(&cfg, &d, &["--objects", "0"]));
     assert!(err.contains("pile.count"), "{err}");
@@ -135,8 +102,7 @@ fn a_rejected_scene_writes_nothing_and_the_valid_rerun_runs() {
 
 #[test]
 fn merge_refuses_a_directory_holding_another_sweep() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let cfg = tiny_config(tmp.path(), 2);
+    let (tmp, cfg) = tiny_setup(2);
     let shards = tmp.path().join("shards");
     for i in ["0/2", "1/2"] {
         assert!(sweep(&cfg, &shards, &["--shard", i]).status.success());
@@ -144,12 +110,7 @@ fn merge_refuses_a_directory_holding_another_sweep() {
     let other = tmp.path().join("other");
     assert!(sweep(&cfg, &other, &["--seed", "9"]).status.success());
     let before = sweep_files(&other);
-    let merge = |out: &Path| {
-        mogt()
-            .args(["sweep", "merge", s(&shards), "--out", s(out)])
-            .output()
-            .expect("merge")
-    };
+    let merge = |out: &Path| run(&["sweep", "merge", s(&shards), "--out", s(out)]);
     let err = fails(&merge(&other));
     assert!(err.contains("different sweep configuration"), "{err}");
     assert_eq!(sweep_files(&other), before);
@@ -169,25 +130,19 @@ fn merge_refuses_a_directory_holding_another_sweep() {
 fn oversized_sweeps_and_grasp_runs_fail_before_allocating() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let d = tmp.path().join("d");
-    let o = mogt()
-        .args([
-            "sweep",
-            "--grid",
-            "paper",
-            "--trials",
-            "1000000",
-            "--out",
-            s(&d),
-        ])
-        .output()
-        .expect("spawn");
+    let o = run(&[
+        "sweep",
+        "--grid",
+        "paper",
+        "--trials",
+        "1000000",
+        "--out",
+        s(&d),
+    ]);
     let err = fails(&o);
     assert!(err.contains("at most 10000000"), "{err}");
     assert!(!d.exists());
-    let o = mogt()
-        .args(["grasp", "--trials", "1000000000"])
-        .output()
-        .expect("spawn");
+    let o = run(&["grasp", "--trials", "1000000000"]);
     assert!(fails(&o).contains("1..=1000000"));
 }
 
@@ -251,17 +206,11 @@ fn select_validates_its_config_and_outputs_before_any_trial() {
     let blocker = tmp.path().join("file");
     std::fs::write(&blocker, "x").expect("write");
     let out = blocker.join("grasps.json");
-    let o = mogt()
-        .args(["select", s(&d), "--out", s(&out), "--eval-trials", "1"])
-        .output()
-        .expect("spawn");
+    let o = run(&["select", s(&d), "--out", s(&out), "--eval-trials", "1"]);
     let err = fails(&o);
     assert!(err.contains(s(&blocker)), "{err}");
     // An error about a missing sweep names the OS error once.
-    let o = mogt()
-        .args(["select", s(&tmp.path().join("none"))])
-        .output()
-        .expect("spawn");
+    let o = run(&["select", s(&tmp.path().join("none"))]);
     let err = fails(&o);
     assert_eq!(err.matches("os error 2").count(), 1, "{err}");
 }

@@ -162,30 +162,22 @@ fn reference_optimum(d: &Dense) -> Vec<f64> {
 fn reference_stats(d: &Dense, pi: &[usize]) -> (Option<f64>, Option<f64>, f64) {
     // States that can reach the goal or failure, and those that are absorbed with probability 1.
     let edge = |s: usize, t: usize| s < d.transient && t != s && d.p[pi[s]][s][t] > 0.0;
-    let mut reach: Vec<bool> = (0..d.states).map(|s| s >= d.transient).collect();
-    loop {
-        let before = reach.clone();
-        for s in 0..d.transient {
-            if (0..d.states).any(|t| edge(s, t) && reach[t]) {
-                reach[s] = true;
+    // Grows `set` to every transient state with an edge into it (a fixed point).
+    let close_backwards = |mut set: Vec<bool>| {
+        loop {
+            let before = set.clone();
+            for s in 0..d.transient {
+                if (0..d.states).any(|t| edge(s, t) && set[t]) {
+                    set[s] = true;
+                }
+            }
+            if set == before {
+                return set;
             }
         }
-        if reach == before {
-            break;
-        }
-    }
-    let mut bad: Vec<bool> = reach.iter().map(|r| !r).collect();
-    loop {
-        let before = bad.clone();
-        for s in 0..d.transient {
-            if (0..d.states).any(|t| edge(s, t) && bad[t]) {
-                bad[s] = true;
-            }
-        }
-        if bad == before {
-            break;
-        }
-    }
+    };
+    let reach = close_backwards((0..d.states).map(|s| s >= d.transient).collect());
+    let bad = close_backwards(reach.iter().map(|r| !r).collect());
     let mut fixed = vec![0.0; d.states];
     fixed[d.goal] = 1.0;
     let zero = vec![0.0; d.states];

@@ -1,13 +1,11 @@
 //! `mogt sweep` then `mogt select` on a tiny grid: every output is written and consistent.
 
-#[path = "sweep_common.rs"]
 mod common;
 use common::*;
 
 #[test]
 fn sweep_then_select_writes_grasps_model_table_and_plots() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let cfg = tiny_config(tmp.path(), 2);
+    let (tmp, cfg) = tiny_setup(2);
     let sweep = tmp.path().join("sweep");
     run_ok(&["sweep", "--config", s(&cfg), "--out", s(&sweep)]);
     let out = tmp.path().join("sel").join("grasps.json");

@@ -1,6 +1,5 @@
 //! Killing `mogt sweep` midway and rerunning it gives exactly the records of an uninterrupted run.
 
-#[path = "sweep_common.rs"]
 mod common;
 use common::*;
 
@@ -8,34 +7,15 @@ use std::time::{Duration, Instant};
 
 #[test]
 fn killed_sweep_resumes_to_identical_records() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let cfg = tiny_config(tmp.path(), 4);
+    let (tmp, cfg) = tiny_setup(4);
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    run_ok(&[
-        "sweep",
-        "--config",
-        s(&cfg),
-        "--out",
-        s(&a),
-        "--threads",
-        "2",
-    ]);
+    run_ok(&sweep_args(&cfg, &a, &["--threads", "2"]));
     let (_, csv_a, _) = sweep_files(&a);
     assert_eq!(String::from_utf8_lossy(&csv_a).lines().count(), 1 + 32);
 
     // Kill a run once it has committed some rows (chunks of 2 trials), on one thread.
     let mut child = mogt()
-        .args([
-            "sweep",
-            "--config",
-            s(&cfg),
-            "--out",
-            s(&b),
-            "--threads",
-            "1",
-            "--chunk",
-            "2",
-        ])
+        .args(sweep_args(&cfg, &b, &["--threads", "1", "--chunk", "2"]))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
@@ -60,15 +40,7 @@ fn killed_sweep_resumes_to_identical_records() {
     bin.extend_from_slice(&[1, 2, 3]);
     std::fs::write(b.join("traces.bin"), bin).expect("bin");
 
-    let out = run_ok(&[
-        "sweep",
-        "--config",
-        s(&cfg),
-        "--out",
-        s(&b),
-        "--threads",
-        "2",
-    ]);
+    let out = run_ok(&sweep_args(&cfg, &b, &["--threads", "2"]));
     let v: serde_json::Value = serde_json::from_str(out.trim()).expect("json");
     assert_eq!(v["complete"], true);
     assert!(v["trials_resumed"].as_u64().expect("resumed") >= 6);
@@ -77,22 +49,10 @@ fn killed_sweep_resumes_to_identical_records() {
 
 #[test]
 fn rerunning_with_another_config_in_the_same_directory_fails() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let cfg = tiny_config(tmp.path(), 1);
+    let (tmp, cfg) = tiny_setup(1);
     let a = tmp.path().join("a");
-    run_ok(&[
-        "sweep",
-        "--config",
-        s(&cfg),
-        "--out",
-        s(&a),
-        "--max-trials",
-        "2",
-    ]);
-    let out = mogt()
-        .args(["sweep", "--config", s(&cfg), "--out", s(&a), "--seed", "9"])
-        .output()
-        .expect("spawn");
+    run_ok(&sweep_args(&cfg, &a, &["--max-trials", "2"]));
+    let out = run(&sweep_args(&cfg, &a, &["--seed", "9"]));
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("seed"));
 }

@@ -35,8 +35,25 @@ pub fn evaluate_from<R: TrialRunner>(
     trials: u32,
     seed: u64,
 ) -> Result<Vec<SfrTrial>> {
+    with_workers(runner, start..start.saturating_add(trials), |w, i| {
+        runner.run(
+            w,
+            pregrasp,
+            TrialSeeds::derive(seed, pregrasp.key(), u64::from(i)),
+            &mut |_| {},
+        )
+    })
+}
+
+/// Runs `f(worker, i)` for every `i` of `range` in parallel (rayon), reusing the runner's
+/// workers (each holds a physics world: building one costs more than a trial).
+fn with_workers<R: TrialRunner, T: Send>(
+    runner: &R,
+    range: std::ops::Range<u32>,
+    f: impl Fn(&mut R::Worker, u32) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
     let pool: Mutex<Vec<R::Worker>> = Mutex::new(Vec::new());
-    (start..start.saturating_add(trials))
+    range
         .into_par_iter()
         .map(|i| {
             let got = pool.lock().map_or(None, |mut v| v.pop());
@@ -44,12 +61,7 @@ pub fn evaluate_from<R: TrialRunner>(
                 Some(w) => w,
                 None => runner.worker()?,
             };
-            let r = runner.run(
-                &mut w,
-                pregrasp,
-                TrialSeeds::derive(seed, pregrasp.key(), u64::from(i)),
-                &mut |_| {},
-            );
+            let r = f(&mut w, i);
             if let Ok(mut v) = pool.lock() {
                 v.push(w);
             }
@@ -71,22 +83,9 @@ pub fn evaluate_synergy<R: TrialRunner>(
     trials: u32,
     seed: u64,
 ) -> Result<Option<Vec<SfrTrial>>> {
-    let pool: Mutex<Vec<R::Worker>> = Mutex::new(Vec::new());
-    let out: Result<Vec<Option<SfrTrial>>> = (0..trials)
-        .into_par_iter()
-        .map(|i| {
-            let got = pool.lock().map_or(None, |mut v| v.pop());
-            let mut w = match got {
-                Some(w) => w,
-                None => runner.worker()?,
-            };
-            let pile = TrialSeeds::derive(seed, pregrasp.key(), u64::from(i)).pile;
-            let r = runner.run_synergy(&mut w, pregrasp, synergy, pile);
-            if let Ok(mut v) = pool.lock() {
-                v.push(w);
-            }
-            r
-        })
-        .collect();
+    let out = with_workers(runner, 0..trials, |w, i| {
+        let pile = TrialSeeds::derive(seed, pregrasp.key(), u64::from(i)).pile;
+        runner.run_synergy(w, pregrasp, synergy, pile)
+    });
     Ok(out?.into_iter().collect())
 }

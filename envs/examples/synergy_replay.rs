@@ -13,10 +13,10 @@ use std::path::Path;
 
 use mogt_envs::grasp::trial::drive_routine;
 use mogt_envs::grasp::{
-    GraspRoutine, GraspTypes, JointVector, RoutineStep, SfrConfig, Synergy, SynergyConfig,
-    TrialSeeds, run_sfr_trial,
+    GraspRoutine, GraspTypes, RoutineStep, SfrConfig, Synergy, SynergyConfig, TrialSeeds,
+    run_sfr_trial,
 };
-use mogt_envs::world::{GraspWorld, HandSpec, SceneConfig};
+use mogt_envs::world::{GraspWorld, HandConfig, HandSpec, SceneConfig};
 
 /// Deterministic coupled flex of all fingers until `stall` steps without progress.
 struct Flex {
@@ -26,7 +26,7 @@ struct Flex {
 }
 
 impl GraspRoutine for Flex {
-    fn next_step(&mut self, _m: &JointVector, progressed: [bool; 3]) -> RoutineStep {
+    fn next_step(&mut self, _m: &HandConfig<f64>, progressed: [bool; 3]) -> RoutineStep {
         if self.steps > 0 {
             self.stalled = if progressed.iter().any(|&p| p) {
                 0
@@ -54,7 +54,7 @@ struct Old {
 }
 
 impl GraspRoutine for Old {
-    fn next_step(&mut self, _m: &JointVector, progressed: [bool; 3]) -> RoutineStep {
+    fn next_step(&mut self, _m: &HandConfig<f64>, progressed: [bool; 3]) -> RoutineStep {
         if self.steps > 0 {
             self.stalled = if progressed.iter().any(|&p| p) {
                 0

@@ -81,20 +81,24 @@ fn sequential(
         .collect();
     let mut bufs = VecBuffers::new(n, 3, envs[0].info_keys().len());
     let k = envs[0].info_keys().len();
-    let put =
-        |b: &mut VecBuffers, i: usize, obs: &[f32; 3], r: f64, te: bool, tr: bool, info: &Info| {
-            b.obs[i * 3..i * 3 + 3].copy_from_slice(obs);
-            b.rewards[i] = r;
-            b.terminated[i] = te;
-            b.truncated[i] = tr;
-            info.write_into(
-                &mut b.info_values[i * k..(i + 1) * k],
-                &mut b.info_present[i * k..(i + 1) * k],
-            );
-        };
+    // (reward, terminated, truncated) travel as one tuple.
+    let put = |b: &mut VecBuffers,
+               i: usize,
+               obs: &[f32; 3],
+               (r, te, tr): (f64, bool, bool),
+               info: &Info| {
+        b.obs[i * 3..i * 3 + 3].copy_from_slice(obs);
+        b.rewards[i] = r;
+        b.terminated[i] = te;
+        b.truncated[i] = tr;
+        info.write_into(
+            &mut b.info_values[i * k..(i + 1) * k],
+            &mut b.info_present[i * k..(i + 1) * k],
+        );
+    };
     for (i, e) in envs.iter_mut().enumerate() {
         let (o, info) = e.reset(SeedSpec::Hash(root).seed_of(i), None).unwrap();
-        put(&mut bufs, i, &o, 0.0, false, false, &info);
+        put(&mut bufs, i, &o, (0.0, false, false), &info);
         bufs.has_final[i] = false;
     }
     let mut out = vec![snapshot(&bufs)];
@@ -105,7 +109,7 @@ fn sequential(
             match mode {
                 AutoresetMode::NextStep if pending[i] => {
                     let (o, info) = e.reset(None, None).unwrap();
-                    put(&mut bufs, i, &o, 0.0, false, false, &info);
+                    put(&mut bufs, i, &o, (0.0, false, false), &info);
                     pending[i] = false;
                 }
                 AutoresetMode::SameStep => {
@@ -118,15 +122,19 @@ fn sequential(
                         );
                         bufs.has_final[i] = true;
                         let (o, info) = e.reset(None, None).unwrap();
-                        put(&mut bufs, i, &o, s.reward, s.terminated, s.truncated, &info);
+                        put(
+                            &mut bufs,
+                            i,
+                            &o,
+                            (s.reward, s.terminated, s.truncated),
+                            &info,
+                        );
                     } else {
                         put(
                             &mut bufs,
                             i,
                             &s.obs,
-                            s.reward,
-                            s.terminated,
-                            s.truncated,
+                            (s.reward, s.terminated, s.truncated),
                             &s.info,
                         );
                     }
@@ -142,9 +150,7 @@ fn sequential(
                         &mut bufs,
                         i,
                         &s.obs,
-                        s.reward,
-                        s.terminated,
-                        s.truncated,
+                        (s.reward, s.terminated, s.truncated),
                         &s.info,
                     );
                 }
@@ -155,7 +161,7 @@ fn sequential(
             for (i, e) in envs.iter_mut().enumerate() {
                 if e.needs_reset() {
                     let (o, info) = e.reset(None, None).unwrap();
-                    put(&mut bufs, i, &o, 0.0, false, false, &info);
+                    put(&mut bufs, i, &o, (0.0, false, false), &info);
                 }
             }
         }

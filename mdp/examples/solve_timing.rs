@@ -10,13 +10,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let kind: SolverKind = args.get(1).map_or("exact", String::as_str).parse()?;
     let n: u32 = args.get(2).map_or(Ok(1_000_000), |s| s.parse())?;
     let reps: u32 = args.get(3).map_or(Ok(10), |s| s.parse())?;
+    // The model of `benchmarks/solve.rs`, from the same action list.
     let m = MogtMdp::from_json_str(&format!(
-        r#"{{"n": {n}, "actions": [
-        {{"name": "BEPG",  "probs": [0.06, 0.16, 0.16, 0.42, 0.15, 0.05]}},
-        {{"name": "CPPG1", "probs": [0.24, 0.52, 0.20, 0.03, 0.005, 0.005]}},
-        {{"name": "CPPG2", "probs": [0.03, 0.22, 0.51, 0.20, 0.03, 0.01]}},
-        {{"name": "CPPG3", "probs": [0.01, 0.08, 0.28, 0.38, 0.21, 0.04]}}],
-        "discount": 0.95}}"#
+        r#"{{"n": {n}, "actions": {}, "discount": 0.95}}"#,
+        include_str!("../../benchmarks/bench_actions.json")
     ))?;
     let mut best = f64::INFINITY;
     let mut v0 = 0.0;

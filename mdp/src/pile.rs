@@ -70,27 +70,17 @@ pub struct PileModelSpec {
     #[serde(default)]
     pub overshoot_reward: OvershootReward,
     /// Discount in (0, 1] (default 0.95).
-    #[serde(default = "d_discount")]
+    #[serde(default = "crate::model::default_discount")]
     pub discount: f64,
     /// Goal reward (default 100000).
-    #[serde(default = "d_goal")]
+    #[serde(default = "crate::model::default_goal_reward")]
     pub goal_reward: f64,
     /// Overshoot penalty (default -1000).
-    #[serde(default = "d_pen")]
+    #[serde(default = "crate::model::default_overshoot_penalty")]
     pub overshoot_penalty: f64,
     /// Reward of the step that leaves fewer than n - transferred objects (default -1000).
-    #[serde(default = "d_pen")]
+    #[serde(default = "crate::model::default_overshoot_penalty")]
     pub exhausted_penalty: f64,
-}
-
-fn d_discount() -> f64 {
-    0.95
-}
-fn d_goal() -> f64 {
-    100_000.0
-}
-fn d_pen() -> f64 {
-    -1000.0
 }
 
 /// A validated pile-aware model. State (t, m) has index t (source + 1) + (source - m), so every
@@ -461,32 +451,13 @@ impl MdpView for PileMdp {
     }
 }
 
-/// The solution document of a pile-aware model (`mogt solve` on a model with `source`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PileSolutionReport {
-    /// Action name per [transferred][left] (left = 0..=source; `null` where no action is taken).
-    pub policy: Vec<Vec<Option<String>>>,
-    /// V per [transferred][left] (0 where no action is taken).
-    pub values: Vec<Vec<f64>>,
-    /// Expected lifts from the start (0, source).
-    pub expected_lifts: f64,
-    /// Expected transfers from the start.
-    pub expected_transfers: f64,
-    /// Success probability from the start.
-    pub success_probability: f64,
-    /// Solver used.
-    pub solver: String,
-    /// Iterations.
-    pub iterations: usize,
-    /// Bellman residual.
-    pub residual: f64,
-}
+/// The solution document of a pile-aware model (`mogt solve` on a model with `source`): policy
+/// and values per [transferred][left] (left = 0..=source), statistics from the start (0, source).
+pub type PileSolutionReport = crate::report::SolutionDoc<Vec<Option<String>>, Vec<f64>>;
 
 impl PileSolutionReport {
     /// Builds the report of a solved pile model.
     pub fn new(model: &PileMdp, sol: &crate::Solution) -> Result<Self> {
-        let stats = crate::policy_stats(model, &sol.policy)?;
-        let start = model.start();
         let mut policy = Vec::new();
         let mut values = Vec::new();
         for t in 0..model.n() {
@@ -505,16 +476,7 @@ impl PileSolutionReport {
             policy.push(pr);
             values.push(vr);
         }
-        Ok(Self {
-            policy,
-            values,
-            expected_lifts: stats.expected_lifts[start],
-            expected_transfers: stats.expected_transfers[start],
-            success_probability: stats.success_probability[start],
-            solver: sol.solver.as_str().to_string(),
-            iterations: sol.iterations,
-            residual: sol.residual,
-        })
+        Self::assemble(model, sol, model.start(), policy, values)
     }
 }
 

@@ -4,24 +4,29 @@
 use crate::error::Result;
 use crate::model::MogtMdp;
 use crate::montecarlo::{MonteCarloStats, simulate};
-use crate::policy::{PolicyChoice, make_policy, tabulate};
+use crate::policy::{Policy, PolicyChoice, make_policy, tabulate};
 use crate::solve::{Solution, SolveOptions, SolverKind, solve};
 use crate::stats::policy_stats;
 use serde::{Deserialize, Serialize};
 
 /// SOLUTION.json (the CLI contract). Lifts, transfers and success are from state 0 under the
 /// returned policy; an infinite expectation (policy may never finish) is written as `null`.
+pub type SolutionReport = SolutionDoc<String, f64>;
+
+/// A solution document, generic over how the policy and values are laid out per state: a list
+/// ([`SolutionReport`]) or a [transferred][left] table ([`crate::PileSolutionReport`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SolutionReport {
-    /// Action name for s = 0..n-1.
-    pub policy: Vec<String>,
-    /// V(0) .. V(n-1).
-    pub values: Vec<f64>,
-    /// Expected lifts from state 0.
+pub struct SolutionDoc<P, V> {
+    /// Action name for s = 0..n-1 (a pile model: per [transferred][left], `null` where no
+    /// action is taken).
+    pub policy: Vec<P>,
+    /// V(0) .. V(n-1) (a pile model: per [transferred][left], 0 where no action is taken).
+    pub values: Vec<V>,
+    /// Expected lifts from the start state.
     pub expected_lifts: f64,
-    /// Expected transfers from state 0.
+    /// Expected transfers from the start state.
     pub expected_transfers: f64,
-    /// Probability of reaching the goal from state 0.
+    /// Probability of reaching the goal from the start state.
     pub success_probability: f64,
     /// `vi`, `pi` or `exact`.
     pub solver: String,
@@ -31,8 +36,31 @@ pub struct SolutionReport {
     pub residual: f64,
 }
 
+impl<P, V> SolutionDoc<P, V> {
+    /// The report of `solution` from `start`, with the policy and values laid out by the caller.
+    pub(crate) fn assemble<M: crate::view::MdpView>(
+        model: &M,
+        solution: &Solution,
+        start: usize,
+        policy: Vec<P>,
+        values: Vec<V>,
+    ) -> Result<Self> {
+        let stats = policy_stats(model, &solution.policy)?;
+        Ok(Self {
+            policy,
+            values,
+            expected_lifts: stats.expected_lifts[start],
+            expected_transfers: stats.expected_transfers[start],
+            success_probability: stats.success_probability[start],
+            solver: solution.solver.as_str().to_string(),
+            iterations: solution.iterations,
+            residual: solution.residual,
+        })
+    }
+}
+
 impl SolutionReport {
-    /// Builds the report of a solved MOGT model.
+    /// Builds the report; fails if the solution does not belong to the model.
     pub fn new(model: &MogtMdp, solution: &Solution) -> Result<Self> {
         let n = model.n() as usize;
         if solution.values.len() != n + 2 || solution.policy.len() != n + 2 {
@@ -45,20 +73,11 @@ impl SolutionReport {
                 ),
             ));
         }
-        let stats = policy_stats(model, &solution.policy)?;
-        Ok(Self {
-            policy: solution.policy[..n]
-                .iter()
-                .map(|&a| model.action_name_or_err(a))
-                .collect::<Result<_>>()?,
-            values: solution.values[..n].to_vec(),
-            expected_lifts: stats.expected_lifts[0],
-            expected_transfers: stats.expected_transfers[0],
-            success_probability: stats.success_probability[0],
-            solver: solution.solver.as_str().to_string(),
-            iterations: solution.iterations,
-            residual: solution.residual,
-        })
+        let policy = solution.policy[..n]
+            .iter()
+            .map(|&a| model.action_name_or_err(a))
+            .collect::<Result<_>>()?;
+        Self::assemble(model, solution, 0, policy, solution.values[..n].to_vec())
     }
 }
 
@@ -117,8 +136,16 @@ pub fn evaluate(
     choice: &PolicyChoice,
     opts: &EvaluateOptions,
 ) -> Result<EvaluationReport> {
-    let policy = make_policy(model, choice)?;
-    let table = tabulate(model, policy.as_ref())?;
+    evaluate_policy(model, make_policy(model, choice)?.as_ref(), opts)
+}
+
+/// [`evaluate`] for any [`Policy`] (e.g. a learned policy's greedy table).
+pub fn evaluate_policy(
+    model: &MogtMdp,
+    policy: &dyn Policy,
+    opts: &EvaluateOptions,
+) -> Result<EvaluationReport> {
+    let table = tabulate(model, policy)?;
     let stats = policy_stats(model, &table)?;
     let values = crate::stats::policy_values(model, &table)?;
     let monte_carlo = if opts.episodes == 0 {
@@ -137,8 +164,8 @@ pub fn evaluate(
         policy: policy.name().to_string(),
         actions: table[..n]
             .iter()
-            .map(|&a| model.actions()[a].name.clone())
-            .collect(),
+            .map(|&a| model.action_name_or_err(a))
+            .collect::<Result<_>>()?,
         expected_lifts: stats.expected_lifts[0],
         expected_transfers: stats.expected_transfers[0],
         success_probability: stats.success_probability[0],

@@ -6,40 +6,32 @@ use mogt_mdp::model::{MAX_ACTIONS, MAX_N, MAX_NAME_LEN, MAX_OUTCOMES, PMF_TOLERA
 use mogt_mdp::{MogtMdp, PileMdp, TablePolicy};
 use proptest::prelude::*;
 
+/// JSON scalars at and past the schema's edges (limits, non-finite numbers, wrong types).
+#[rustfmt::skip]
+const SCALARS: &[&str] = &[
+    "0", "1", "10", "-1", "0.5", "1e308", "4294967296", "10000001", "NaN", "-Infinity", "null",
+    "true", "\"return\"", "\"terminal\"", "\"state+penalty\"", "\"\"", "\"A\"",
+];
+
+/// Probability vectors: valid, empty, non-finite, negative.
+#[rustfmt::skip]
+const PMFS: &[&str] = &[
+    "[1.0]", "[0.5, 0.5]", "[0.06, 0.16, 0.16, 0.42, 0.20]", "[]", "[0.5, NaN]", "[-0.5, 1.5]",
+];
+
 fn scalar() -> impl Strategy<Value = String> {
     prop_oneof![
-        Just("0".to_string()),
-        Just("1".to_string()),
-        Just("10".to_string()),
-        Just("-1".to_string()),
-        Just("0.5".to_string()),
-        Just("1e308".to_string()),
-        Just("4294967296".to_string()),
-        Just("10000001".to_string()),
-        Just("NaN".to_string()),
-        Just("-Infinity".to_string()),
-        Just("null".to_string()),
-        Just("true".to_string()),
-        Just("\"return\"".to_string()),
-        Just("\"terminal\"".to_string()),
-        Just("\"state+penalty\"".to_string()),
-        Just("\"\"".to_string()),
-        Just("\"A\"".to_string()),
-        (-5.0f64..5.0).prop_map(|x| x.to_string()),
-        "\"[a-zA-Z0-9 \\\\\"]{0,6}\"".prop_map(|s| s),
+        17 => prop::sample::select(SCALARS).prop_map(String::from),
+        1 => (-5.0f64..5.0).prop_map(|x| x.to_string()),
+        1 => "\"[a-zA-Z0-9 \\\\\"]{0,6}\"".prop_map(|s| s),
     ]
 }
 
 fn pmf() -> impl Strategy<Value = String> {
     prop_oneof![
-        Just("[1.0]".to_string()),
-        Just("[0.5, 0.5]".to_string()),
-        Just("[0.06, 0.16, 0.16, 0.42, 0.20]".to_string()),
-        Just("[]".to_string()),
-        Just("[0.5, NaN]".to_string()),
-        Just("[-0.5, 1.5]".to_string()),
-        prop::collection::vec(0.0f64..1.0, 0..5).prop_map(|v| format!("{v:?}")),
-        prop::collection::vec(scalar(), 0..4).prop_map(|v| format!("[{}]", v.join(","))),
+        6 => prop::sample::select(PMFS).prop_map(String::from),
+        1 => prop::collection::vec(0.0f64..1.0, 0..5).prop_map(|v| format!("{v:?}")),
+        1 => prop::collection::vec(scalar(), 0..4).prop_map(|v| format!("[{}]", v.join(","))),
     ]
 }
 

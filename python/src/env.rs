@@ -52,11 +52,7 @@ pub struct PyEnv {
 
 impl PyEnv {
     fn env(&mut self) -> &mut Box<dyn DynEnv> {
-        match self.inner.get_mut() {
-            Ok(e) => e,
-            // Poisoned only by a panic inside the env; the state is still a valid env.
-            Err(p) => p.into_inner(),
-        }
+        crate::unpoisoned(&mut self.inner)
     }
 }
 

@@ -1,7 +1,7 @@
 //! `mogt.mdp.evaluate`: exact statistics (and optionally a Monte Carlo cross-check) of a policy
 //! on a MOGT model, the `mogt evaluate` report.
-use mogt_mdp::report::{EvaluateOptions, EvaluationReport, evaluate_json};
-use mogt_mdp::{MogtMdp, PolicyChoice, TablePolicy, policy_stats, policy_values, simulate};
+use mogt_mdp::report::{EvaluateOptions, EvaluationReport, evaluate_json, evaluate_policy};
+use mogt_mdp::{MogtMdp, PolicyChoice, TablePolicy};
 use pyo3::prelude::*;
 
 use crate::errors::{MogtError, mdp_err};
@@ -44,31 +44,5 @@ fn evaluate_table(
 ) -> mogt_mdp::Result<EvaluationReport> {
     let model = MogtMdp::from_json_str(model_json)?;
     let policy = TablePolicy::from_json_str(table_json, "table", model.actions())?;
-    let table = mogt_mdp::policy::tabulate(&model, &policy)?;
-    let stats = policy_stats(&model, &table)?;
-    let values = policy_values(&model, &table)?;
-    let monte_carlo = if opts.episodes == 0 {
-        None
-    } else {
-        Some(simulate(
-            &model,
-            &table,
-            opts.episodes,
-            opts.seed,
-            opts.max_steps,
-        )?)
-    };
-    let n = model.n() as usize;
-    Ok(EvaluationReport {
-        policy: "table".to_string(),
-        actions: table[..n]
-            .iter()
-            .map(|&a| model.action_name_or_err(a))
-            .collect::<mogt_mdp::Result<_>>()?,
-        expected_lifts: stats.expected_lifts[0],
-        expected_transfers: stats.expected_transfers[0],
-        success_probability: stats.success_probability[0],
-        value: values[0],
-        monte_carlo,
-    })
+    evaluate_policy(&model, &policy, opts)
 }

@@ -16,6 +16,13 @@ mod spaces;
 mod sweep;
 mod vec;
 
+/// The value behind `m` even if a panic poisoned it: only a panic inside an env poisons these
+/// mutexes (they exist to make the classes `Sync` for pyo3), and the env is still valid then.
+pub(crate) fn unpoisoned<T>(m: &mut std::sync::Mutex<T>) -> &mut T {
+    m.get_mut()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// The native module `mogt._mogt`.
 #[pymodule]
 fn _mogt(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -119,10 +119,7 @@ fn batch<'a>(
 
 impl PyVecEnv {
     fn env(&mut self) -> &mut Box<dyn DynVecEnv> {
-        match self.inner.get_mut() {
-            Ok(e) => e,
-            Err(p) => p.into_inner(),
-        }
+        crate::unpoisoned(&mut self.inner)
     }
 
     /// Runs `f` on the env and the output buffers, the GIL released when stepping is costly.

@@ -11,16 +11,9 @@ import pytest
 import mogt
 from conftest import MODEL, MODEL_ID
 
-REPORT_KEYS = {
-    "policy",
-    "values",
-    "expected_lifts",
-    "expected_transfers",
-    "success_probability",
-    "solver",
-    "iterations",
-    "residual",
-}
+REPORT_KEYS = set(
+    "policy values expected_lifts expected_transfers success_probability solver iterations residual".split()
+)
 
 
 @pytest.mark.parametrize("solver", ["vi", "pi", "exact"])

@@ -1,85 +1,54 @@
 //! Unit tests of pre-grasp and end-grasp selection.
 
 use super::*;
-use crate::sweep::{RunOptions, Shard, SweepConfig, TraceScale, run_sweep};
+use crate::sweep::{FnRunner, RunOptions, Shard, SweepConfig, TrialFn, run_sweep};
 use mogt_envs::grasp::{AngleRange, PreGraspGrid, StopReason, TrialSeeds};
-use mogt_envs::world::SensorFrame;
 use mogt_mdp::seed::splitmix64;
 
 /// Stand-in physics: the expected count peaks at spread 60, F1=F2 40, F3 20 (about 3), and
 /// the end-grasp closes further when more is held.
-struct Peaked;
-
-impl TrialRunner for Peaked {
-    type Worker = ();
-    fn worker(&self) -> Result<()> {
-        Ok(())
-    }
-    fn run(
-        &self,
-        _: &mut (),
-        p: &PreGrasp,
-        s: TrialSeeds,
-        _: &mut dyn FnMut(&SensorFrame),
-    ) -> Result<SfrTrial> {
-        let (sd, a, b) = p.degrees();
-        let d2 = ((sd - 60.0) / 60.0).powi(2)
-            + ((a - 40.0) / 12.0).powi(2)
-            + ((b - 20.0) / 20.0).powi(2);
-        let mean = 3.2 * (-d2).exp();
-        let u = (splitmix64(s.routine) >> 11) as f64 / (1u64 << 53) as f64;
-        let held = (mean + u - 0.5).round().max(0.0) as usize;
-        let mut end = p.joints();
-        end[1] += (30.0 + 10.0 * held as f64).to_radians();
-        Ok(SfrTrial {
-            held,
-            spilled: 0,
-            steps: 5,
-            ticks: 5,
-            stop: StopReason::Stalled,
-            end_grasp: end,
-            physics_steps: 0,
-        })
-    }
-    fn trace_scale(&self) -> TraceScale {
-        TraceScale {
-            taxel_full_scale: 10.0,
-            strain_full_scale: 1.0,
-        }
+fn peaked_trial(p: &PreGrasp, s: TrialSeeds) -> SfrTrial {
+    let (sd, a, b) = p.degrees();
+    let d2 =
+        ((sd - 60.0) / 60.0).powi(2) + ((a - 40.0) / 12.0).powi(2) + ((b - 20.0) / 20.0).powi(2);
+    let mean = 3.2 * (-d2).exp();
+    let u = (splitmix64(s.routine) >> 11) as f64 / (1u64 << 53) as f64;
+    let held = (mean + u - 0.5).round().max(0.0) as usize;
+    let mut end = p.joints();
+    end[1] += (30.0 + 10.0 * held as f64).to_radians();
+    SfrTrial {
+        held,
+        spilled: 0,
+        steps: 5,
+        ticks: 5,
+        stop: StopReason::Stalled,
+        end_grasp: end,
+        physics_steps: 0,
     }
 }
 
-/// Holds 1 always from a pre-grasp with F3 above 50 deg, else 1 on half the trial seeds.
-struct SureOrCoin;
+fn peaked() -> FnRunner<impl TrialFn> {
+    FnRunner::new(|p, s, _| Ok(peaked_trial(p, s)))
+}
 
-impl TrialRunner for SureOrCoin {
-    type Worker = ();
-    fn worker(&self) -> Result<()> {
-        Ok(())
-    }
-    fn run(
-        &self,
-        w: &mut (),
-        p: &PreGrasp,
-        s: TrialSeeds,
-        f: &mut dyn FnMut(&SensorFrame),
-    ) -> Result<SfrTrial> {
-        let mut t = Peaked.run(w, p, s, f)?;
-        t.held = usize::from(p.degrees().2 > 50.0 || splitmix64(s.routine) & 1 == 1);
-        Ok(t)
-    }
-    fn trace_scale(&self) -> TraceScale {
-        Peaked.trace_scale()
-    }
+/// Holds 1 always from a pre-grasp with F3 above 50 deg, else 1 on half the trial seeds.
+fn sure_or_coin() -> FnRunner<impl TrialFn> {
+    FnRunner::new(|p, s, _| {
+        let held = usize::from(p.degrees().2 > 50.0 || splitmix64(s.routine) & 1 == 1);
+        Ok(SfrTrial {
+            held,
+            ..peaked_trial(p, s)
+        })
+    })
 }
 
 #[test]
 fn more_trials_continue_the_same_stream() {
     let p = PreGrasp::from_degrees(60.0, 40.0, 20.0);
-    let mut a = evaluate(&Peaked, &p, 10, 7).unwrap();
-    a.extend(evaluate_from(&Peaked, &p, 10, 6, 7).unwrap());
-    assert_eq!(a, evaluate(&Peaked, &p, 16, 7).unwrap());
-    assert_ne!(a, evaluate(&Peaked, &p, 16, 8).unwrap());
+    let mut a = evaluate(&peaked(), &p, 10, 7).unwrap();
+    a.extend(evaluate_from(&peaked(), &p, 10, 6, 7).unwrap());
+    assert_eq!(a, evaluate(&peaked(), &p, 16, 7).unwrap());
+    assert_ne!(a, evaluate(&peaked(), &p, 16, 8).unwrap());
 }
 
 #[test]
@@ -90,7 +59,7 @@ fn a_tie_for_the_best_is_broken_by_more_trials() {
     // Both best candidates start at P(1) = 0.5 (a tie), the third lower; `sure` is second,
     // so "first wins" would pick the wrong one.
     let half = |p: &PreGrasp| {
-        let mut v = evaluate(&SureOrCoin, p, 20, 3).unwrap();
+        let mut v = evaluate(&sure_or_coin(), p, 20, 3).unwrap();
         for (i, t) in v.iter_mut().enumerate() {
             t.held = i % 2;
         }
@@ -117,7 +86,7 @@ fn a_tie_for_the_best_is_broken_by_more_trials() {
         })
         .collect();
     assert_eq!(candidates[0].score, candidates[1].score);
-    let chosen = break_ties(&SureOrCoin, 20, 3, &mut candidates, &evals, &score).unwrap();
+    let chosen = break_ties(&sure_or_coin(), 20, 3, &mut candidates, &evals, &score).unwrap();
     assert_eq!(chosen, 1);
     let tb = candidates[1].tie_break.as_ref().unwrap();
     assert_eq!(tb.trials, 40, "one extra round was enough");
@@ -132,7 +101,7 @@ fn a_tie_for_the_best_is_broken_by_more_trials() {
         c.tie_break = None;
     }
     assert_eq!(
-        break_ties(&SureOrCoin, 20, 3, &mut candidates, &evals, &score).unwrap(),
+        break_ties(&sure_or_coin(), 20, 3, &mut candidates, &evals, &score).unwrap(),
         1
     );
     assert!(candidates.iter().all(|c| c.tie_break.is_none()));
@@ -155,7 +124,7 @@ fn selection_finds_the_peak_and_writes_a_solvable_model() {
         tmp.path(),
         &config,
         Shard::WHOLE,
-        &Peaked,
+        &peaked(),
         &RunOptions::default(),
     )
     .unwrap();
@@ -164,7 +133,7 @@ fn selection_finds_the_peak_and_writes_a_solvable_model() {
         eval_trials: 40,
         ..SelectConfig::default()
     };
-    let (types, report) = select(&data, &Peaked, &cfg).unwrap();
+    let (types, report) = select(&data, &peaked(), &cfg).unwrap();
     assert_eq!(report.bepg.spread_deg, 60.0);
     let b = types.get("bepg").unwrap();
     assert!(

@@ -230,6 +230,6 @@ impl SweepData {
         let mut block = vec![0u8; record.trace_len as usize];
         std::io::Read::read_exact(&mut f, &mut block).map_err(io(&files.traces))?;
         let p = self.set.get(record.pregrasp_id)?.joints().map(|v| v as f32);
-        decode_block(&block, scale, p)
+        decode_block(&block, scale, p.to_array())
     }
 }

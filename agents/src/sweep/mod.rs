@@ -12,7 +12,7 @@ pub mod world_runner;
 pub use config::{Shard, SweepConfig, SweepFiles, SweepManifest};
 pub use merge::{SweepData, merge_shards};
 pub use record::TrialRecord;
-pub use runner::{RunOptions, RunSummary, TrialRunner, run_sweep, work_list};
+pub use runner::{FnRunner, RunOptions, RunSummary, TrialFn, TrialRunner, run_sweep, work_list};
 pub use trace::{TraceEncoder, TraceScale};
 pub use world_runner::WorldRunner;
 

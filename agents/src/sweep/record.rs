@@ -92,15 +92,7 @@ struct Row {
 impl From<&TrialRecord> for Row {
     fn from(r: &TrialRecord) -> Self {
         let [spread_deg, f12_deg, f3_deg] = r.pregrasp_deg;
-        let [
-            end_spread_deg,
-            end_p1_deg,
-            end_p2_deg,
-            end_p3_deg,
-            end_d1_deg,
-            end_d2_deg,
-            end_d3_deg,
-        ] = r.end_grasp_deg;
+        let e = r.end_grasp_deg;
         Self {
             pregrasp_id: r.pregrasp_id,
             trial: r.trial,
@@ -112,13 +104,13 @@ impl From<&TrialRecord> for Row {
             steps: r.steps,
             ticks: r.ticks,
             stop: r.stop,
-            end_spread_deg,
-            end_p1_deg,
-            end_p2_deg,
-            end_p3_deg,
-            end_d1_deg,
-            end_d2_deg,
-            end_d3_deg,
+            end_spread_deg: e[0],
+            end_p1_deg: e[1],
+            end_p2_deg: e[2],
+            end_p3_deg: e[3],
+            end_d1_deg: e[4],
+            end_d2_deg: e[5],
+            end_d3_deg: e[6],
             trace_offset: r.trace_offset,
             trace_len: r.trace_len,
         }
@@ -165,7 +157,7 @@ impl TrialRecord {
             steps: t.steps,
             ticks: t.ticks,
             stop: t.stop,
-            end_grasp_deg: t.end_grasp.map(|v| round(v.to_degrees(), 6)),
+            end_grasp_deg: t.end_grasp.map(|v| round(v.to_degrees(), 6)).to_array(),
             trace_offset,
             trace_len,
         }
@@ -255,7 +247,9 @@ mod tests {
             steps: 12,
             ticks: 15,
             stop: StopReason::Stalled,
-            end_grasp: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7],
+            end_grasp: mogt_envs::world::HandConfig::from_array([
+                0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7,
+            ]),
             physics_steps: 400,
         };
         let r = TrialRecord::new(&p, 4, &t, 1234, 56);

@@ -73,6 +73,58 @@ pub trait TrialRunner: Sync {
     }
 }
 
+/// A [`TrialRunner`] from a closure with no per-thread state: stand-in physics for tests and
+/// benchmarks of the sweep and the selection, or a replay of recorded outcomes.
+pub struct FnRunner<F> {
+    run: F,
+    scale: TraceScale,
+}
+
+/// The closure of a [`FnRunner`]: one trial from a pre-grasp and seeds, frames to `on_step`.
+pub trait TrialFn:
+    Fn(&PreGrasp, TrialSeeds, &mut dyn FnMut(&SensorFrame)) -> Result<SfrTrial> + Sync
+{
+}
+impl<F> TrialFn for F where
+    F: Fn(&PreGrasp, TrialSeeds, &mut dyn FnMut(&SensorFrame)) -> Result<SfrTrial> + Sync
+{
+}
+
+impl<F: TrialFn> FnRunner<F> {
+    /// A runner calling `run` for each trial; traces quantised with full scales 10 N / 1.
+    pub fn new(run: F) -> Self {
+        Self {
+            run,
+            scale: TraceScale {
+                taxel_full_scale: 10.0,
+                strain_full_scale: 1.0,
+            },
+        }
+    }
+}
+
+impl<F: TrialFn> TrialRunner for FnRunner<F> {
+    type Worker = ();
+
+    fn worker(&self) -> Result<()> {
+        Ok(())
+    }
+
+    fn run(
+        &self,
+        _: &mut (),
+        pregrasp: &PreGrasp,
+        seeds: TrialSeeds,
+        on_step: &mut dyn FnMut(&SensorFrame),
+    ) -> Result<SfrTrial> {
+        (self.run)(pregrasp, seeds, on_step)
+    }
+
+    fn trace_scale(&self) -> TraceScale {
+        self.scale
+    }
+}
+
 /// A pool of workers shared by rayon threads (taken and returned per chunk).
 struct Pool<W> {
     free: Mutex<Vec<W>>,

@@ -4,29 +4,13 @@ use std::path::Path;
 
 use super::*;
 use crate::error::Result;
-use mogt_envs::grasp::{AngleRange, PreGrasp, PreGraspGrid, SfrTrial, StopReason, TrialSeeds};
+use mogt_envs::grasp::{AngleRange, PreGraspGrid, SfrTrial, StopReason};
 use mogt_envs::world::SensorFrame;
 use mogt_mdp::seed::splitmix64;
 
-/// A stand-in whose outcome and trace are a pure function of the seeds, with a per-worker
-/// counter so a result that depended on the worker's history would show.
-struct FakeRunner;
-
-impl TrialRunner for FakeRunner {
-    type Worker = u64;
-
-    fn worker(&self) -> Result<u64> {
-        Ok(0)
-    }
-
-    fn run(
-        &self,
-        w: &mut u64,
-        p: &PreGrasp,
-        s: TrialSeeds,
-        on_step: &mut dyn FnMut(&SensorFrame),
-    ) -> Result<SfrTrial> {
-        *w += 1;
+/// A stand-in whose outcome and trace are a pure function of the pre-grasp and the seeds.
+fn fake_runner() -> FnRunner<impl TrialFn> {
+    FnRunner::new(|p, s, on_step| {
         let h = splitmix64(s.pile ^ s.routine);
         let steps = 3 + (h % 7) as u32;
         for k in 0..steps {
@@ -51,13 +35,14 @@ impl TrialRunner for FakeRunner {
             end_grasp: end,
             physics_steps: 0,
         })
-    }
+    })
+}
 
-    fn trace_scale(&self) -> TraceScale {
-        TraceScale {
-            taxel_full_scale: 10.0,
-            strain_full_scale: 1.0,
-        }
+/// Default options with chunks of `chunk` trials.
+fn chunked(chunk: usize) -> RunOptions<'static> {
+    RunOptions {
+        chunk,
+        ..RunOptions::default()
     }
 }
 
@@ -88,23 +73,14 @@ fn run_in(threads: usize, dir: &Path, shard: Shard, opts: &RunOptions<'_>) -> Re
         .num_threads(threads)
         .build()
         .unwrap();
-    pool.install(|| run_sweep(dir, &tiny(), shard, &FakeRunner, opts))
+    pool.install(|| run_sweep(dir, &tiny(), shard, &fake_runner(), opts))
 }
 
 #[test]
 fn interrupted_and_resumed_equals_uninterrupted() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    let s = run_in(
-        2,
-        &a,
-        Shard::WHOLE,
-        &RunOptions {
-            chunk: 5,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
+    let s = run_in(2, &a, Shard::WHOLE, &chunked(5)).unwrap();
     assert_eq!(
         s,
         RunSummary {
@@ -128,16 +104,7 @@ fn interrupted_and_resumed_equals_uninterrupted() {
     let mut bin = std::fs::read(&f.traces).unwrap();
     bin.extend_from_slice(&[9; 37]);
     std::fs::write(&f.traces, bin).unwrap();
-    let s = run_in(
-        1,
-        &b,
-        Shard::WHOLE,
-        &RunOptions {
-            chunk: 3,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
+    let s = run_in(1, &b, Shard::WHOLE, &chunked(3)).unwrap();
     assert_eq!(s.resumed, 7);
     assert_eq!(files(&a, Shard::WHOLE), files(&b, Shard::WHOLE));
     // A finished sweep reruns as a no-op.
@@ -155,16 +122,7 @@ fn one_and_two_threads_write_identical_files() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     run_in(1, &a, Shard::WHOLE, &RunOptions::default()).unwrap();
-    run_in(
-        2,
-        &b,
-        Shard::WHOLE,
-        &RunOptions {
-            chunk: 7,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
+    run_in(2, &b, Shard::WHOLE, &chunked(7)).unwrap();
     assert_eq!(files(&a, Shard::WHOLE), files(&b, Shard::WHOLE));
     let data = SweepData::load(&a).unwrap();
     assert!(data.is_complete());
@@ -210,7 +168,7 @@ fn a_different_config_in_the_same_directory_is_refused() {
         tmp.path(),
         &other,
         Shard::WHOLE,
-        &FakeRunner,
+        &fake_runner(),
         &RunOptions::default(),
     )
     .unwrap_err();

@@ -119,6 +119,15 @@ fn invalid_actions(space: &Space) -> Vec<OwnedAction> {
     }
 }
 
+/// `Ok` when `ok`, else the failure of `check`.
+fn ensure(ok: bool, id: &str, check: &'static str, detail: &str) -> EnvResult<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(fail(id, check, detail))
+    }
+}
+
 fn fail(id: &str, check: &'static str, detail: impl Into<String>) -> EnvError {
     EnvError::CheckFailed {
         id: id.to_string(),
@@ -143,8 +152,9 @@ struct Rec {
 fn rollout(env: &mut dyn DynEnv, seed: u64, steps: usize, act_seed: u64) -> EnvResult<Vec<Rec>> {
     let mut obs = vec![0.0; env.obs_dim()];
     let info = env.reset_into(Some(seed), None, &mut obs)?;
-    let mut recs = vec![Rec {
-        obs: bits(&obs),
+    // A reset is recorded as a zero-reward step carrying the reset's info.
+    let reset = |obs: &[f32], info| Rec {
+        obs: bits(obs),
         out: Some(StepOut {
             reward: 0.0,
             terminated: false,
@@ -152,7 +162,8 @@ fn rollout(env: &mut dyn DynEnv, seed: u64, steps: usize, act_seed: u64) -> EnvR
             info,
         }),
         reward_bits: 0,
-    }];
+    };
+    let mut recs = vec![reset(&obs, info)];
     let mut rng = rng_from_seed(act_seed);
     let space = env.dyn_action_space().clone();
     for _ in 0..steps {
@@ -166,16 +177,7 @@ fn rollout(env: &mut dyn DynEnv, seed: u64, steps: usize, act_seed: u64) -> EnvR
         });
         if out.terminated || out.truncated {
             let info = env.reset_into(None, None, &mut obs)?;
-            recs.push(Rec {
-                obs: bits(&obs),
-                out: Some(StepOut {
-                    reward: 0.0,
-                    terminated: false,
-                    truncated: false,
-                    info,
-                }),
-                reward_bits: 0,
-            });
+            recs.push(reset(&obs, info));
         }
     }
     Ok(recs)
@@ -209,23 +211,28 @@ pub fn check_dyn_env(
     if d == 0 || d != obs_space.flat_dim() {
         return Err(fail(id, "spaces", format!("observation dim {d} invalid")));
     }
-    if !matches!(obs_space, Space::Box(_)) {
-        return Err(fail(id, "spaces", "observation space must be a Box of f32"));
-    }
+    ensure(
+        matches!(obs_space, Space::Box(_)),
+        id,
+        "spaces",
+        "observation space must be a Box of f32",
+    )?;
     let mut rng = rng_from_seed(opts.seed);
     for _ in 0..32 {
         let v = act_space.sample(&mut rng as &mut dyn RngCore);
-        if !act_space.contains(&v) || to_action(v).is_none() {
-            return Err(fail(
-                id,
-                "spaces",
-                "action space sample is not a type-erasable member",
-            ));
-        }
+        ensure(
+            act_space.contains(&v) && to_action(v).is_some(),
+            id,
+            "spaces",
+            "action space sample is not a type-erasable member",
+        )?;
     }
-    if env.dyn_info_keys().len() > super::env::INFO_CAPACITY {
-        return Err(fail(id, "spaces", "more info keys than INFO_CAPACITY"));
-    }
+    ensure(
+        env.dyn_info_keys().len() <= super::env::INFO_CAPACITY,
+        id,
+        "spaces",
+        "more info keys than INFO_CAPACITY",
+    )?;
     rep.passed.push("spaces");
 
     // step_before_reset
@@ -253,49 +260,46 @@ pub fn check_dyn_env(
             format!("reset obs {obs:?} not in {obs_space:?}"),
         ));
     }
-    if info1.keys() != env.dyn_info_keys() {
-        return Err(fail(
-            id,
-            "reset_obs_in_space",
-            "info schema differs from info_keys()",
-        ));
-    }
+    ensure(
+        info1.keys() == env.dyn_info_keys(),
+        id,
+        "reset_obs_in_space",
+        "info schema differs from info_keys()",
+    )?;
     rep.passed.push("reset_obs_in_space");
     let first = obs.clone();
     let info2 = env.reset_into(Some(opts.seed), None, &mut obs)?;
-    if bits(&first) != bits(&obs) || info1 != info2 {
-        return Err(fail(
-            id,
-            "reset_seed_determinism",
-            "reset(seed) twice gave different obs/info",
-        ));
-    }
+    ensure(
+        bits(&first) == bits(&obs) && info1 == info2,
+        id,
+        "reset_seed_determinism",
+        "reset(seed) twice gave different obs/info",
+    )?;
     rep.passed.push("reset_seed_determinism");
     env.reset_into(None, None, &mut obs)?;
-    if !obs_space.contains_flat(&obs) {
-        return Err(fail(id, "reset_seed_none", "reset(None) obs not in space"));
-    }
+    ensure(
+        obs_space.contains_flat(&obs),
+        id,
+        "reset_seed_none",
+        "reset(None) obs not in space",
+    )?;
     rep.passed.push("reset_seed_none");
     let empty = serde_json::json!({});
     env.reset_into(Some(opts.seed), Some(&empty), &mut obs)?;
-    if bits(&first) != bits(&obs) {
-        return Err(fail(
-            id,
-            "reset_options",
-            "reset with empty options differs from no options",
-        ));
-    }
+    ensure(
+        bits(&first) == bits(&obs),
+        id,
+        "reset_options",
+        "reset with empty options differs from no options",
+    )?;
     let bogus = serde_json::json!({"definitely_not_an_option_key": 1});
-    if env
-        .reset_into(Some(opts.seed), Some(&bogus), &mut obs)
-        .is_ok()
-    {
-        return Err(fail(
-            id,
-            "reset_options",
-            "an unknown reset option key was accepted",
-        ));
-    }
+    ensure(
+        env.reset_into(Some(opts.seed), Some(&bogus), &mut obs)
+            .is_err(),
+        id,
+        "reset_options",
+        "an unknown reset option key was accepted",
+    )?;
     rep.passed.push("reset_options");
 
     // step_contract + step_determinism + fresh_env_determinism
@@ -312,37 +316,37 @@ pub fn check_dyn_env(
             ));
         }
         if let Some(out) = r.out {
-            if !out.reward.is_finite() {
-                return Err(fail(id, "step_contract", "non-finite reward"));
-            }
-            if out.info.keys() != env.dyn_info_keys() {
-                return Err(fail(
-                    id,
-                    "step_contract",
-                    "info schema differs from info_keys()",
-                ));
-            }
+            ensure(
+                out.reward.is_finite(),
+                id,
+                "step_contract",
+                "non-finite reward",
+            )?;
+            ensure(
+                out.info.keys() == env.dyn_info_keys(),
+                id,
+                "step_contract",
+                "info schema differs from info_keys()",
+            )?;
         }
     }
     rep.passed.push("step_contract");
-    if r1 != r2 {
-        return Err(fail(
-            id,
-            "step_determinism",
-            "same seed and actions gave different steps",
-        ));
-    }
+    ensure(
+        r1 == r2,
+        id,
+        "step_determinism",
+        "same seed and actions gave different steps",
+    )?;
     rep.passed.push("step_determinism");
     let mut fresh = make()?;
     let r3 = rollout(fresh.as_mut(), opts.seed, opts.rollout_steps, opts.seed ^ 1)?;
     rep.steps += opts.rollout_steps;
-    if r1 != r3 {
-        return Err(fail(
-            id,
-            "fresh_env_determinism",
-            "a fresh env with the same seed differs",
-        ));
-    }
+    ensure(
+        r1 == r3,
+        id,
+        "fresh_env_determinism",
+        "a fresh env with the same seed differs",
+    )?;
     rep.passed.push("fresh_env_determinism");
 
     // invalid_actions: rejected with InvalidAction, and the env is unchanged (compared with a
@@ -369,13 +373,12 @@ pub fn check_dyn_env(
     let s1 = env.step_into(good.as_ref(), &mut obs)?;
     let s2 = twin.step_into(good.as_ref(), &mut obs2)?;
     rep.steps += 2;
-    if s1 != s2 || bits(&obs) != bits(&obs2) {
-        return Err(fail(
-            id,
-            "invalid_actions",
-            "a rejected action changed the env",
-        ));
-    }
+    ensure(
+        s1 == s2 && bits(&obs) == bits(&obs2),
+        id,
+        "invalid_actions",
+        "a rejected action changed the env",
+    )?;
     rep.passed.push("invalid_actions");
 
     // needs_reset_after_end + truncation_limit
@@ -393,13 +396,12 @@ pub fn check_dyn_env(
     }
     match ended {
         Some((t, _)) => {
-            if !env.dyn_needs_reset() {
-                return Err(fail(
-                    id,
-                    "needs_reset_after_end",
-                    "needs_reset() is false after the end",
-                ));
-            }
+            ensure(
+                env.dyn_needs_reset(),
+                id,
+                "needs_reset_after_end",
+                "needs_reset() is false after the end",
+            )?;
             let last = obs.clone();
             match env.step_into(good.as_ref(), &mut obs) {
                 Err(EnvError::NeedsReset) => {}
@@ -411,13 +413,12 @@ pub fn check_dyn_env(
                     ));
                 }
             }
-            if bits(&last) != bits(&obs) {
-                return Err(fail(
-                    id,
-                    "needs_reset_after_end",
-                    "a refused step wrote the obs buffer",
-                ));
-            }
+            ensure(
+                bits(&last) == bits(&obs),
+                id,
+                "needs_reset_after_end",
+                "a refused step wrote the obs buffer",
+            )?;
             env.reset_into(None, None, &mut obs)?;
             env.step_into(good.as_ref(), &mut obs)?;
             rep.passed.push("needs_reset_after_end");
@@ -442,16 +443,21 @@ pub fn check_dyn_env(
     // render
     if meta.render_modes.contains(&"rgb_array") {
         let img = env.dyn_render_rgb()?;
-        if img.height == 0 || img.width == 0 || img.data.len() != img.height * img.width * 3 {
-            return Err(fail(id, "render", "rgb_array image has inconsistent size"));
-        }
-    } else if env.dyn_render_rgb().is_ok() {
-        return Err(fail(
+        ensure(
+            img.height > 0 && img.width > 0 && img.data.len() == img.height * img.width * 3,
+            id,
+            "render",
+            "rgb_array image has inconsistent size",
+        )?;
+    } else {
+        ensure(
+            env.dyn_render_rgb().is_err(),
             id,
             "render",
             "renders although rgb_array is not in render_modes",
-        ));
+        )?;
     }
+
     rep.passed.push("render");
     Ok(rep)
 }

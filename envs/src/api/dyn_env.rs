@@ -56,18 +56,6 @@ pub trait DynEnv: Send {
     fn dyn_render_rgb(&mut self) -> EnvResult<RgbImage>;
 }
 
-fn check_len(name: &'static str, expected: usize, got: usize) -> EnvResult<()> {
-    if expected == got {
-        Ok(())
-    } else {
-        Err(EnvError::BufferSize {
-            name,
-            expected,
-            got,
-        })
-    }
-}
-
 impl<E: Env> DynEnv for E {
     fn reset_into(
         &mut self,
@@ -75,14 +63,14 @@ impl<E: Env> DynEnv for E {
         options: Option<&serde_json::Value>,
         obs: &mut [f32],
     ) -> EnvResult<Info> {
-        check_len("obs", self.obs_dim(), obs.len())?;
+        EnvError::check_len("obs", self.obs_dim(), obs.len())?;
         let (o, info) = self.reset(seed, options)?;
         obs.copy_from_slice(o.as_ref());
         Ok(info)
     }
 
     fn step_into(&mut self, action: ActionRef<'_>, obs: &mut [f32]) -> EnvResult<StepOut> {
-        check_len("obs", self.obs_dim(), obs.len())?;
+        EnvError::check_len("obs", self.obs_dim(), obs.len())?;
         let a = self.decode_action(action)?;
         let s = self.step(&a)?;
         obs.copy_from_slice(s.obs.as_ref());

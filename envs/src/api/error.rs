@@ -33,3 +33,18 @@ impl crate::Error {
         }
     }
 }
+
+impl EnvError {
+    /// `Ok` when a caller's buffer `name` has the `expected` length, else [`EnvError::BufferSize`].
+    pub(crate) fn check_len(name: &'static str, expected: usize, got: usize) -> EnvResult<()> {
+        if expected == got {
+            Ok(())
+        } else {
+            Err(EnvError::BufferSize {
+                name,
+                expected,
+                got,
+            })
+        }
+    }
+}

@@ -25,12 +25,10 @@ use super::lift::{GRASP_OBS_LEN, TickRewards, tick_info, tick_obs, tick_obs_spac
 use super::physics_common::{
     PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render, reset_world,
 };
-use super::registry::RegisteredEnv;
 use crate::api::{
     ActionRef, BoxSpace, EnvCore, EnvDynamics, EnvError, EnvResult, Info, RgbImage, Space,
 };
 use crate::grasp::PreGrasp;
-use crate::grasp::to_hand_config;
 use crate::world::GraspWorld;
 
 /// How the pre-grasp is chosen.
@@ -105,14 +103,7 @@ pub struct GraspEnv {
     regrasps: u32,
 }
 
-impl std::fmt::Debug for GraspEnv {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("GraspEnv")
-            .field("cfg", &self.core.cfg)
-            .field("steps", &self.core.episode.steps())
-            .finish_non_exhaustive()
-    }
-}
+env_debug!(GraspEnv);
 
 /// `(u + 1) / 2` of `[0, max]`.
 fn unit(u: f32, max: f32) -> f32 {
@@ -192,11 +183,8 @@ impl GraspEnv {
                 let k = self.along.floor() as usize;
                 let (a, b) = (syn.waypoint(k), syn.waypoint((k + 1).min(w as usize)));
                 let f = self.along - k as f64;
-                let mut q = a;
-                for (x, (p, r)) in q.iter_mut().zip(a.iter().zip(&b)) {
-                    *x = p + (r - p) * f;
-                }
-                self.world.command_joints(&to_hand_config(&q))?;
+                let q = a.zip_map(&b, |p, r| p + (r - p) * f);
+                self.world.command_joints(&q.map(|v| v as f32))?;
             }
             _ => {
                 let step = self.core.cfg.max_step_deg.to_radians() as f32;
@@ -237,21 +225,7 @@ impl GraspEnv {
 }
 
 impl EnvDynamics for GraspEnv {
-    type Obs = [f32; GRASP_OBS_LEN];
-    type Action = [f32; 4];
-    type Config = GraspConfig;
-    const ENV_ID: &'static str = Self::ID;
-    const INFO_KEYS: &'static [&'static str] = INFO_KEYS;
-    const RENDER_MODES: &'static [&'static str] = &["rgb_array"];
-    const STEP_COST_NS: u64 = 300_000;
-
-    fn core(&self) -> &EnvCore<GraspConfig> {
-        &self.core
-    }
-
-    fn core_mut(&mut self) -> &mut EnvCore<GraspConfig> {
-        &mut self.core
-    }
+    physics_dynamics!(obs: [f32; GRASP_OBS_LEN], action: [f32; 4], config: GraspConfig, step_cost_ns: 300_000);
 
     fn start(&mut self, seed: Option<u64>, info: &mut Info) -> EnvResult<Self::Obs> {
         reset_world(&mut self.world, &mut self.rng, seed)?;
@@ -300,21 +274,6 @@ impl EnvDynamics for GraspEnv {
     }
 }
 
-impl RegisteredEnv for GraspEnv {
-    type Config = GraspConfig;
-    const ID: &'static str = "mogt/Grasp-v0";
-    const SUMMARY: &'static str =
-        "tick-level grasp control: pick a pre-grasp, flex the fingers, lift or re-open";
-
-    fn from_config(config: &Self::Config) -> EnvResult<Self> {
-        Self::new(config.clone())
-    }
-
-    fn test_config() -> Self::Config {
-        GraspConfig {
-            physics: PhysicsEnvConfig::small(),
-            max_steps: 6,
-            ..GraspConfig::default()
-        }
-    }
-}
+registered_env!(GraspEnv, GraspConfig, "mogt/Grasp-v0",
+    "tick-level grasp control: pick a pre-grasp, flex the fingers, lift or re-open",
+    test: { physics: PhysicsEnvConfig::small(), max_steps: 6 });

@@ -17,11 +17,10 @@ use serde::{Deserialize, Serialize};
 use super::physics_common::{
     PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render, reset_world,
 };
-use super::registry::RegisteredEnv;
 use crate::api::{
     ActionRef, BoxSpace, Discrete, EnvCore, EnvDynamics, EnvError, EnvResult, Info, RgbImage, Space,
 };
-use crate::grasp::{GraspRoutine, RoutineStep, Synergy, from_hand_config, to_hand_config};
+use crate::grasp::{GraspRoutine, RoutineStep, Synergy};
 use crate::world::{FEATURE_LEN, GraspWorld};
 
 /// Observation length: the features plus one phase value.
@@ -108,14 +107,7 @@ pub struct LiftEnv {
     regrasps: u32,
 }
 
-impl std::fmt::Debug for LiftEnv {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("LiftEnv")
-            .field("cfg", &self.core.cfg)
-            .field("steps", &self.core.episode.steps())
-            .finish_non_exhaustive()
-    }
-}
+env_debug!(LiftEnv);
 
 /// The observation box of the tick-level envs: unbounded features, phase in [0, 1].
 pub(crate) fn tick_obs_space() -> EnvResult<Space> {
@@ -199,13 +191,13 @@ impl LiftEnv {
         let mut reward = -r.tick_penalty;
         match a {
             0 => {
-                let measured = from_hand_config(&self.world.hand_config());
+                let measured = self.world.hand_config().map(f64::from);
                 let q = match self.synergy.next_step(&measured, self.progressed) {
                     RoutineStep::Command(q) => q,
                     // Past the end of the synergy: hold the current joints for a tick.
                     _ => measured,
                 };
-                let rep = self.world.command_joints(&to_hand_config(&q))?;
+                let rep = self.world.command_joints(&q.map(|v| v as f32))?;
                 self.progressed = rep.progress.map(|m| m > 1e-4);
                 Ok((reward, false))
             }
@@ -234,22 +226,8 @@ impl LiftEnv {
 }
 
 impl EnvDynamics for LiftEnv {
-    type Obs = [f32; GRASP_OBS_LEN];
-    type Action = usize;
-    type Config = LiftConfig;
-    const ENV_ID: &'static str = Self::ID;
-    const INFO_KEYS: &'static [&'static str] = INFO_KEYS;
-    const RENDER_MODES: &'static [&'static str] = &["rgb_array"];
     // One control tick (a few physics steps).
-    const STEP_COST_NS: u64 = 300_000;
-
-    fn core(&self) -> &EnvCore<LiftConfig> {
-        &self.core
-    }
-
-    fn core_mut(&mut self) -> &mut EnvCore<LiftConfig> {
-        &mut self.core
-    }
+    physics_dynamics!(obs: [f32; GRASP_OBS_LEN], action: usize, config: LiftConfig, step_cost_ns: 300_000);
 
     fn start(&mut self, seed: Option<u64>, info: &mut Info) -> EnvResult<Self::Obs> {
         reset_world(&mut self.world, &mut self.rng, seed)?;
@@ -294,21 +272,6 @@ impl EnvDynamics for LiftEnv {
     }
 }
 
-impl RegisteredEnv for LiftEnv {
-    type Config = LiftConfig;
-    const ID: &'static str = "mogt/Lift-v0";
-    const SUMMARY: &'static str =
-        "the lift decision alone: continue / lift / re-open each tick of a fixed synergy";
-
-    fn from_config(config: &Self::Config) -> EnvResult<Self> {
-        Self::new(config.clone())
-    }
-
-    fn test_config() -> Self::Config {
-        LiftConfig {
-            physics: PhysicsEnvConfig::small(),
-            max_steps: 6,
-            ..LiftConfig::default()
-        }
-    }
-}
+registered_env!(LiftEnv, LiftConfig, "mogt/Lift-v0",
+    "the lift decision alone: continue / lift / re-open each tick of a fixed synergy",
+    test: { physics: PhysicsEnvConfig::small(), max_steps: 6 });

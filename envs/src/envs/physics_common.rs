@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::api::{EnvError, EnvResult, RgbImage};
 use crate::grasp::trial::{command_step, tick_travel};
-use crate::grasp::{GraspRoutine, GraspTypes, PreGrasp, Synergy, from_hand_config};
+use crate::grasp::{GraspRoutine, GraspTypes, PreGrasp, Synergy};
 use crate::world::{GraspWorld, SceneConfig, SensorFrame};
 
 /// A finger progressed on a routine step when it moved more than this, rad (as `grasp::trial`).
@@ -197,7 +197,7 @@ pub(crate) fn drive_until(
     let mut progressed = [true; 3];
     let (mut steps, mut ticks) = (0u32, 0u32);
     loop {
-        let step = routine.next_step(&from_hand_config(&world.hand_config()), progressed);
+        let step = routine.next_step(&world.hand_config().map(f64::from), progressed);
         let Some((k, moved)) = command_step(world, step, per_tick)? else {
             return Ok((steps, ticks, false));
         };

@@ -23,7 +23,6 @@ use super::physics_common::{
     LiftRule, PhysicsEnvConfig, ReadyGrasp, build_world, grasp_with_rule, load_grasps, render,
     reset_world,
 };
-use super::registry::RegisteredEnv;
 use crate::api::{
     ActionRef, BoxSpace, Discrete, EnvCore, EnvDynamics, EnvError, EnvResult, Info, RgbImage, Space,
 };
@@ -83,14 +82,7 @@ pub struct TransferEnv {
     transfers: u32,
 }
 
-impl std::fmt::Debug for TransferEnv {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("TransferEnv")
-            .field("cfg", &self.core.cfg)
-            .field("steps", &self.core.episode.steps())
-            .finish_non_exhaustive()
-    }
-}
+env_debug!(TransferEnv);
 
 impl TransferEnv {
     /// Builds the env (validates the config, loads the grasp types, builds the world).
@@ -156,22 +148,8 @@ impl TransferEnv {
 }
 
 impl EnvDynamics for TransferEnv {
-    type Obs = [f32; 3];
-    type Action = usize;
-    type Config = TransferConfig;
-    const ENV_ID: &'static str = Self::ID;
-    const INFO_KEYS: &'static [&'static str] = INFO_KEYS;
-    const RENDER_MODES: &'static [&'static str] = &["rgb_array"];
     // One whole grasp-and-transfer action: ~1,000 physics steps.
-    const STEP_COST_NS: u64 = 50_000_000;
-
-    fn core(&self) -> &EnvCore<TransferConfig> {
-        &self.core
-    }
-
-    fn core_mut(&mut self) -> &mut EnvCore<TransferConfig> {
-        &mut self.core
-    }
+    physics_dynamics!(obs: [f32; 3], action: usize, config: TransferConfig, step_cost_ns: 50_000_000);
 
     fn start(&mut self, seed: Option<u64>, info: &mut Info) -> EnvResult<[f32; 3]> {
         reset_world(&mut self.world, &mut self.rng, seed)?;
@@ -255,22 +233,6 @@ impl EnvDynamics for TransferEnv {
     }
 }
 
-impl RegisteredEnv for TransferEnv {
-    type Config = TransferConfig;
-    const ID: &'static str = "mogt/Transfer-v0";
-    const SUMMARY: &'static str =
-        "physics-backed MOGT transfer: one step is a whole grasp-lift-transfer action in rapier";
-
-    fn from_config(config: &Self::Config) -> EnvResult<Self> {
-        Self::new(config.clone())
-    }
-
-    fn test_config() -> Self::Config {
-        TransferConfig {
-            physics: PhysicsEnvConfig::small(),
-            target: 2,
-            max_steps: 2,
-            ..TransferConfig::default()
-        }
-    }
-}
+registered_env!(TransferEnv, TransferConfig, "mogt/Transfer-v0",
+    "physics-backed MOGT transfer: one step is a whole grasp-lift-transfer action in rapier",
+    test: { physics: PhysicsEnvConfig::small(), target: 2, max_steps: 2 });

@@ -389,7 +389,7 @@ impl Env for TransferModelEnv {
     }
 
     fn metadata(&self) -> EnvMetadata {
-        self.episode.metadata(Self::ID, &[], 10)
+        self.episode.metadata(<Self as RegisteredEnv>::ID, &[], 10)
     }
 
     fn config_json(&self) -> serde_json::Value {
@@ -397,16 +397,12 @@ impl Env for TransferModelEnv {
     }
 }
 
-impl RegisteredEnv for TransferModelEnv {
-    type Config = TransferModelConfig;
-    const ID: &'static str = "mogt/TransferModel-v0";
-    const SUMMARY: &'static str =
-        "model-backed MOGT transfer: a step samples a grasp outcome from the transfer model";
-
-    fn from_config(config: &Self::Config) -> EnvResult<Self> {
-        Self::new(config.clone())
-    }
-}
+registered_env!(
+    TransferModelEnv,
+    TransferModelConfig,
+    "mogt/TransferModel-v0",
+    "model-backed MOGT transfer: a step samples a grasp outcome from the transfer model"
+);
 
 #[cfg(test)]
 mod tests {

@@ -5,11 +5,12 @@
 //! [`GraspType::end_grasp`] convert to radians. `mogt select` writes the file; environments load
 //! it with [`GraspTypes::load`] or fall back to [`GraspTypes::default`] (documented there).
 
+use crate::world::{HandConfig, NUM_JOINTS};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{JointVector, PreGrasp, Result, Synergy, SynergyConfig, invalid, to_radians};
+use super::{PreGrasp, Result, Synergy, SynergyConfig, invalid};
 use crate::error::Error;
 use crate::world::HandSpec;
 
@@ -84,8 +85,8 @@ pub struct GraspType {
     pub role: GraspRole,
     /// The pre-grasp.
     pub pre_grasp: PreGraspDeg,
-    /// The end-grasp (synergy target): 7 joint values in degrees, in [`JointVector`] order.
-    pub end_grasp_deg: JointVector,
+    /// The end-grasp (synergy target): 7 joint values in degrees, in [`HandConfig::to_array`] order.
+    pub end_grasp_deg: [f64; NUM_JOINTS],
     /// How the synergy walks from pre-grasp to end-grasp.
     #[serde(default)]
     pub synergy: SynergyConfig,
@@ -114,8 +115,8 @@ impl GraspType {
 
     /// The end-grasp in radians.
     #[must_use]
-    pub fn end_grasp(&self) -> JointVector {
-        to_radians(&self.end_grasp_deg)
+    pub fn end_grasp(&self) -> HandConfig<f64> {
+        HandConfig::from_array(self.end_grasp_deg).map(f64::to_radians)
     }
 
     /// The synergy routine for this grasp type.
@@ -150,7 +151,7 @@ fn builtin(
     name: &str,
     role: GraspRole,
     pre: [f64; 3],
-    end: JointVector,
+    end: [f64; NUM_JOINTS],
     counts: &[u32],
     volume: f64,
 ) -> GraspType {
@@ -176,57 +177,45 @@ impl Default for GraspTypes {
     /// `mogt select` (100 SFR trials per evaluated pre-grasp), recorded in docs/selection.md.
     /// Angles in degrees; `sfr_outcome` holds those 100-trial outcome counts.
     fn default() -> Self {
-        let role = |t| GraspRole::Cppg { target: t };
         Self {
             version: SCHEMA_VERSION,
             source: "builtin (mogt sweep --grid small --trials 10 --seed 0; mogt select)"
                 .to_string(),
             objects: 30,
-            grasps: vec![
-                builtin(
-                    "cppg1",
-                    role(1),
-                    [0.0, 49.2, 52.8],
-                    [0.0, 41.6, 44.8, 47.8, 16.2, 16.8, 19.0],
-                    &[40, 49, 11],
-                    0.0,
-                ),
-                builtin(
-                    "cppg2",
-                    role(2),
-                    [180.0, 69.2, 120.8],
-                    [180.0, 49.6, 51.5, 137.5, 19.4, 20.4, 47.1],
-                    &[3, 23, 32, 32, 9, 1],
-                    0.0,
-                ),
-                builtin(
-                    "cppg3",
-                    role(3),
-                    [0.0, 73.333, 89.333],
-                    [0.0, 61.9, 63.3, 78.8, 22.2, 22.4, 42.3],
-                    &[0, 19, 31, 41, 8, 1],
-                    0.0,
-                ),
-                builtin(
-                    "bepg",
-                    GraspRole::Bepg,
-                    [0.0, 75.0, 120.0],
-                    [0.0, 56.7, 58.4, 132.7, 22.8, 20.7, 46.3],
-                    &[3, 12, 35, 27, 21, 2],
-                    0.0,
-                ),
-                builtin(
-                    "mcpg",
-                    GraspRole::Mcpg,
-                    [60.0, 30.0, 132.0],
-                    [60.0, 60.7, 120.4, 138.6, 30.7, 39.5, 47.5],
-                    &[95, 4, 1],
-                    0.001_068_5,
-                ),
-            ],
+            grasps: BUILTIN
+                .iter()
+                .map(|(name, role, pre, end, counts, volume)| {
+                    builtin(name, *role, *pre, *end, counts, *volume)
+                })
+                .collect(),
         }
     }
 }
+
+/// The built-in selection: name, role, pre-grasp (spread, f12, f3 deg), end-grasp (deg),
+/// 100-trial SFR outcome counts, object volume (m^3).
+type BuiltinRow = (
+    &'static str,
+    GraspRole,
+    [f64; 3],
+    [f64; NUM_JOINTS],
+    &'static [u32],
+    f64,
+);
+
+#[rustfmt::skip]
+const BUILTIN: [BuiltinRow; 5] = [
+    ("cppg1", GraspRole::Cppg { target: 1 }, [0.0, 49.2, 52.8],
+     [0.0, 41.6, 44.8, 47.8, 16.2, 16.8, 19.0], &[40, 49, 11], 0.0),
+    ("cppg2", GraspRole::Cppg { target: 2 }, [180.0, 69.2, 120.8],
+     [180.0, 49.6, 51.5, 137.5, 19.4, 20.4, 47.1], &[3, 23, 32, 32, 9, 1], 0.0),
+    ("cppg3", GraspRole::Cppg { target: 3 }, [0.0, 73.333, 89.333],
+     [0.0, 61.9, 63.3, 78.8, 22.2, 22.4, 42.3], &[0, 19, 31, 41, 8, 1], 0.0),
+    ("bepg", GraspRole::Bepg, [0.0, 75.0, 120.0],
+     [0.0, 56.7, 58.4, 132.7, 22.8, 20.7, 46.3], &[3, 12, 35, 27, 21, 2], 0.0),
+    ("mcpg", GraspRole::Mcpg, [60.0, 30.0, 132.0],
+     [60.0, 60.7, 120.4, 138.6, 30.7, 39.5, 47.5], &[95, 4, 1], 0.001_068_5),
+];
 
 impl GraspTypes {
     /// Checks names are unique and non-empty and every angle is finite.

@@ -23,11 +23,7 @@ pub use trial::{
     run_synergy_trial,
 };
 
-/// The 7 joint values of the hand in radians, in the order
-/// `[spread, proximal F1, proximal F2, proximal F3, distal F1, distal F2, distal F3]`.
-pub type JointVector = [f64; 7];
-
-/// Index of the spread joint in a [`JointVector`].
+/// Index of the spread joint in a [`HandConfig`] (encoder order).
 pub const SPREAD: usize = 0;
 /// Index of finger `i`'s proximal joint is `PROXIMAL + i` (F1, F2, F3 = 0, 1, 2).
 pub const PROXIMAL: usize = 1;
@@ -41,7 +37,7 @@ pub const DISTAL_RATIO: f64 = 1.0 / 3.0;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RoutineStep {
     /// Command these joint targets (radians): `GraspWorld::command_joints`.
-    Command(JointVector),
+    Command(HandConfig<f64>),
     /// Drive each finger's coupled Barrett motor by this proximal increment (radians, positive
     /// closes; the distal follows at 1/3 until breakaway, then closes alone):
     /// `GraspWorld::command_flex`. The world clamps at the joint limits.
@@ -55,14 +51,14 @@ pub trait GraspRoutine {
     /// The next command, given the joints measured after the previous command and, per finger,
     /// whether that finger progressed (moved) during it. On the first tick pass the pre-grasp
     /// joints and `[true; 3]`.
-    fn next_step(&mut self, measured: &JointVector, progressed: [bool; 3]) -> RoutineStep;
+    fn next_step(&mut self, measured: &HandConfig<f64>, progressed: [bool; 3]) -> RoutineStep;
     /// Number of commands issued so far.
     fn steps(&self) -> usize;
 }
 
 /// Result type of the grasp module: the crate's one error enum.
 pub use crate::error::Result;
-use crate::world::HandSpec;
+use crate::world::{HandConfig, HandSpec};
 
 pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> crate::Error {
     crate::Error::config(field, reason)
@@ -72,7 +68,7 @@ pub(crate) fn invalid(field: &str, reason: impl Into<String>) -> crate::Error {
 /// converted from the spec's degrees in f64, so a routine clamps exactly where the spec says
 /// rather than at the world's f32 radians.
 #[must_use]
-pub fn clamp_to_limits(mut q: JointVector, hand: &HandSpec) -> JointVector {
+pub fn clamp_to_limits(mut q: HandConfig<f64>, hand: &HandSpec) -> HandConfig<f64> {
     let lim = |v: f64, hi_deg: f32| v.clamp(0.0, f64::from(hi_deg).to_radians());
     q[SPREAD] = lim(q[SPREAD], hand.spread_max_deg);
     for i in 0..3 {
@@ -80,28 +76,4 @@ pub fn clamp_to_limits(mut q: JointVector, hand: &HandSpec) -> JointVector {
         q[DISTAL + i] = lim(q[DISTAL + i], hand.distal_max_deg);
     }
     q
-}
-
-/// Converts a joint vector to degrees (for user-facing output).
-#[must_use]
-pub fn to_degrees(q: &JointVector) -> JointVector {
-    q.map(f64::to_degrees)
-}
-
-/// Converts a joint vector given in degrees to radians.
-#[must_use]
-pub fn to_radians(q: &JointVector) -> JointVector {
-    q.map(f64::to_radians)
-}
-
-/// The world's joint configuration type for a [`JointVector`] (f64 -> f32).
-#[must_use]
-pub fn to_hand_config(q: &JointVector) -> crate::world::HandConfig {
-    crate::world::HandConfig::from_array(q.map(|v| v as f32))
-}
-
-/// The [`JointVector`] of a world joint configuration (f32 -> f64).
-#[must_use]
-pub fn from_hand_config(q: &crate::world::HandConfig) -> JointVector {
-    q.to_array().map(f64::from)
 }

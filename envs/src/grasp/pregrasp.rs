@@ -6,9 +6,10 @@
 //! (spread-major, then F1=F2, then F3), so they are stable for a given grid; [`PreGrasp::key`]
 //! depends only on the angles, so a pre-grasp present in two grids gets the same random streams.
 
+use crate::world::HandConfig;
 use serde::{Deserialize, Serialize};
 
-use super::{DISTAL_RATIO, JointVector, Result, invalid};
+use super::{DISTAL_RATIO, Result, invalid};
 use crate::world::HandSpec;
 
 /// An inclusive range of angles in degrees: `start, start + step, ..., <= stop`.
@@ -187,8 +188,8 @@ impl PreGrasp {
 
     /// The hand configuration: distal joints at 1/3 of their proximal (the Barrett coupling).
     #[must_use]
-    pub fn joints(&self) -> JointVector {
-        [
+    pub fn joints(&self) -> HandConfig<f64> {
+        HandConfig::from_array([
             self.spread,
             self.f12,
             self.f12,
@@ -196,7 +197,7 @@ impl PreGrasp {
             self.f12 * DISTAL_RATIO,
             self.f12 * DISTAL_RATIO,
             self.f3 * DISTAL_RATIO,
-        ]
+        ])
     }
 
     /// `(spread, f12, f3)` in degrees.

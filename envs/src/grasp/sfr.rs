@@ -14,10 +14,11 @@
 //! Random draws per step are in a fixed order (for F1, F2, F3: one flex draw then one step
 //! draw), so a trial is a pure function of its seed and the world's responses.
 
+use crate::world::HandConfig;
 use rand::Rng as _;
 use serde::{Deserialize, Serialize};
 
-use super::{GraspRoutine, JointVector, Result, RoutineStep, SPREAD, invalid};
+use super::{GraspRoutine, Result, RoutineStep, SPREAD, invalid};
 use mogt_mdp::seed::{Rng, rng_from_seed};
 
 /// Parameters of the SFR.
@@ -88,7 +89,7 @@ impl Sfr {
     ///
     /// # Errors
     /// An invalid `config`.
-    pub fn new(config: SfrConfig, pregrasp: &JointVector, seed: u64) -> Result<Self> {
+    pub fn new(config: SfrConfig, pregrasp: &HandConfig<f64>, seed: u64) -> Result<Self> {
         config.validate()?;
         Ok(Self {
             config,
@@ -130,7 +131,7 @@ impl Sfr {
 }
 
 impl GraspRoutine for Sfr {
-    fn next_step(&mut self, _measured: &JointVector, progressed: [bool; 3]) -> RoutineStep {
+    fn next_step(&mut self, _measured: &HandConfig<f64>, progressed: [bool; 3]) -> RoutineStep {
         if self.steps > 0 {
             if progressed.iter().any(|&p| p) {
                 self.stalled = 0;
@@ -157,7 +158,7 @@ mod tests {
 
     /// Runs the routine against a world stand-in that reports `progress(k)` after command `k`.
     fn drive(sfr: &mut Sfr, progress: impl Fn(usize) -> [bool; 3]) -> Vec<[f64; 3]> {
-        let q = [0.0; 7];
+        let q = HandConfig::<f64>::default();
         let mut out = Vec::new();
         let mut p = [true; 3];
         while let RoutineStep::Flex(d) = sfr.next_step(&q, p) {
@@ -230,26 +231,17 @@ mod tests {
 
     #[test]
     fn invalid_config_names_the_field() {
-        let pre = [0.0; 7];
-        let e = Sfr::new(
-            SfrConfig {
-                flex_probability: 1.5,
-                ..SfrConfig::default()
-            },
-            &pre,
-            0,
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("sfr.flex_probability"));
-        let e = Sfr::new(
-            SfrConfig {
-                max_step_deg: 0.5,
-                ..SfrConfig::default()
-            },
-            &pre,
-            0,
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("sfr.max_step_deg"));
+        let pre = HandConfig::<f64>::default();
+        // (how the config is broken, the field the error must name)
+        let bad: [(fn(&mut SfrConfig), &str); 2] = [
+            (|c| c.flex_probability = 1.5, "sfr.flex_probability"),
+            (|c| c.max_step_deg = 0.5, "sfr.max_step_deg"),
+        ];
+        for (break_it, field) in bad {
+            let mut cfg = SfrConfig::default();
+            break_it(&mut cfg);
+            let e = Sfr::new(cfg, &pre, 0).unwrap_err();
+            assert!(e.to_string().contains(field), "{e}");
+        }
     }
 }

@@ -15,11 +15,10 @@
 //! held far less than the SFR; the 10-tick hold brings it to the SFR's level; a squeeze margin
 //! and `closing_only` did not help.
 
+use crate::world::HandConfig;
 use serde::{Deserialize, Serialize};
 
-use super::{
-    DISTAL, GraspRoutine, JointVector, PROXIMAL, Result, RoutineStep, clamp_to_limits, invalid,
-};
+use super::{DISTAL, GraspRoutine, PROXIMAL, Result, RoutineStep, clamp_to_limits, invalid};
 use crate::world::HandSpec;
 
 /// Parameters of the synergy routine.
@@ -99,10 +98,10 @@ impl SynergyConfig {
 #[derive(Debug, Clone)]
 pub struct Synergy {
     config: SynergyConfig,
-    pre: JointVector,
-    end: JointVector,
-    goal: JointVector,
-    squeeze: JointVector,
+    pre: HandConfig<f64>,
+    end: HandConfig<f64>,
+    goal: HandConfig<f64>,
+    squeeze: HandConfig<f64>,
     waypoints: usize,
     steps: usize,
     stalled: usize,
@@ -115,8 +114,8 @@ impl Synergy {
     /// An invalid config or a non-finite joint value.
     pub fn new(
         config: SynergyConfig,
-        pre: &JointVector,
-        end: &JointVector,
+        pre: &HandConfig<f64>,
+        end: &HandConfig<f64>,
         hand: &HandSpec,
     ) -> Result<Self> {
         config.validate()?;
@@ -131,14 +130,13 @@ impl Synergy {
             }
         }
         let mut squeeze = goal;
-        for v in &mut squeeze[PROXIMAL..DISTAL + 3] {
-            *v += config.squeeze_deg.to_radians();
+        for j in PROXIMAL..DISTAL + 3 {
+            squeeze[j] += config.squeeze_deg.to_radians();
         }
         let squeeze = clamp_to_limits(squeeze, hand);
         let span = pre
+            .zip_map(&goal, |a, b| (b - a).abs())
             .iter()
-            .zip(&goal)
-            .map(|(a, b)| (b - a).abs())
             .fold(0.0, f64::max);
         let waypoints = ((span / config.max_step_deg.to_radians()).ceil() as usize).max(1);
         Ok(Self {
@@ -155,13 +153,9 @@ impl Synergy {
 
     /// The joint target of waypoint `k` (1-based; `k >= waypoints` gives the goal).
     #[must_use]
-    pub fn waypoint(&self, k: usize) -> JointVector {
+    pub fn waypoint(&self, k: usize) -> HandConfig<f64> {
         let t = (k as f64 / self.waypoints as f64).min(1.0);
-        let mut q = self.pre;
-        for (qi, (a, b)) in q.iter_mut().zip(self.pre.iter().zip(&self.goal)) {
-            *qi = a + (b - a) * t;
-        }
-        q
+        self.pre.zip_map(&self.goal, |a, b| a + (b - a) * t)
     }
 
     /// Number of ticks to reach the goal (before the squeeze).
@@ -172,21 +166,21 @@ impl Synergy {
 
     /// The end-grasp, radians.
     #[must_use]
-    pub fn end(&self) -> &JointVector {
+    pub fn end(&self) -> &HandConfig<f64> {
         &self.end
     }
 
     /// The end of the path: the end-grasp, raised to the pre-grasp per finger joint under
     /// `closing_only`, radians.
     #[must_use]
-    pub fn goal(&self) -> &JointVector {
+    pub fn goal(&self) -> &HandConfig<f64> {
         &self.goal
     }
 
     /// The target held after the path: the goal plus `squeeze_deg` on every finger joint,
     /// clamped to the limits, radians.
     #[must_use]
-    pub fn squeeze_target(&self) -> &JointVector {
+    pub fn squeeze_target(&self) -> &HandConfig<f64> {
         &self.squeeze
     }
 
@@ -198,7 +192,7 @@ impl Synergy {
 }
 
 impl GraspRoutine for Synergy {
-    fn next_step(&mut self, _measured: &JointVector, progressed: [bool; 3]) -> RoutineStep {
+    fn next_step(&mut self, _measured: &HandConfig<f64>, progressed: [bool; 3]) -> RoutineStep {
         // Stalls count only in the hold (module doc).
         if self.steps > self.waypoints {
             if progressed.iter().any(|&p| p) {
@@ -232,8 +226,8 @@ mod tests {
     use crate::grasp::PreGrasp;
 
     /// Runs the routine against a world stand-in that reports `progress(k)` after command `k`.
-    fn drive(s: &mut Synergy, progress: impl Fn(usize) -> [bool; 3]) -> Vec<JointVector> {
-        let q = [0.0; 7];
+    fn drive(s: &mut Synergy, progress: impl Fn(usize) -> [bool; 3]) -> Vec<HandConfig<f64>> {
+        let q = HandConfig::<f64>::default();
         let mut out = Vec::new();
         let mut p = [true; 3];
         while let RoutineStep::Command(t) = s.next_step(&q, p) {
@@ -244,7 +238,7 @@ mod tests {
         out
     }
 
-    fn close(a: &JointVector, b: &JointVector) -> bool {
+    fn close(a: &HandConfig<f64>, b: &HandConfig<f64>) -> bool {
         a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
     }
 
@@ -319,41 +313,20 @@ mod tests {
 
     #[test]
     fn rejects_bad_input() {
-        let pre = [0.0; 7];
-        let mut end = [0.0; 7];
+        let pre = HandConfig::<f64>::default();
+        let mut end = HandConfig::<f64>::default();
         end[2] = f64::NAN;
         assert!(Synergy::new(SynergyConfig::default(), &pre, &end, &HandSpec::default()).is_err());
-        let bad = [
-            (
-                SynergyConfig {
-                    max_step_deg: 0.0,
-                    ..SynergyConfig::default()
-                },
-                "synergy.max_step_deg",
-            ),
-            (
-                SynergyConfig {
-                    squeeze_deg: -1.0,
-                    ..SynergyConfig::default()
-                },
-                "synergy.squeeze_deg",
-            ),
-            (
-                SynergyConfig {
-                    hold_steps: 61,
-                    ..SynergyConfig::default()
-                },
-                "synergy.hold_steps",
-            ),
-            (
-                SynergyConfig {
-                    stall_steps: 0,
-                    ..SynergyConfig::default()
-                },
-                "synergy.stall_steps",
-            ),
+        // (how the config is broken, the field the error must name)
+        let bad: [(fn(&mut SynergyConfig), &str); 4] = [
+            (|c| c.max_step_deg = 0.0, "synergy.max_step_deg"),
+            (|c| c.squeeze_deg = -1.0, "synergy.squeeze_deg"),
+            (|c| c.hold_steps = 61, "synergy.hold_steps"),
+            (|c| c.stall_steps = 0, "synergy.stall_steps"),
         ];
-        for (cfg, field) in bad {
+        for (break_it, field) in bad {
+            let mut cfg = SynergyConfig::default();
+            break_it(&mut cfg);
             let e = Synergy::new(cfg, &pre, &pre, &HandSpec::default())
                 .unwrap_err()
                 .to_string();

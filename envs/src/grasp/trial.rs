@@ -4,10 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{
-    GraspRoutine, JointVector, PreGrasp, Result, RoutineStep, Sfr, SfrConfig, Synergy,
-    from_hand_config, to_hand_config,
-};
+use super::{GraspRoutine, PreGrasp, Result, RoutineStep, Sfr, SfrConfig, Synergy};
 use crate::world::{GraspWorld, HandConfig, SensorFrame};
 use mogt_mdp::seed::substream;
 
@@ -75,7 +72,7 @@ pub struct SfrTrial {
     /// Why the routine ended.
     pub stop: StopReason,
     /// The end-grasp: joints when the routine ended (before the lift), rad.
-    pub end_grasp: JointVector,
+    pub end_grasp: HandConfig<f64>,
     /// Physics steps of the whole trial (reset to count).
     pub physics_steps: u64,
 }
@@ -115,7 +112,7 @@ pub fn command_step(
             Ok(Some((k, moved)))
         }
         RoutineStep::Command(q) => {
-            let r = world.command_joints(&to_hand_config(&q))?;
+            let r = world.command_joints(&q.map(|v| v as f32))?;
             Ok(Some((1, r.progress)))
         }
     }
@@ -136,7 +133,7 @@ pub fn drive_routine(
     let (mut steps, mut ticks) = (0u32, 0u32);
     loop {
         let before = world.hand_config();
-        let step = routine.next_step(&from_hand_config(&before), progressed);
+        let step = routine.next_step(&before.map(f64::from), progressed);
         let Some((k, _)) = command_step(world, step, per_tick)? else {
             break;
         };
@@ -155,7 +152,7 @@ fn finish(
     ticks: u32,
     stop: StopReason,
 ) -> Result<SfrTrial> {
-    let end_grasp = from_hand_config(&world.hand_config());
+    let end_grasp = world.hand_config().map(f64::from);
     let lift = world.lift()?;
     Ok(SfrTrial {
         held: lift.in_hand,
@@ -180,17 +177,30 @@ pub fn run_sfr_trial(
     seeds: TrialSeeds,
     on_step: &mut dyn FnMut(&SensorFrame),
 ) -> Result<SfrTrial> {
-    let s0 = world.total_steps();
     let mut sfr = Sfr::new(*config, &pregrasp.joints(), seeds.routine)?;
-    world.reset(seeds.pile)?;
-    world.approach(pregrasp, None)?;
-    let (steps, ticks) = drive_routine(world, &mut sfr, on_step)?;
+    let (s0, steps, ticks) = run_on_pile(world, pregrasp, seeds.pile, &mut sfr, on_step)?;
     let stop = if sfr.steps() >= config.max_steps {
         StopReason::Completed
     } else {
         StopReason::Stalled
     };
     finish(world, s0, steps, ticks, stop)
+}
+
+/// Resets the world to pile `pile_seed`, approaches `pregrasp` and drives `routine` to its end;
+/// returns the world's step count before, and the routine's steps and ticks.
+fn run_on_pile(
+    world: &mut GraspWorld,
+    pregrasp: &PreGrasp,
+    pile_seed: u64,
+    routine: &mut dyn GraspRoutine,
+    on_step: &mut dyn FnMut(&SensorFrame),
+) -> Result<(u64, u32, u32)> {
+    let s0 = world.total_steps();
+    world.reset(pile_seed)?;
+    world.approach(pregrasp, None)?;
+    let (steps, ticks) = drive_routine(world, routine, on_step)?;
+    Ok((s0, steps, ticks))
 }
 
 /// One synergy trial: as [`run_sfr_trial`] with the synergy from `pregrasp` to its end-grasp
@@ -206,11 +216,8 @@ pub fn run_synergy_trial(
     pile_seed: u64,
     on_step: &mut dyn FnMut(&SensorFrame),
 ) -> Result<SfrTrial> {
-    let s0 = world.total_steps();
     let mut syn = synergy.clone();
-    world.reset(pile_seed)?;
-    world.approach(pregrasp, None)?;
-    let (steps, ticks) = drive_routine(world, &mut syn, on_step)?;
+    let (s0, steps, ticks) = run_on_pile(world, pregrasp, pile_seed, &mut syn, on_step)?;
     let stop = if (steps as usize) < syn.waypoints() + syn.config().max_hold_steps {
         StopReason::Stalled
     } else {

@@ -104,18 +104,6 @@ impl RowMut<'_> {
     }
 }
 
-fn check(name: &'static str, expected: usize, got: usize) -> EnvResult<()> {
-    if expected == got {
-        Ok(())
-    } else {
-        Err(EnvError::BufferSize {
-            name,
-            expected,
-            got,
-        })
-    }
-}
-
 impl InfoMut<'_> {
     fn split_at(self, at: usize) -> (Self, Self) {
         let (v1, v2) = self.values.split_at_mut(at);
@@ -133,8 +121,8 @@ impl InfoMut<'_> {
     }
 
     fn check(&self, n: usize, k: usize, name: &'static str) -> EnvResult<()> {
-        check(name, n * k, self.values.len())?;
-        check(name, n * k, self.present.len())
+        EnvError::check_len(name, n * k, self.values.len())?;
+        EnvError::check_len(name, n * k, self.present.len())
     }
 
     fn reborrow(&mut self) -> InfoMut<'_> {
@@ -156,16 +144,16 @@ impl InfoMut<'_> {
 impl<'a> BatchMut<'a> {
     /// Checks every buffer length for `n` envs, observation length `d` and `k` info keys.
     pub fn check(&self, n: usize, d: usize, k: usize) -> EnvResult<()> {
-        check("obs", n * d, self.obs.len())?;
-        check("rewards", n, self.rewards.len())?;
-        check("terminated", n, self.terminated.len())?;
-        check("truncated", n, self.truncated.len())?;
+        EnvError::check_len("obs", n * d, self.obs.len())?;
+        EnvError::check_len("rewards", n, self.rewards.len())?;
+        EnvError::check_len("terminated", n, self.terminated.len())?;
+        EnvError::check_len("truncated", n, self.truncated.len())?;
         if let Some(i) = &self.info {
             i.check(n, k, "info")?;
         }
         if let Some(f) = &self.final_obs {
-            check("final_obs", n * d, f.obs.len())?;
-            check("has_final", n, f.has_final.len())?;
+            EnvError::check_len("final_obs", n * d, f.obs.len())?;
+            EnvError::check_len("has_final", n, f.has_final.len())?;
             if let Some(i) = &f.info {
                 i.check(n, k, "final_info")?;
             }

@@ -29,6 +29,42 @@ struct Core<'s, 'o, E: Env> {
     base: usize,
 }
 
+/// One env's row: its slot, its action, obs `[D]`, reward, terminated, truncated, and the
+/// mode's extra buffers `X`.
+type Row<'s, 'o, E, X> = (
+    &'s mut Slot<E>,
+    &'s <E as Env>::Action,
+    &'o mut [f32],
+    &'o mut f64,
+    &'o mut bool,
+    &'o mut bool,
+    X,
+);
+
+impl<'s, 'o, E: Env> Core<'s, 'o, E> {
+    /// The index of the first row, and the rows zipped with `extra` (one item per row).
+    #[inline(always)]
+    fn rows<X: Iterator>(
+        self,
+        extra: X,
+    ) -> (
+        usize,
+        impl Iterator<Item = (usize, Row<'s, 'o, E, X::Item>)>,
+    ) {
+        let rows = self
+            .slots
+            .iter_mut()
+            .zip(self.actions)
+            .zip(self.obs.chunks_exact_mut(self.d))
+            .zip(self.rewards.iter_mut())
+            .zip(self.terminated.iter_mut().zip(self.truncated.iter_mut()))
+            .zip(extra)
+            .map(|(((((slot, a), o), r), (te, tr)), x)| (slot, a, o, r, te, tr, x))
+            .enumerate();
+        (self.base, rows)
+    }
+}
+
 /// Copies `src` into the start of `dst`; sized by the source, a constant once the env's step is
 /// inlined, so no memcpy call is made per row.
 #[inline(always)]
@@ -161,24 +197,8 @@ fn plain_loop<'o, E: Env, const NEXT: bool>(
     core: Core<'_, 'o, E>,
     info: impl Iterator<Item = InfoRow<'o>>,
 ) -> Result<(), (usize, crate::Error)> {
-    let Core {
-        slots,
-        actions,
-        obs,
-        rewards,
-        terminated,
-        truncated,
-        d,
-        base,
-    } = core;
-    let rows = slots
-        .iter_mut()
-        .zip(actions)
-        .zip(obs.chunks_exact_mut(d))
-        .zip(rewards.iter_mut().zip(terminated.iter_mut().zip(truncated)))
-        .zip(info)
-        .enumerate();
-    for (i, ((((slot, a), o), (r, (te, tr))), inf)) in rows {
+    let (base, rows) = core.rows(info);
+    for (i, (slot, a, o, r, te, tr, inf)) in rows {
         if NEXT && slot.pending_reset {
             let (ob, ri) = slot
                 .env
@@ -209,24 +229,8 @@ fn same_step_loop<'o, E: Env>(
     info: impl Iterator<Item = InfoRow<'o>>,
     fin: impl Iterator<Item = FinalRow<'o>>,
 ) -> EnvResult<()> {
-    let Core {
-        slots,
-        actions,
-        obs,
-        rewards,
-        terminated,
-        truncated,
-        d,
-        base,
-    } = core;
-    let rows = slots
-        .iter_mut()
-        .zip(actions)
-        .zip(obs.chunks_exact_mut(d))
-        .zip(rewards.iter_mut().zip(terminated.iter_mut().zip(truncated)))
-        .zip(info.zip(fin))
-        .enumerate();
-    for (i, ((((slot, a), o), (r, (te, tr))), (inf, (fo, fh, fv, fp)))) in rows {
+    let (base, rows) = core.rows(info.zip(fin));
+    for (i, (slot, a, o, r, te, tr, (inf, (fo, fh, fv, fp)))) in rows {
         let s = slot.env.step(a).map_err(|e| e.in_env(base + i))?;
         (*r, *te, *tr) = (s.reward, s.terminated, s.truncated);
         let ended = s.terminated | s.truncated;

@@ -20,15 +20,95 @@ pub const NUM_JOINTS: usize = 7;
 pub const NUM_FINGERS: usize = 3;
 
 /// The 7 joint values of the hand, radians: spread, proximal F1..F3, distal F1..F3.
+///
+/// The one joint-vector type of the crate. `T` is the precision: the physics world runs in
+/// `f32` (rapier's scalar, the default), the grasp routines plan in `f64`; [`Self::map`]
+/// converts between them. Indexing (`q[SPREAD]`, `q[PROXIMAL + i]`, `q[DISTAL + i]`, see
+/// [`crate::grasp`]) follows the encoder order of [`Self::to_array`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
-pub struct HandConfig {
+pub struct HandConfig<T = f32> {
     /// Spread of F1/F2 about the palm normal, rad, in [0, spread_max]. Default 0.
-    pub spread: f32,
+    pub spread: T,
     /// Proximal joint of F1, F2, F3, rad, in [0, proximal_max]. Default 0.
-    pub proximal: [f32; 3],
+    pub proximal: [T; 3],
     /// Distal joint of F1, F2, F3 (beyond the fixed offset), rad, in [0, distal_max]. Default 0.
-    pub distal: [f32; 3],
+    pub distal: [T; 3],
+}
+
+impl<T: Copy> HandConfig<T> {
+    /// The joints as one array [spread, p1, p2, p3, d1, d2, d3] (the encoder order).
+    pub fn to_array(&self) -> [T; NUM_JOINTS] {
+        [
+            self.spread,
+            self.proximal[0],
+            self.proximal[1],
+            self.proximal[2],
+            self.distal[0],
+            self.distal[1],
+            self.distal[2],
+        ]
+    }
+
+    /// Inverse of [`Self::to_array`].
+    pub fn from_array(a: [T; NUM_JOINTS]) -> Self {
+        Self {
+            spread: a[0],
+            proximal: [a[1], a[2], a[3]],
+            distal: [a[4], a[5], a[6]],
+        }
+    }
+
+    /// Applies `f` to every joint (e.g. a precision or unit conversion).
+    #[must_use]
+    pub fn map<U: Copy>(&self, f: impl Fn(T) -> U) -> HandConfig<U> {
+        HandConfig::from_array(self.to_array().map(f))
+    }
+
+    /// Combines two configurations joint by joint (e.g. an interpolation).
+    #[must_use]
+    pub fn zip_map<U: Copy, V: Copy>(
+        &self,
+        other: &HandConfig<U>,
+        f: impl Fn(T, U) -> V,
+    ) -> HandConfig<V> {
+        let (a, b) = (self.to_array(), other.to_array());
+        HandConfig::from_array(std::array::from_fn(|i| f(a[i], b[i])))
+    }
+
+    /// The joints in encoder order, by value.
+    pub fn iter(&self) -> std::array::IntoIter<T, NUM_JOINTS> {
+        self.to_array().into_iter()
+    }
+}
+
+impl<T: Copy> IntoIterator for &HandConfig<T> {
+    type Item = T;
+    type IntoIter = std::array::IntoIter<T, NUM_JOINTS>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl<T> std::ops::Index<usize> for HandConfig<T> {
+    type Output = T;
+
+    /// Joint `i` in encoder order; panics past 6 like an array (indices are the crate's constants).
+    fn index(&self, i: usize) -> &T {
+        let ([p1, p2, p3], [d1, d2, d3]) = (&self.proximal, &self.distal);
+        [&self.spread, p1, p2, p3, d1, d2, d3][i]
+    }
+}
+
+impl<T> std::ops::IndexMut<usize> for HandConfig<T> {
+    fn index_mut(&mut self, i: usize) -> &mut T {
+        match i {
+            0 => &mut self.spread,
+            1..=3 => &mut self.proximal[i - 1],
+            _ => &mut self.distal[i - 4],
+        }
+    }
 }
 
 /// Joint limits in radians, derived from a [`HandSpec`].
@@ -54,28 +134,6 @@ impl JointLimits {
 }
 
 impl HandConfig {
-    /// The joints as one array [spread, p1, p2, p3, d1, d2, d3] (the encoder order).
-    pub fn to_array(&self) -> [f32; NUM_JOINTS] {
-        [
-            self.spread,
-            self.proximal[0],
-            self.proximal[1],
-            self.proximal[2],
-            self.distal[0],
-            self.distal[1],
-            self.distal[2],
-        ]
-    }
-
-    /// Inverse of [`Self::to_array`].
-    pub fn from_array(a: [f32; NUM_JOINTS]) -> Self {
-        Self {
-            spread: a[0],
-            proximal: [a[1], a[2], a[3]],
-            distal: [a[4], a[5], a[6]],
-        }
-    }
-
     /// This configuration with every joint clamped into `limits` (NaN becomes 0).
     pub fn clamped(&self, limits: &JointLimits) -> Self {
         let c = |v: f32, hi: f32| if v.is_nan() { 0.0 } else { v.clamp(0.0, hi) };

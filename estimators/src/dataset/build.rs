@@ -105,7 +105,10 @@ pub fn from_sweep_with(
             .ok_or_else(|| format_err(&traces, format!("trial {t}: block outside the file")))?;
         let pregrasp = data.set.get(r.pregrasp_id)?.joints().map(|v| v as f32);
         let label = u8::try_from(r.held).unwrap_or(u8::MAX);
-        for (k, frame) in decode_block(block, scale, pregrasp)?.iter().enumerate() {
+        for (k, frame) in decode_block(block, scale, pregrasp.to_array())?
+            .iter()
+            .enumerate()
+        {
             frame.write_features(&mut row);
             d.features.extend_from_slice(&row);
             d.trial.push(t as u32);

@@ -147,13 +147,13 @@ pub struct MogtModelSpec {
     pub overshoot_penalty: f64,
 }
 
-fn default_discount() -> f64 {
+pub(crate) fn default_discount() -> f64 {
     0.95
 }
-fn default_goal_reward() -> f64 {
+pub(crate) fn default_goal_reward() -> f64 {
     100_000.0
 }
-fn default_overshoot_penalty() -> f64 {
+pub(crate) fn default_overshoot_penalty() -> f64 {
     -1000.0
 }
 

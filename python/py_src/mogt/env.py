@@ -41,7 +41,34 @@ def check_render_mode(env_id: str, render_mode: str | None, supported: list[str]
         )
 
 
-class MogtEnv(gymnasium.Env[Obs, ActT], Generic[ActT]):
+class SpecFromConfig:
+    """The ``spec`` and ``env_id`` of a mogt env (single or vector): the spec ``gymnasium.make``
+    / ``make_vec`` gave, with ``max_episode_steps`` set to the truncation limit of the env's
+    config (the Rust env truncates itself, so the registry entry has no ``TimeLimit``: see
+    docs/python.md)."""
+
+    _env_id: str
+    _spec: EnvSpec | None
+    _max_episode_steps: int | None
+
+    @property
+    def spec(self) -> EnvSpec | None:
+        """The registry spec, ``max_episode_steps`` from the env's config."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        if value is not None and value.max_episode_steps != self._max_episode_steps:
+            value = dataclasses.replace(value, max_episode_steps=self._max_episode_steps)
+        self._spec = value
+
+    @property
+    def env_id(self) -> str:
+        """The registered id."""
+        return self._env_id
+
+
+class MogtEnv(SpecFromConfig, gymnasium.Env[Obs, ActT], Generic[ActT]):
     """A mogt environment (any registered id) as a Gymnasium env; the logic runs in Rust.
 
     Args:
@@ -104,23 +131,6 @@ class MogtEnv(gymnasium.Env[Obs, ActT], Generic[ActT]):
     def close(self) -> None:
         """Nothing to release (the Rust env is freed with this object); safe to call twice."""
 
-    @property
-    def spec(self) -> EnvSpec | None:
-        """The registry spec ``gymnasium.make`` gave, with ``max_episode_steps`` set to the
-        truncation limit of this env's config (the Rust env truncates itself, so the
-        registry entry has no ``TimeLimit``: see docs/python.md)."""
-        return self._spec
-
-    @spec.setter
-    def spec(self, value: EnvSpec | None) -> None:
-        if value is not None and value.max_episode_steps != self._max_episode_steps:
-            value = dataclasses.replace(value, max_episode_steps=self._max_episode_steps)
-        self._spec = value
-
-    @property
-    def env_id(self) -> str:
-        """The registered id."""
-        return self._env_id
 
     @property
     def max_episode_steps(self) -> int | None:

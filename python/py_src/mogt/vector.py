@@ -9,7 +9,6 @@ copies instead.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from collections.abc import Mapping
 from typing import Any
@@ -23,7 +22,7 @@ from numpy.typing import NDArray
 from mogt import _mogt
 from mogt._spaces import ObsUnflattener, to_gym_space
 from mogt._json import check_seed, config_to_json, options_to_json
-from mogt.env import check_render_mode, resolve_config
+from mogt.env import SpecFromConfig, check_render_mode, resolve_config
 
 _MODES = {
     AutoresetMode.NEXT_STEP: "next_step",
@@ -52,7 +51,7 @@ def _rebuild(
     )
 
 
-class MogtVectorEnv(VectorEnv[NDArray[np.float32], NDArray[Any], NDArray[Any]]):
+class MogtVectorEnv(SpecFromConfig, VectorEnv[NDArray[np.float32], NDArray[Any], NDArray[Any]]):
     """``num_envs`` copies of a mogt env stepped together in Rust.
 
     Args:
@@ -156,23 +155,6 @@ class MogtVectorEnv(VectorEnv[NDArray[np.float32], NDArray[Any], NDArray[Any]]):
 
     def close_extras(self, **kwargs: Any) -> None:
         """Nothing to release: the Rust envs are freed with this object."""
-
-    @property
-    def env_id(self) -> str:
-        """The registered id."""
-        return self._env_id
-
-    @property
-    def spec(self) -> EnvSpec | None:
-        """The spec ``gymnasium.make_vec`` gave, with ``max_episode_steps`` set to the
-        sub-environments' truncation limit (from their config)."""
-        return self._spec
-
-    @spec.setter
-    def spec(self, value: EnvSpec | None) -> None:
-        if value is not None and value.max_episode_steps != self._max_episode_steps:
-            value = dataclasses.replace(value, max_episode_steps=self._max_episode_steps)
-        self._spec = value
 
     @property
     def config(self) -> dict[str, Any]:

@@ -1,8 +1,8 @@
-//! Shared helpers of the sweep/select integration tests (included with `#[path]`).
+//! Shared helpers of the facade's integration tests (`mod common;` in each test file).
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 /// A tiny sweep config: 2 spreads x 2 x 2 = 8 pre-grasps, 10 objects, 2 cached piles.
 pub fn tiny_config(dir: &Path, trials: u32) -> PathBuf {
@@ -28,7 +28,7 @@ pub fn mogt() -> Command {
 
 /// Runs `mogt` with `args`, asserting success; returns stdout.
 pub fn run_ok(args: &[&str]) -> String {
-    let out = mogt().args(args).output().expect("spawn mogt");
+    let out = run(args);
     assert!(
         out.status.success(),
         "mogt {args:?} failed: {}",
@@ -46,4 +46,35 @@ pub fn sweep_files(dir: &Path) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
 /// A path as &str.
 pub fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
+}
+
+/// Runs `mogt` with `args` and returns its output, whatever the exit status.
+pub fn run(args: &[&str]) -> Output {
+    mogt().args(args).output().expect("spawn mogt")
+}
+
+/// The arguments of `mogt sweep --config CFG --out OUT EXTRA...`.
+pub fn sweep_args<'a>(cfg: &'a Path, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["sweep", "--config", s(cfg), "--out", s(out)];
+    args.extend_from_slice(extra);
+    args
+}
+
+/// The stderr of `o`, asserting the command failed cleanly (exit status 1, no panic).
+pub fn fails(o: &Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "expected a clean failure: {err}");
+    err
+}
+
+/// `examples/paper.json`, the paper's Table III model.
+pub fn paper() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/paper.json")
+}
+
+/// A temp dir holding a [`tiny_config`] of `trials` trials per pre-grasp: (dir, config path).
+pub fn tiny_setup(trials: u32) -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let cfg = tiny_config(tmp.path(), trials);
+    (tmp, cfg)
 }
