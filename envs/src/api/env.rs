@@ -7,7 +7,7 @@ use super::space::Space;
 
 /// Most info entries an env can report per step (the info is a fixed-size value, so stepping
 /// never allocates).
-pub const INFO_CAPACITY: usize = 8;
+pub const INFO_CAPACITY: usize = 16;
 
 /// Per-step diagnostics: a fixed, env-specific list of keys (`Env::info_keys`) and, for each, an
 /// optional f64. Deterministic by construction (no wall-clock values), `Copy`, allocation-free.

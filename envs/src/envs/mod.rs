@@ -1,6 +1,7 @@
 //! The registered environments (see `docs/env-api.md` for observation, action, reward,
 //! termination and truncation of each).
 
+pub mod algorithm1;
 mod alias;
 pub mod grasp_env;
 pub mod lift;
@@ -10,6 +11,8 @@ pub mod registry;
 pub mod transfer;
 pub mod transfer_model;
 
+pub use algorithm1::{Algorithm1Summary, EndReason, EpisodeRecord, role_policy, run_algorithm1, synergy_model,
+};
 pub use grasp_env::{GraspConfig, GraspEnv};
 pub use lift::{LiftConfig, LiftEnv, TickRewards};
 pub use physics_common::{LiftRule, PhysicsEnvConfig};

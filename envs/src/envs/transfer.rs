@@ -14,7 +14,16 @@
 //! - Terminated: t' = n, t' > n (stray objects), or fewer objects left than still needed
 //!   (`exhausted_penalty`). Truncated: after `max_steps` actions (default 20).
 //! - Info: `lifted`, `kept` (objects that reached the receiving bin), `overshoot`, `lifts`,
-//!   `transfers`, `success`, `ticks` (synergy ticks of this action), `regrasps`.
+//!   `transfers`, `success`, `ticks` (synergy ticks of this action), `regrasps`, `dropped`
+//!   (lifted but fell out during the carry: back in the source bin), `returned` (objects
+//!   that had fallen outside both bins, returned to the source bin), `exhausted` (1 when too
+//!   few objects are left for n: the terminal reason), `shaken` (1 when the empty lifts in a
+//!   row made the robot shake the source bin), `repeated_failures` (the same failed grasp in
+//!   a row: empty lifts of this grasp type planned within 1 cm of each other),
+//!   `failed_in_a_row` (empty lifts in a row, any grasp type and point).
+//!
+//! A failed grasp changes what happens next (docs/algorithm1.md): the aim plans away from
+//! remembered failed approach points and the bin is shaken after repeated empty lifts.
 
 use mogt_mdp::seed::{Rng, rng_from_seed};
 use serde::{Deserialize, Serialize};
@@ -72,7 +81,16 @@ const INFO_KEYS: &[&str] = &[
     "success",
     "ticks",
     "regrasps",
+    "dropped",
+    "returned",
+    "exhausted",
+    "shaken",
+    "repeated_failures",
+    "failed_in_a_row",
 ];
+
+/// Two empty lifts of one grasp type planned this close together are the same failed grasp, m.
+const SAME_SPOT: f32 = 0.01;
 
 /// The physics-backed transfer env (`mogt/Transfer-v0`).
 pub struct TransferEnv {
@@ -81,6 +99,8 @@ pub struct TransferEnv {
     grasps: Vec<ReadyGrasp>,
     rng: Rng,
     transfers: u32,
+    /// The current run of the same failed grasp: grasp type, planned point, length.
+    fail_run: (usize, Option<[f32; 2]>, u32),
 }
 
 impl std::fmt::Debug for TransferEnv {
@@ -131,12 +151,19 @@ impl TransferEnv {
             grasps,
             rng: rng_from_seed(0),
             transfers: 0,
+            fail_run: (0, None, 0),
         })
     }
 
     /// The grasp-type names, in action order.
     pub fn action_names(&self) -> impl Iterator<Item = &str> {
         self.grasps.iter().map(|g| g.name.as_str())
+    }
+
+    /// The target quantity n.
+    #[must_use]
+    pub fn target(&self) -> u32 {
+        self.core.cfg.target
     }
 
     /// The world (read-only).
@@ -176,6 +203,7 @@ impl EnvDynamics for TransferEnv {
     fn start(&mut self, seed: Option<u64>, info: &mut Info) -> EnvResult<[f32; 3]> {
         reset_world(&mut self.world, &mut self.rng, seed)?;
         self.transfers = 0;
+        self.fail_run = (0, None, 0);
         info.set(3, 0.0);
         info.set(4, 0.0);
         Ok(self.obs())
@@ -204,20 +232,35 @@ impl EnvDynamics for TransferEnv {
         let n = self.core.cfg.target as usize;
         let t = self.world.counts().destination;
         let g = &self.grasps[*action];
-        let result = (|| -> EnvResult<(usize, usize, bool, u32, u32)> {
-            self.world.approach(&g.pre, None)?;
-            let (ticks, regrasps) = grasp_with_rule(&mut self.world, g, self.core.cfg.lift_rule)?;
-            let lifted = self.world.lift()?.in_hand;
-            let over = t + lifted > n;
-            let rel = if over {
-                self.world.drop_back()?
-            } else {
-                self.world.carry_and_release()?
-            };
-            let kept = if over { 0 } else { rel.transferred };
-            Ok((lifted, kept, over, ticks, regrasps))
-        })();
-        let (lifted, kept, over, ticks, regrasps) = result?;
+        self.world.approach(&g.pre, None)?;
+        let (ticks, regrasps) = grasp_with_rule(&mut self.world, g, self.core.cfg.lift_rule)?;
+        // The robot counts what it holds after the lift (Algorithm 1, line 206).
+        let lifted = self.world.lift()?.in_hand;
+        let over = t + lifted > n;
+        let rel = if over {
+            self.world.drop_back()?
+        } else {
+            self.world.carry_and_release()?
+        };
+        let kept = if over { 0 } else { rel.transferred };
+        let dropped = if over { 0 } else { lifted.saturating_sub(kept) };
+        // An empty lift moves the next plan away from this spot; repeated ones shake the bin.
+        let shaken = self.world.shake_due();
+        let streak = self.world.failed_streak();
+        if shaken {
+            self.world.shake()?;
+        }
+        let spot = self.world.last_plan();
+        let same = |p: Option<[f32; 2]>| match (p, spot) {
+            (Some(p), Some(q)) => (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= SAME_SPOT.powi(2),
+            _ => p.is_none() && spot.is_none(),
+        };
+        self.fail_run = match (lifted, self.fail_run) {
+            (0, (a, p, k)) if a == *action && same(p) => (a, p, k + 1),
+            (0, _) => (*action, spot, 1),
+            _ => (*action, spot, 0),
+        };
+
         let c = self.world.counts();
         let t2 = c.destination;
         let goal = t2 == n;
@@ -234,15 +277,22 @@ impl EnvDynamics for TransferEnv {
         };
         let terminated = goal || stray_over || exhausted;
         self.transfers += u32::from(kept > 0);
+        let flag = |b: bool| f64::from(u8::from(b));
         info.set(0, lifted as f64);
         info.set(1, kept as f64);
-        info.set(2, f64::from(u8::from(over)));
+        info.set(2, flag(over));
         // This step is not yet counted by the episode.
         info.set(3, f64::from(self.core.episode.steps() + 1));
         info.set(4, f64::from(self.transfers));
-        info.set(5, f64::from(u8::from(goal)));
+        info.set(5, flag(goal));
         info.set(6, f64::from(ticks));
         info.set(7, f64::from(regrasps));
+        info.set(8, dropped as f64);
+        info.set(9, rel.returned as f64);
+        info.set(10, flag(exhausted));
+        info.set(11, flag(shaken));
+        info.set(12, f64::from(self.fail_run.2));
+        info.set(13, f64::from(streak));
         Ok((reward, terminated))
     }
 

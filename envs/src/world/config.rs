@@ -285,15 +285,21 @@ pub struct MotionSpec {
     /// within this radius (a camera's pick of the densest spot) instead of the bin centre, m.
     /// Default 0.06.
     pub aim_radius: f32,
-    /// How an approach without a target picks its point and yaw. Default `footprint`.
+    /// How an approach without a target picks its point and yaw. Default `depth`.
     pub aim: AimMode,
-    /// The planner's model of where the hand captures objects (used by `aim = footprint`).
+    /// The planner's model of where the hand captures objects (used by `aim = depth`,
+    /// `oracle` and `footprint`).
     pub footprint: FootprintSpec,
+    /// Cell size of the overhead depth image of the source bin (`aim = depth`), m.
+    /// Default 0.005.
+    pub depth_cell: f32,
+    /// What the robot does after a grasp that lifted nothing (docs/algorithm1.md).
+    pub retry: RetrySpec,
     /// The approach point is clamped to stay this far inside the source bin's walls, m, so the
     /// fingers do not rake the walls. Default 0.07.
     pub wall_margin: f32,
     /// Random hand yaw range when approaching with `aim = densest`, degrees (uniform in +-yaw);
-    /// with `aim = footprint` the yaw is planned and this is not used. Default 180.
+    /// with the footprint planners the yaw is planned and this is not used. Default 180.
     pub yaw_jitter_deg: f32,
     /// Control ticks without joint progress after which a close-to-stop ends. Default 3.
     pub stall_ticks: u32,
@@ -305,6 +311,10 @@ pub struct MotionSpec {
     /// than `min_palm_height`) until the palm force exceeds `press_force`, so the fingertips
     /// scoop along the floor. Default true.
     pub press_while_closing: bool,
+    /// Put the finger motors in hold mode for the carry (after the lift's count): fingers
+    /// that keep closing squeeze spheres out of the grasp. Default true (measured in
+    /// docs/algorithm1.md).
+    pub hold_while_carrying: bool,
     /// Keep the finger motors closing (under the breakaway and stop rules) while lifting and
     /// carrying, as the Barrett motors do unless put in hold mode. Default true.
     pub squeeze_while_lifting: bool,
@@ -325,11 +335,14 @@ impl Default for MotionSpec {
             aim_radius: 0.06,
             aim: AimMode::default(),
             footprint: FootprintSpec::default(),
+            depth_cell: 0.005,
+            retry: RetrySpec::default(),
             wall_margin: 0.07,
             yaw_jitter_deg: 180.0,
             stall_ticks: 3,
             held_speed: 0.3,
             press_while_closing: true,
+            hold_while_carrying: true,
             squeeze_while_lifting: true,
         }
     }
@@ -343,10 +356,46 @@ pub enum AimMode {
     /// The object with the most neighbours within `aim_radius` (the bin centre when
     /// `aim_radius` is 0), random yaw in +-`yaw_jitter_deg`.
     Densest,
-    /// The object position and yaw (10 deg steps) that put the most settled objects inside the
-    /// hand's capture footprint ([`FootprintSpec`]).
-    #[default]
+    /// The ground-truth footprint planner under its first name: as `oracle`.
     Footprint,
+    /// The object position and yaw (10 deg steps) that put the most settled objects inside the
+    /// hand's capture footprint ([`FootprintSpec`]), planned on the objects' exact positions:
+    /// ground truth no robot has, kept as the upper reference of the depth aim.
+    Oracle,
+    /// The footprint planner on the objects an overhead depth image of the source bin shows
+    /// (height-map peaks, one object radius below each; noisy in the `real` domain): only
+    /// what a robot's camera gives.
+    #[default]
+    Depth,
+}
+
+/// The robot's answer to a grasp that lifted nothing: it remembers the failed approach
+/// points, plans away from them, and after repeated failures shakes the source bin (a
+/// flexible feeder's re-presenting kick) so the pile regathers where the hand reaches.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RetrySpec {
+    /// Candidate approach points within this distance of a remembered failed one are not
+    /// planned, m. Default 0.03.
+    pub exclusion_radius: f32,
+    /// Failed approach points remembered (0 = none; the memory clears after a lift that held
+    /// something, or a shake). Default 3, at most 8.
+    pub memory: usize,
+    /// Consecutive empty lifts after which the bin is shaken (0 = never). Default 2.
+    pub shake_after: u32,
+    /// Speed of the shake's kick towards the bin centre, m/s. Default 0.4.
+    pub shake_speed: f32,
+}
+
+impl Default for RetrySpec {
+    fn default() -> Self {
+        Self {
+            exclusion_radius: 0.03,
+            memory: 3,
+            shake_after: 2,
+            shake_speed: 0.4,
+        }
+    }
 }
 
 /// Where the hand captures objects, in the hand frame of the approach pose (x across, y from
@@ -426,6 +475,8 @@ pub struct RealPerturbation {
     pub actuation_noise: f32,
     /// Gaussian noise std of the approach point, m. Default 0.005.
     pub approach_noise: f32,
+    /// Gaussian noise std of each depth-image height, m. Default 0.002.
+    pub depth_noise: f32,
 }
 
 impl Default for RealPerturbation {
@@ -438,6 +489,7 @@ impl Default for RealPerturbation {
             encoder_noise: 0.004,
             actuation_noise: 0.1,
             approach_noise: 0.005,
+            depth_noise: 0.002,
         }
     }
 }

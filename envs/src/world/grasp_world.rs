@@ -7,9 +7,11 @@
 
 mod actuation;
 mod aim;
+mod depth;
 mod drive;
 mod pile;
 mod reports;
+mod retry;
 mod sensing;
 mod transport;
 
@@ -23,10 +25,14 @@ use super::sensors::{NUM_TAXELS, SensorFrame};
 use crate::error::Result;
 use mogt_mdp::seed::{Rng, rng_from_seed, substream};
 use pile::Snapshot;
+pub use depth::HeightMap;
 pub use reports::{
     ApproachReport, CloseReport, FootprintAim, LiftReport, ObjectCounts, Phase, ReleaseReport,
     TickReport,
 };
+
+/// The most failed approach points the planner remembers (`motion.retry.memory`).
+pub const MAX_RETRY_MEMORY: usize = 8;
 
 /// Contact forces on the hand links after the last physics step, N.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -65,6 +71,15 @@ pub struct GraspWorld {
     dead: [bool; NUM_TAXELS],
     pile_top: f32,
     steps: u64,
+    /// The overhead depth image of the source bin and the objects seen in it (`aim = depth`).
+    depth: HeightMap,
+    /// The planned approach point of the last approach (none for an explicit target).
+    last_plan: Option<[f32; 2]>,
+    /// Remembered failed approach points (the first `failed_len` are valid).
+    failed: [[f32; 2]; MAX_RETRY_MEMORY],
+    failed_len: usize,
+    /// Consecutive lifts that held nothing.
+    fail_streak: u32,
 }
 
 impl std::fmt::Debug for GraspWorld {
@@ -131,7 +146,13 @@ impl GraspWorld {
             dead,
             pile_top: 0.0,
             steps: 0,
+            depth: HeightMap::default(),
+            last_plan: None,
+            failed: [[0.0; 2]; MAX_RETRY_MEMORY],
+            failed_len: 0,
+            fail_streak: 0,
         };
+        w.depth = HeightMap::over(&w.source, w.cfg.motion.depth_cell, w.cfg.pile.count);
         if w.hand.motors.is_some() {
             // Dynamic links must start jointed, not heaped at the build position.
             w.hand_pose = w.park_pose(w.source.centre);

@@ -144,6 +144,12 @@ impl SceneConfig {
             ));
         }
         positive("motion.held_speed", m.held_speed)?;
+        positive("motion.depth_cell", m.depth_cell)?;
+        non_negative("motion.retry.exclusion_radius", m.retry.exclusion_radius)?;
+        non_negative("motion.retry.shake_speed", m.retry.shake_speed)?;
+        if m.retry.memory > crate::world::grasp_world::MAX_RETRY_MEMORY {
+            return Err(Error::config("motion.retry.memory", "must be <= 8"));
+        }
         if m.stall_ticks == 0 {
             return Err(Error::config("motion.stall_ticks", "must be >= 1"));
         }
@@ -155,6 +161,7 @@ impl SceneConfig {
             ("real.encoder_noise", r.encoder_noise),
             ("real.actuation_noise", r.actuation_noise),
             ("real.approach_noise", r.approach_noise),
+            ("real.depth_noise", r.depth_noise),
         ] {
             non_negative(name, v)?;
         }

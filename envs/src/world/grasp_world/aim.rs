@@ -30,7 +30,11 @@ impl GraspWorld {
         pregrasp: &PreGrasp,
         target_xy: Option<[f32; 2]>,
     ) -> Result<ApproachReport> {
-        let m = &self.cfg.motion;
+        let (aim, aim_radius, j) = {
+            let m = &self.cfg.motion;
+            (m.aim, m.aim_radius, m.target_jitter)
+        };
+        self.last_plan = None;
         let xy = match target_xy {
             Some(xy) => {
                 if !(xy[0].is_finite() && xy[1].is_finite()) {
@@ -39,17 +43,21 @@ impl GraspWorld {
                 xy
             }
             None => {
-                let j = m.target_jitter;
-                let (c, yaw) = match m.aim {
-                    AimMode::Footprint => {
+                let (c, yaw) = match aim {
+                    AimMode::Footprint | AimMode::Oracle => {
                         let [x, y, yaw] = self.plan_footprint_aim().target;
                         ([x, y], Some(yaw))
                     }
-                    AimMode::Densest if m.aim_radius > 0.0 => {
-                        (self.densest_point(m.aim_radius), None)
+                    AimMode::Depth => {
+                        self.require(Phase::Parked, "approach")?;
+                        self.capture_depth();
+                        let [x, y, yaw] = self.plan_depth_aim().target;
+                        ([x, y], Some(yaw))
                     }
+                    AimMode::Densest if aim_radius > 0.0 => (self.densest_point(aim_radius), None),
                     AimMode::Densest => (self.source.centre, None),
                 };
+                self.last_plan = Some(c);
                 let xy = [
                     c[0] + j * (2.0 * self.rng.random::<f32>() - 1.0),
                     c[1] + j * (2.0 * self.rng.random::<f32>() - 1.0),
@@ -60,7 +68,8 @@ impl GraspWorld {
                 xy
             }
         };
-        let yaw = m.yaw_jitter_deg.to_radians() * (2.0 * self.rng.random::<f32>() - 1.0);
+        let yaw_jitter = self.cfg.motion.yaw_jitter_deg.to_radians();
+        let yaw = yaw_jitter * (2.0 * self.rng.random::<f32>() - 1.0);
         self.approach_pose(pregrasp, xy, yaw)
     }
 
@@ -97,11 +106,70 @@ impl GraspWorld {
     }
 
     /// The approach that puts the most settled objects inside the hand's capture footprint
-    /// (`motion.footprint`): every object resting in the source bin (inside the wall margin) is
-    /// tried as the palm centre with `yaw_steps` yaws; the first best wins. Falls back to the
-    /// densest spot with yaw 0 (count 0) when no object qualifies. Reads only object positions
-    /// (what a camera gives); O(N^2 * yaw_steps), no allocation.
+    /// (`motion.footprint`), planned on the objects' exact positions (the `oracle` aim): every
+    /// object resting in the source bin (inside the wall margin) is tried as the palm centre
+    /// with `yaw_steps` yaws; the first best wins. Points near a remembered failed approach are
+    /// skipped while another qualifies. Falls back to the densest spot with yaw 0 (count 0)
+    /// when no object qualifies. O(N^2 * yaw_steps), no allocation.
     pub fn plan_footprint_aim(&self) -> FootprintAim {
+        let at = |i: usize| {
+            let t = self.pw.bodies[self.objects[i].0].translation();
+            [t.x, t.y, t.z]
+        };
+        let n = self.objects.len();
+        let best = self
+            .best_footprint(n, at, true)
+            .or_else(|| self.best_footprint(n, at, false));
+        match best {
+            Some((n, target)) => FootprintAim {
+                target,
+                count: n as f32 / 9.0,
+            },
+            None => {
+                let c = self.densest_point(self.cfg.motion.aim_radius.max(1e-3));
+                FootprintAim {
+                    target: [c[0], c[1], 0.0],
+                    count: 0.0,
+                }
+            }
+        }
+    }
+
+    /// The footprint planner on the objects the last depth image shows (the `depth` aim; call
+    /// [`Self::capture_depth`] first): as [`Self::plan_footprint_aim`] on the seen centres.
+    /// Falls back to the seen object nearest the bin centre, then to the bin centre (count 0).
+    pub fn plan_depth_aim(&self) -> FootprintAim {
+        let seen = self.depth.seen();
+        let at = |i: usize| seen[i];
+        let best = self
+            .best_footprint(seen.len(), at, true)
+            .or_else(|| self.best_footprint(seen.len(), at, false));
+        if let Some((n, target)) = best {
+            return FootprintAim {
+                target,
+                count: n as f32 / 9.0,
+            };
+        }
+        let c = self.source.centre;
+        let d2 = |p: &[f32; 3]| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2);
+        let near = seen.iter().min_by(|a, b| d2(a).total_cmp(&d2(b)));
+        let target = near.map_or([c[0], c[1], 0.0], |p| [p[0], p[1], 0.0]);
+        FootprintAim { target, count: 0.0 }
+    }
+
+    /// The footprint search over `n` object centres `at(i)`: (9 x the robust count, [x, y,
+    /// yaw]) of the best pose, none when no centre qualifies. With `avoid_failures`, centres
+    /// near a remembered failed approach do not qualify.
+    fn best_footprint(
+        &self,
+        n: usize,
+        at: impl Fn(usize) -> [f32; 3],
+        avoid_failures: bool,
+    ) -> Option<(u32, [f32; 3])> {
+        if !avoid_failures && self.failed_len == 0 {
+            // Nothing was excluded: the first search already said no centre qualifies.
+            return None;
+        }
         let m = &self.cfg.motion;
         let fp = &m.footprint;
         let rim = self.source.height;
@@ -109,21 +177,24 @@ impl GraspWorld {
         let r2 = fp.centre_radius * fp.centre_radius;
         let d = fp.placement_error;
         let mut best: Option<(u32, [f32; 3])> = None;
-        for (bi, _) in &self.objects {
-            let c = self.pw.bodies[*bi].translation();
-            if !self.source.contains_xy(c.x, c.y, -margin) || c.z > rim {
+        for i in 0..n {
+            let c = at(i);
+            if !self.source.contains_xy(c[0], c[1], -margin) || c[2] > rim {
+                continue;
+            }
+            if avoid_failures && self.near_failure([c[0], c[1]]) {
                 continue;
             }
             for k in 0..fp.yaw_steps {
                 let yaw = std::f32::consts::TAU * k as f32 / fp.yaw_steps as f32;
                 let (sn, cs) = yaw.sin_cos();
-                let mut n = 0u32;
-                for (bj, _) in &self.objects {
-                    let p = self.pw.bodies[*bj].translation();
-                    if p.z > rim {
+                let mut count = 0u32;
+                for j in 0..n {
+                    let p = at(j);
+                    if p[2] > rim {
                         continue;
                     }
-                    let (dx, dy) = (p.x - c.x, p.y - c.y);
+                    let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
                     // Hand frame of `down_pose(.., yaw)`: world xy = Rz(yaw) (x_h, -y_h).
                     let (xh, yh) = (cs * dx + sn * dy, sn * dx - cs * dy);
                     // Robust to the placement error: the palm centre shifted by each of
@@ -134,28 +205,16 @@ impl GraspWorld {
                             let in_centre = x * x + y * y <= r2;
                             let in_row = (fp.row_x[0]..=fp.row_x[1]).contains(&x)
                                 && (fp.row_y[0]..=fp.row_y[1]).contains(&y);
-                            n += u32::from(in_centre || in_row);
+                            count += u32::from(in_centre || in_row);
                         }
                     }
                 }
-                if best.is_none_or(|(b, _)| n > b) {
-                    best = Some((n, [c.x, c.y, yaw]));
+                if best.is_none_or(|(b, _)| count > b) {
+                    best = Some((count, [c[0], c[1], yaw]));
                 }
             }
         }
-        match best {
-            Some((n, target)) => FootprintAim {
-                target,
-                count: n as f32 / 9.0,
-            },
-            None => {
-                let c = self.densest_point(m.aim_radius.max(1e-3));
-                FootprintAim {
-                    target: [c[0], c[1], 0.0],
-                    count: 0.0,
-                }
-            }
-        }
+        best
     }
 
     /// [`Self::approach`] with an explicit point and yaw (rad).

@@ -140,6 +140,9 @@ impl GraspWorld {
         self.pregrasp = HandConfig::default();
         self.broke = [false; 3];
         self.phase = Phase::Parked;
+        self.last_plan = None;
+        self.failed_len = 0;
+        self.fail_streak = 0;
         self.hand_pose = self.park_pose(self.source.centre);
         self.teleport_hand();
         if self.cfg.domain == Domain::Real {

@@ -100,6 +100,8 @@ pub struct ReleaseReport {
     pub counts: ObjectCounts,
     /// Objects that landed in the destination bin during this call.
     pub transferred: usize,
+    /// Objects that had fallen outside both bins and were returned to the source bin.
+    pub returned: usize,
     /// Physics steps taken.
     pub steps: u32,
 }

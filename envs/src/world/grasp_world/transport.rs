@@ -58,6 +58,7 @@ impl GraspWorld {
         self.phase = Phase::Lifted;
         self.update_sensors();
         let counts = self.counts();
+        self.note_lift(counts.hand);
         Ok(LiftReport {
             in_hand: counts.hand,
             counts,
@@ -89,14 +90,18 @@ impl GraspWorld {
     }
 
     /// Carries the lifted hand over the destination bin, opens it, waits for the objects to
-    /// land, and parks the hand there (phase `Parked`).
+    /// land, and parks the hand there (phase `Parked`). Objects that fell out of the hand
+    /// outside both bins during the carry are returned to the source bin (the spill tray of
+    /// docs/algorithm1.md); those that fell over the source bin are back in it already.
     pub fn carry_and_release(&mut self) -> Result<ReleaseReport> {
         self.require(Phase::Lifted, "carry_and_release")?;
         let before = self.counts().destination;
         let rim = self.source.height;
         let mut goal = self.hand_pose.translation;
         goal.z = goal.z.max(rim + 0.2);
-        let squeeze = self.cfg.motion.squeeze_while_lifting;
+        let m = &self.cfg.motion;
+        // Fingers that keep closing on a counted grasp squeeze spheres out of it.
+        let squeeze = m.squeeze_while_lifting && !m.hold_while_carrying;
         let up = self.move_palm(goal, self.cfg.motion.lift_speed, 0.0, squeeze);
         let d = self.destination.centre;
         let goal = Vector::new(d[0], d[1], goal.z);
@@ -105,7 +110,8 @@ impl GraspWorld {
         Ok(self.park_released(before, up + carry + open))
     }
 
-    /// Opens the lifted hand over the source bin (objects drop back), waits, parks the hand.
+    /// Opens the lifted hand over the source bin (objects drop back), waits, parks the hand;
+    /// objects that bounced out of both bins are returned to the source bin.
     pub fn drop_back(&mut self) -> Result<ReleaseReport> {
         self.require(Phase::Lifted, "drop_back")?;
         let before = self.counts().destination;
@@ -120,12 +126,14 @@ impl GraspWorld {
         self.hand_pose = self.park_pose(self.source.centre);
         self.q = HandConfig::default();
         self.teleport_hand();
+        let (returned, back) = self.return_strays();
         self.update_sensors();
         let counts = self.counts();
         ReleaseReport {
             counts,
             transferred: counts.destination.saturating_sub(before),
-            steps,
+            returned,
+            steps: steps + back,
         }
     }
 

@@ -1,0 +1,165 @@
+//! What the robot does when a grasp fails or objects go astray (docs/algorithm1.md): the
+//! planner remembers the approach points whose lift held nothing and plans away from them;
+//! after `motion.retry.shake_after` empty lifts in a row the source bin is shaken (a flexible
+//! feeder's kick towards the bin centre, then the pile settles), which regathers objects from
+//! the walls into reach; objects that fall outside both bins land on a tray that returns them
+//! to the source bin.
+
+use rand::Rng as _;
+use rapier3d::prelude::*;
+
+use super::{GraspWorld, Phase, gauss};
+use crate::error::Result;
+use crate::world::scene;
+
+impl GraspWorld {
+    /// Records the outcome of a lift of the last planned approach: an empty one adds its
+    /// approach point to the remembered failures (oldest dropped first), one that held
+    /// something clears them.
+    pub(super) fn note_lift(&mut self, held: usize) {
+        let memory = self.cfg.motion.retry.memory;
+        if held > 0 {
+            self.failed_len = 0;
+            self.fail_streak = 0;
+            return;
+        }
+        self.fail_streak += 1;
+        let Some(p) = self.last_plan else { return };
+        if memory == 0 {
+            return;
+        }
+        if self.failed_len == memory {
+            self.failed.copy_within(1..memory, 0);
+            self.failed_len -= 1;
+        }
+        self.failed[self.failed_len] = p;
+        self.failed_len += 1;
+    }
+
+    /// Whether `xy` lies within `retry.exclusion_radius` of a remembered failed approach.
+    pub(super) fn near_failure(&self, xy: [f32; 2]) -> bool {
+        let r = self.cfg.motion.retry.exclusion_radius;
+        self.failed[..self.failed_len]
+            .iter()
+            .any(|f| (f[0] - xy[0]).powi(2) + (f[1] - xy[1]).powi(2) <= r * r)
+    }
+
+    /// The planned approach point of the last approach (none for an explicit target).
+    pub fn last_plan(&self) -> Option<[f32; 2]> {
+        self.last_plan
+    }
+
+    /// Consecutive lifts that held nothing.
+    pub fn failed_streak(&self) -> u32 {
+        self.fail_streak
+    }
+
+    /// Whether the empty lifts in a row call for a shake of the bin now.
+    pub fn shake_due(&self) -> bool {
+        let n = self.cfg.motion.retry.shake_after;
+        n > 0 && self.fail_streak >= n
+    }
+
+    /// Shakes the source bin with the hand parked: every object in it gets a seeded kick
+    /// towards the bin centre (`retry.shake_speed`, with a random part and a hop), then the
+    /// pile settles (at most `pile.max_settle_steps` steps). Clears the remembered failures.
+    /// Returns the physics steps taken.
+    pub fn shake(&mut self) -> Result<u32> {
+        self.require(Phase::Parked, "shake")?;
+        let v = self.cfg.motion.retry.shake_speed;
+        let c = self.source.centre;
+        let rim = self.source.height;
+        for i in 0..self.objects.len() {
+            let (jx, jy, hop) = (
+                gauss(&mut self.rng),
+                gauss(&mut self.rng),
+                self.rng.random::<f32>(),
+            );
+            let body = &mut self.pw.bodies[self.objects[i].0];
+            let t = body.translation();
+            if !self.source.contains_xy(t.x, t.y, 0.0) || t.z > rim {
+                continue;
+            }
+            let (dx, dy) = (c[0] - t.x, c[1] - t.y);
+            let d = (dx * dx + dy * dy).sqrt().max(1e-3);
+            let k = v * (d / self.source.half[0].max(1e-3)).min(1.0);
+            let vel = Vector::new(
+                k * dx / d + 0.25 * v * jx,
+                k * dy / d + 0.25 * v * jy,
+                0.5 * v * (1.0 + hop),
+            );
+            body.set_linvel(vel, true);
+        }
+        let steps = self.settle(self.cfg.pile.max_settle_steps);
+        self.failed_len = 0;
+        self.fail_streak = 0;
+        self.refresh_pile_top();
+        self.update_sensors();
+        Ok(steps)
+    }
+
+    /// Steps the parked scene until every object sleeps (checked every 10 steps after 30) or
+    /// `max` steps; returns the steps taken.
+    fn settle(&mut self, max: u32) -> u32 {
+        for i in 0..max {
+            self.pw.step();
+            self.steps += 1;
+            if i > 30 && i % 10 == 0 && self.objects.iter().all(|(b, _)| self.pw.bodies[*b].is_sleeping()) {
+                return i + 1;
+            }
+        }
+        max
+    }
+
+    /// The pile top (highest object centre in the source bin plus the largest bounding
+    /// radius), which the next descent starts above.
+    pub(super) fn refresh_pile_top(&mut self) {
+        let rim = self.source.height;
+        let top = self
+            .objects
+            .iter()
+            .map(|(b, _)| self.pw.bodies[*b].translation())
+            .filter(|t| self.source.contains_xy(t.x, t.y, 0.0) && t.z <= rim)
+            .map(|t| t.z)
+            .fold(0.0, f32::max);
+        let r = (0..self.objects.len())
+            .map(|i| scene::bounding_radius(&self.cfg.pile, scene::shape_of(&self.cfg.pile, i)))
+            .fold(0.0, f32::max);
+        self.pile_top = top + r;
+    }
+
+    /// Returns every object lying outside both bins to the source bin: each is set down at a
+    /// seeded point over the source bin (inside the wall margin) just under the rim, and the
+    /// scene settles. Returns (objects returned, physics steps).
+    pub(super) fn return_strays(&mut self) -> (usize, u32) {
+        let mut n = 0;
+        let (c, half, rim) = (self.source.centre, self.source.half, self.source.height);
+        let margin = self.cfg.pile.size * 1.5;
+        for i in 0..self.objects.len() {
+            let b = self.objects[i].0;
+            let t = self.pw.bodies[b].translation();
+            if self.source.contains_xy(t.x, t.y, 0.005)
+                || self.destination.contains_xy(t.x, t.y, 0.005)
+            {
+                continue;
+            }
+            // Drawn only for a stray, so worlds without strays keep their random stream.
+            let (u, w) = (self.rng.random::<f32>(), self.rng.random::<f32>());
+            let body = &mut self.pw.bodies[b];
+            let x = c[0] + (2.0 * u - 1.0) * (half[0] - margin).max(0.0);
+            let y = c[1] + (2.0 * w - 1.0) * (half[1] - margin).max(0.0);
+            body.set_translation(Vector::new(x, y, rim - margin), true);
+            body.set_linvel(Vector::ZERO, true);
+            body.set_angvel(Vector::ZERO, true);
+            n += 1;
+        }
+        let steps = if n > 0 {
+            let s = self.settle((0.6 / self.dt).ceil() as u32);
+            self.refresh_pile_top();
+            s
+        } else {
+            0
+        };
+        (n, steps)
+    }
+}
