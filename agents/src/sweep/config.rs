@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, format_err, invalid, io};
 use mogt_envs::grasp::{PreGraspGrid, SfrConfig};
-use mogt_envs::world::SceneConfig;
+use mogt_envs::world::{AimMode, SceneConfig};
 
 /// The most pre-grasps a sweep's grid may have (the paper's has 9,000).
 pub const MAX_PREGRASPS: u64 = 1_000_000;
@@ -25,10 +25,19 @@ pub struct SweepConfig {
     pub seed: u64,
     /// The stochastic flexing routine.
     pub sfr: SfrConfig,
-    /// The physics scene (`scene.pile.count` is the object count, default 30).
+    /// The physics scene (`scene.pile.count` is the object count, default 30). Default:
+    /// `SceneConfig::default()` with the ground-truth `footprint` aim, so the grid statistics
+    /// stay comparable with earlier sweeps (docs/algorithm1.md).
     pub scene: SceneConfig,
     /// Whether per-step sensor traces are written to `traces*.bin`. Default true.
     pub traces: bool,
+}
+
+/// The sweep's default scene: the default world planning its approach on ground truth.
+fn sweep_scene() -> SceneConfig {
+    let mut s = SceneConfig::default();
+    s.motion.aim = AimMode::Footprint;
+    s
 }
 
 impl Default for SweepConfig {
@@ -38,7 +47,7 @@ impl Default for SweepConfig {
             trials: 10,
             seed: 0,
             sfr: SfrConfig::default(),
-            scene: SceneConfig::default(),
+            scene: sweep_scene(),
             traces: true,
         }
     }

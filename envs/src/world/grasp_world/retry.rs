@@ -163,3 +163,69 @@ impl GraspWorld {
         (n, steps)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use rapier3d::prelude::*;
+
+    use super::super::test_world;
+    use crate::grasp::PreGrasp;
+    use crate::world::Phase;
+
+    /// Approaches with the planner and lifts without closing the hand: nothing is held.
+    fn empty_grasp(w: &mut super::GraspWorld) -> [f32; 2] {
+        w.approach(&PreGrasp::from_degrees(0.0, 10.0, 10.0), None)
+            .unwrap();
+        let plan = w.last_plan().unwrap();
+        assert_eq!(w.lift().unwrap().in_hand, 0);
+        w.drop_back().unwrap();
+        plan
+    }
+
+    #[test]
+    fn an_empty_lift_moves_the_next_plan_away_and_two_shake_the_bin() {
+        let mut w = test_world(12);
+        w.reset(0).unwrap();
+        let first = empty_grasp(&mut w);
+        assert_eq!(w.failed_streak(), 1);
+        assert!(!w.shake_due());
+        let second = empty_grasp(&mut w);
+        let r = w.config().motion.retry.exclusion_radius;
+        let d = ((first[0] - second[0]).powi(2) + (first[1] - second[1]).powi(2)).sqrt();
+        assert!(d > r, "re-planned {d} m from the failed point");
+        assert!(w.shake_due());
+        let before = w.object_positions();
+        let steps = w.shake().unwrap();
+        assert!(steps > 0);
+        assert_ne!(w.object_positions(), before, "the shake moved the pile");
+        assert!(!w.shake_due());
+        assert_eq!(w.failed_streak(), 0);
+        assert_eq!(w.counts().source, 12, "the shake keeps the pile in its bin");
+        assert_eq!(w.phase(), Phase::Parked);
+    }
+
+    #[test]
+    fn a_reset_forgets_the_failures() {
+        let mut w = test_world(6);
+        empty_grasp(&mut w);
+        w.reset(1).unwrap();
+        assert_eq!(w.failed_streak(), 0);
+        assert_eq!(w.last_plan(), None);
+    }
+
+    #[test]
+    fn strays_outside_both_bins_return_to_the_source_bin() {
+        let mut w = test_world(4);
+        let (s, d) = w.bins();
+        let gap = 0.5 * (s.centre[0] + s.half[0] + d.centre[0] - d.half[0]);
+        let b = w.objects[1].0;
+        w.pw.bodies[b].set_translation(Vector::new(gap, 0.0, 0.02), true);
+        assert_eq!(w.counts().spilled, 1);
+        let (n, steps) = w.return_strays();
+        assert_eq!(n, 1);
+        assert!(steps > 0);
+        let c = w.counts();
+        assert_eq!((c.spilled, c.source), (0, 4), "{c:?}");
+        assert_eq!(w.return_strays().0, 0);
+    }
+}
