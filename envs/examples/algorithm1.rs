@@ -70,7 +70,9 @@ fn main() -> anyhow::Result<()> {
     if let Ok(ep) = std::env::var("MOGT_TRACE") {
         return trace(&cfg, policy.as_ref(), ep.parse()?, seed);
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
     let t0 = Instant::now();
     let recs: Vec<EpisodeRecord> =
         pool.install(|| run_algorithm1(&cfg, policy.as_ref(), episodes, seed))?;

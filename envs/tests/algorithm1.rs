@@ -72,7 +72,10 @@ fn objects_dropped_in_the_carry_are_counted() {
             break;
         }
     }
-    assert!(dropped > 0.0, "no sphere fell out in the carry: the test saw nothing");
+    assert!(
+        dropped > 0.0,
+        "no sphere fell out in the carry: the test saw nothing"
+    );
 }
 
 #[test]

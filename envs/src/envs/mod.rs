@@ -11,7 +11,8 @@ pub mod registry;
 pub mod transfer;
 pub mod transfer_model;
 
-pub use algorithm1::{Algorithm1Summary, EndReason, EpisodeRecord, role_policy, run_algorithm1, synergy_model,
+pub use algorithm1::{
+    Algorithm1Summary, EndReason, EpisodeRecord, role_policy, run_algorithm1, synergy_model,
 };
 pub use grasp_env::{GraspConfig, GraspEnv};
 pub use lift::{LiftConfig, LiftEnv, TickRewards};

@@ -252,7 +252,9 @@ impl EnvDynamics for TransferEnv {
         }
         let spot = self.world.last_plan();
         let same = |p: Option<[f32; 2]>| match (p, spot) {
-            (Some(p), Some(q)) => (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= SAME_SPOT.powi(2),
+            (Some(p), Some(q)) => {
+                (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= SAME_SPOT.powi(2)
+            }
             _ => p.is_none() && spot.is_none(),
         };
         self.fail_run = match (lifted, self.fail_run) {

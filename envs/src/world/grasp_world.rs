@@ -23,9 +23,9 @@ use super::hand::{HandConfig, JointLimits};
 use super::scene::{self, BinBox, HandBodies};
 use super::sensors::{NUM_TAXELS, SensorFrame};
 use crate::error::Result;
+pub use depth::HeightMap;
 use mogt_mdp::seed::{Rng, rng_from_seed, substream};
 use pile::Snapshot;
-pub use depth::HeightMap;
 pub use reports::{
     ApproachReport, CloseReport, FootprintAim, LiftReport, ObjectCounts, Phase, ReleaseReport,
     TickReport,

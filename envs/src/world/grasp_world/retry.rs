@@ -104,7 +104,13 @@ impl GraspWorld {
         for i in 0..max {
             self.pw.step();
             self.steps += 1;
-            if i > 30 && i % 10 == 0 && self.objects.iter().all(|(b, _)| self.pw.bodies[*b].is_sleeping()) {
+            if i > 30
+                && i % 10 == 0
+                && self
+                    .objects
+                    .iter()
+                    .all(|(b, _)| self.pw.bodies[*b].is_sleeping())
+            {
                 return i + 1;
             }
         }
