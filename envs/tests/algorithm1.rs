@@ -8,11 +8,9 @@ use mogt_envs::grasp::GraspTypes;
 use mogt_envs::world::AimMode;
 use mogt_mdp::seed::substream;
 
+/// The defaults with the acceptance budget of 30 actions, as a user's JSON config gives it.
 fn config() -> TransferConfig {
-    TransferConfig {
-        max_steps: 30,
-        ..TransferConfig::default()
-    }
+    serde_json::from_value(serde_json::json!({"max_steps": 30})).expect("a valid config")
 }
 
 /// Episode 0 of seed 0 with the built-in grasp types and the naive policy by roles: with the
