@@ -6,7 +6,7 @@
 
 use std::sync::Mutex;
 
-use mogt_mdp::model::{GraspAction, MogtMdp, MogtModelSpec};
+use mogt_mdp::model::{GraspAction, MogtMdp};
 use mogt_mdp::seed::substream;
 use mogt_mdp::{Policy, TablePolicy, TransferState};
 use rayon::prelude::*;
@@ -78,16 +78,7 @@ pub fn synergy_model(types: &GraspTypes, target: u32) -> EnvResult<MogtMdp> {
             })?;
         actions.push(GraspAction::new(g.name.clone(), outcome.probs.clone()));
     }
-    let spec = MogtModelSpec {
-        n: target,
-        actions,
-        semantics: Default::default(),
-        overshoot_reward: Default::default(),
-        discount: 0.95,
-        goal_reward: 100_000.0,
-        overshoot_penalty: -1000.0,
-    };
-    Ok(MogtMdp::new(spec)?)
+    crate::grasp::transitions::mogt_model(actions, target)
 }
 
 /// The naive policy by grasp roles (the paper's naive approach named by role): BEPG while at

@@ -11,6 +11,7 @@ pub mod grasp_types;
 pub mod pregrasp;
 pub mod sfr;
 pub mod synergy;
+pub mod transitions;
 pub mod trial;
 pub mod voting;
 
