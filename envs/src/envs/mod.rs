@@ -59,6 +59,7 @@ macro_rules! env_debug {
     };
 }
 
+pub mod algorithm1;
 mod alias;
 pub mod grasp_env;
 pub mod lift;
@@ -68,6 +69,9 @@ pub mod registry;
 pub mod transfer;
 pub mod transfer_model;
 
+pub use algorithm1::{
+    Algorithm1Summary, EndReason, EpisodeRecord, role_policy, run_algorithm1, synergy_model,
+};
 pub use grasp_env::{GraspConfig, GraspEnv};
 pub use lift::{LiftConfig, LiftEnv, TickRewards};
 pub use physics_common::{LiftRule, PhysicsEnvConfig};
