@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::api::{EnvError, EnvResult, RgbImage};
 use crate::grasp::trial::{command_step, tick_travel};
+use crate::grasp::voting::{Vote, VoteTarget};
 use crate::grasp::{GraspRoutine, GraspTypes, PreGrasp, Synergy, from_hand_config};
 use crate::world::{GraspWorld, SceneConfig, SensorFrame};
 
@@ -130,9 +131,9 @@ pub(crate) fn render(world: &GraspWorld, cfg: &PhysicsEnvConfig) -> EnvResult<Rg
     })
 }
 
-/// When to stop flexing and lift (the lift decision of Algorithm 1 until learned estimators
-/// exist; `mogt/Lift-v0` learns this decision instead).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// When to stop flexing and lift (the lift decision of Algorithm 1; `mogt/Lift-v0` learns this
+/// decision instead). [`super::Lifter`] runs a rule.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LiftRule {
     /// Lift when the synergy ends (end-grasp reached and held, or stalled).
@@ -156,12 +157,50 @@ pub enum LiftRule {
         /// Re-grasps before lifting regardless.
         max_regrasps: u32,
     },
+    /// The paper's voting rule: lift once the non-zero estimator says non-zero on
+    /// `consecutive` steps in a row and the target's estimator says yes on one of them; if the
+    /// synergy ends first, re-open and re-grasp (up to `max_regrasps` times, then lift anyway).
+    /// Needs an estimator loader in the process (docs/estimators.md, "Voting lift rule").
+    Voting {
+        /// The models directory of `mogt train` (`models.json` and the five model files).
+        models: String,
+        /// 1, 2, 3 (the exact-count models) or `"at_least_2"`.
+        target: VoteTarget,
+        /// Consecutive non-zero steps needed. Default 3 (the paper's).
+        #[serde(default = "default_consecutive")]
+        consecutive: u32,
+        /// Re-grasps before lifting regardless. Default 2.
+        #[serde(default = "default_max_regrasps")]
+        max_regrasps: u32,
+    },
+}
+
+fn default_consecutive() -> u32 {
+    3
+}
+
+fn default_max_regrasps() -> u32 {
+    2
 }
 
 impl LiftRule {
     /// Checks the rule's parameters.
     pub fn validate(&self) -> EnvResult<()> {
         match *self {
+            LiftRule::Voting {
+                ref models,
+                target,
+                consecutive,
+                max_regrasps,
+            } => {
+                if models.is_empty() {
+                    return Err(EnvError::config(
+                        "lift_rule.models",
+                        "must name a models directory",
+                    ));
+                }
+                Vote::new(target, consecutive, max_regrasps).map(|_| ())
+            }
             LiftRule::FixedTicks { ticks: 0 } => {
                 Err(EnvError::config("lift_rule.ticks", "must be >= 1"))
             }
@@ -206,48 +245,6 @@ pub(crate) fn drive_until(
         progressed = moved.map(|m| m > PROGRESS_EPS);
         if stop(steps, world.sensors()) {
             return Ok((steps, ticks, true));
-        }
-    }
-}
-
-/// Runs a grasp type's synergy under `rule` (re-opening per the rule) and returns
-/// (ticks, re-grasps); the hand is then ready to lift.
-pub(crate) fn grasp_with_rule(
-    world: &mut GraspWorld,
-    g: &ReadyGrasp,
-    rule: LiftRule,
-) -> EnvResult<(u32, u32)> {
-    let mut ticks = 0;
-    let mut regrasps = 0;
-    loop {
-        let mut syn = g.synergy.clone();
-        let (_, t, early) = match rule {
-            LiftRule::RoutineEnd => drive_until(world, &mut syn, |_, _| false)?,
-            LiftRule::FixedTicks { ticks: n } => drive_until(world, &mut syn, |s, _| s >= n)?,
-            LiftRule::ContactCount {
-                min_taxels,
-                threshold_n,
-                consecutive,
-                ..
-            } => {
-                let mut run = 0u32;
-                drive_until(world, &mut syn, |_, s| {
-                    run = if active_taxels(s, threshold_n) >= min_taxels {
-                        run + 1
-                    } else {
-                        0
-                    };
-                    run >= consecutive
-                })?
-            }
-        };
-        ticks += t;
-        match rule {
-            LiftRule::ContactCount { max_regrasps, .. } if !early && regrasps < max_regrasps => {
-                ticks += world.reopen()?;
-                regrasps += 1;
-            }
-            _ => return Ok((ticks, regrasps)),
         }
     }
 }

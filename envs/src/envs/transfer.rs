@@ -19,9 +19,9 @@
 use mogt_mdp::seed::{Rng, rng_from_seed};
 use serde::{Deserialize, Serialize};
 
+use super::lifter::Lifter;
 use super::physics_common::{
-    LiftRule, PhysicsEnvConfig, ReadyGrasp, build_world, grasp_with_rule, load_grasps, render,
-    reset_world,
+    LiftRule, PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render, reset_world,
 };
 use super::registry::RegisteredEnv;
 use crate::api::{
@@ -37,7 +37,8 @@ pub struct TransferConfig {
     pub physics: PhysicsEnvConfig,
     /// Target quantity n (objects, 1 ..= pile count). Default 10.
     pub target: u32,
-    /// When to lift. Default `{"kind": "routine_end"}`.
+    /// When to lift (also accepted as `lift`). Default `{"kind": "routine_end"}`.
+    #[serde(alias = "lift")]
     pub lift_rule: LiftRule,
     /// Reward of reaching n. Default 100000 (eq. 1).
     pub goal_reward: f64,
@@ -79,6 +80,7 @@ pub struct TransferEnv {
     core: EnvCore<TransferConfig>,
     world: GraspWorld,
     grasps: Vec<ReadyGrasp>,
+    lifter: Lifter,
     rng: Rng,
     transfers: u32,
 }
@@ -114,7 +116,7 @@ impl TransferEnv {
                 return Err(EnvError::config(f, "must be finite"));
             }
         }
-        cfg.lift_rule.validate()?;
+        let lifter = Lifter::new(&cfg.lift_rule)?;
         let grasps = load_grasps(&cfg.physics)?;
         let world = build_world(&cfg.physics)?;
         let n = cfg.target as f32;
@@ -129,6 +131,7 @@ impl TransferEnv {
             core: EnvCore::new(cfg, obs_space, act_space, max_steps),
             world,
             grasps,
+            lifter,
             rng: rng_from_seed(0),
             transfers: 0,
         })
@@ -206,7 +209,8 @@ impl EnvDynamics for TransferEnv {
         let g = &self.grasps[*action];
         let result = (|| -> EnvResult<(usize, usize, bool, u32, u32)> {
             self.world.approach(&g.pre, None)?;
-            let (ticks, regrasps) = grasp_with_rule(&mut self.world, g, self.core.cfg.lift_rule)?;
+            let grasped = self.lifter.grasp(&mut self.world, &g.synergy)?;
+            let (ticks, regrasps) = (grasped.ticks, grasped.regrasps);
             let lifted = self.world.lift()?.in_hand;
             let over = t + lifted > n;
             let rel = if over {

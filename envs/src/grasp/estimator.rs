@@ -2,6 +2,9 @@
 //! probability per model out, batched. The burn implementation lives in `mogt-estimators`
 //! (docs/estimators.md); this crate never depends on burn.
 
+use std::path::Path;
+use std::sync::RwLock;
+
 use crate::error::{Error, Result};
 use crate::world::FEATURE_LEN;
 
@@ -103,6 +106,46 @@ pub trait QuantityEstimator: Send {
         self.predict_batch(features, &mut out)?;
         Ok(out)
     }
+}
+
+/// Builds an estimator from a models directory. This crate cannot load trained models (it does
+/// not depend on burn): a crate that can installs its loader with [`set_estimator_loader`].
+pub type EstimatorLoader = fn(&Path) -> Result<Box<dyn QuantityEstimator>>;
+
+/// The process-wide loader (none until a front end installs one).
+static LOADER: RwLock<Option<EstimatorLoader>> = RwLock::new(None);
+
+/// Installs the loader [`load_estimator`] uses (the `mogt` CLI and the Python module install
+/// `mogt_estimators::install_loader` at start-up); a second call replaces the first.
+pub fn set_estimator_loader(loader: EstimatorLoader) {
+    let mut slot = LOADER.write().unwrap_or_else(std::sync::PoisonError::into_inner);
+    *slot = Some(loader);
+}
+
+/// Whether a loader is installed.
+#[must_use]
+pub fn estimator_loader_installed() -> bool {
+    LOADER
+        .read()
+        .map_or_else(|p| p.into_inner().is_some(), |s| s.is_some())
+}
+
+/// Loads the estimators of the models directory `dir` with the installed loader.
+///
+/// # Errors
+/// [`Error::InvalidConfig`] naming `lift.models` when no loader is installed; else the
+/// loader's error (a missing or corrupt model file).
+pub fn load_estimator(dir: &Path) -> Result<Box<dyn QuantityEstimator>> {
+    let loader = *LOADER.read().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let Some(load) = loader else {
+        return Err(Error::config(
+            "lift.models",
+            "no estimator loader is installed in this process: the voting lift rule needs \
+             trained models, which the `mogt` CLI and the `mogt` Python module load (from Rust, \
+             call `mogt_estimators::install_loader()` first)",
+        ));
+    };
+    load(dir)
 }
 
 /// Checks that `features` holds whole 113-D rows of finite values; returns the row count.

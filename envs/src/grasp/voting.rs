@@ -6,8 +6,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::estimator::{EstimatorModel, NUM_ESTIMATORS};
+use super::estimator::{EstimatorModel, NUM_ESTIMATORS, QuantityEstimator};
 use crate::error::{Error, Result};
+use crate::world::{FEATURE_LEN, SensorFrame};
 
 /// The quantity the vote waits for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -138,6 +139,77 @@ impl Vote {
     #[must_use]
     pub fn ticks(&self) -> u32 {
         self.ticks
+    }
+}
+
+/// The voting rule at run time: the estimators and the rule's parameters. One per env (the
+/// estimator keeps reused buffers); [`Voter::start`] gives the state of one grasp.
+pub struct Voter {
+    estimator: Box<dyn QuantityEstimator>,
+    thresholds: [f32; NUM_ESTIMATORS],
+    target: EstimatorModel,
+    consecutive: u32,
+    max_regrasps: u32,
+    row: [f32; FEATURE_LEN],
+}
+
+impl std::fmt::Debug for Voter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Voter")
+            .field("thresholds", &self.thresholds)
+            .field("target", &self.target)
+            .field("consecutive", &self.consecutive)
+            .field("max_regrasps", &self.max_regrasps)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Voter {
+    /// A voter over `estimator` (its thresholds are read once, here).
+    ///
+    /// # Errors
+    /// As [`Vote::new`].
+    pub fn new(
+        estimator: Box<dyn QuantityEstimator>,
+        target: VoteTarget,
+        consecutive: u32,
+        max_regrasps: u32,
+    ) -> Result<Self> {
+        Vote::new(target, consecutive, max_regrasps)?;
+        let target = target.model()?;
+        let thresholds = EstimatorModel::ALL.map(|m| estimator.threshold(m));
+        Ok(Self {
+            estimator,
+            thresholds,
+            target,
+            consecutive,
+            max_regrasps,
+            row: [0.0; FEATURE_LEN],
+        })
+    }
+
+    /// The voting state of a new grasp.
+    #[must_use]
+    pub fn start(&self) -> Vote {
+        Vote {
+            target: self.target,
+            consecutive: self.consecutive,
+            max_regrasps: self.max_regrasps,
+            streak: 0,
+            target_in_streak: false,
+            regrasps: 0,
+            ticks: 0,
+        }
+    }
+
+    /// Scores one routine step's sensors and advances `vote` (no allocation on this side).
+    ///
+    /// # Errors
+    /// The estimator's (non-finite sensor values, a backend failure).
+    pub fn tick(&mut self, vote: &mut Vote, sensors: &SensorFrame) -> Result<VoteAction> {
+        sensors.write_features(&mut self.row);
+        let probs = self.estimator.predict_one(&self.row)?;
+        Ok(vote.tick(&probs, &self.thresholds))
     }
 }
 
