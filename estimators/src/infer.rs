@@ -11,10 +11,11 @@ use burn::tensor::activation::sigmoid;
 use burn::tensor::{Device, Tensor, TensorData};
 use mogt_envs::grasp::estimator::{
     EstimatorModel, NUM_ESTIMATORS, QuantityEstimator, check_batch, check_features,
+    set_estimator_loader,
 };
 use mogt_envs::world::FEATURE_LEN;
 
-use crate::error::{Result, invalid};
+use crate::error::{Error, Result, invalid};
 use crate::model::{Classifier, MODEL_INPUT};
 use crate::models::{ModelsFile, load_model};
 use crate::normalise::RowPlan;
@@ -96,6 +97,21 @@ impl Estimators {
             TensorData::new(self.rows[..n * MODEL_INPUT].to_vec(), [n, MODEL_INPUT]),
             &self.device,
         )
+    }
+}
+
+/// Installs [`Estimators::load`] as the process's estimator loader, so that env configs with
+/// the voting lift rule (`mogt_envs::envs::LiftRule::Voting`) can be built from JSON. The `mogt`
+/// CLI and the Python module call it at start-up; calling it again is harmless.
+pub fn install_loader() {
+    set_estimator_loader(load_boxed);
+}
+
+fn load_boxed(dir: &Path) -> mogt_envs::Result<Box<dyn QuantityEstimator>> {
+    match Estimators::load(dir) {
+        Ok(e) => Ok(Box::new(e)),
+        Err(Error::Env(e)) => Err(e),
+        Err(e) => Err(mogt_envs::Error::config("lift.models", e.to_string())),
     }
 }
 

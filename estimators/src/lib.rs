@@ -15,9 +15,10 @@ pub mod npy;
 pub mod smote;
 pub mod table;
 pub mod train;
+pub mod transfer;
 
 pub use dataset::{Dataset, DatasetConfig, DatasetManifest, LabelKind, Split};
 pub use error::{Error, Result};
-pub use infer::Estimators;
+pub use infer::{Estimators, install_loader};
 pub use models::ModelsFile;
 pub use train::{TrainConfig, train_models};

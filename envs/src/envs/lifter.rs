@@ -64,7 +64,10 @@ impl Lifter {
     ///
     /// # Errors
     /// A bad rule parameter.
-    pub fn with_estimator(rule: &LiftRule, estimator: Box<dyn QuantityEstimator>) -> EnvResult<Self> {
+    pub fn with_estimator(
+        rule: &LiftRule,
+        estimator: Box<dyn QuantityEstimator>,
+    ) -> EnvResult<Self> {
         rule.validate()?;
         Self::build(rule, Some(estimator))
     }
@@ -263,7 +266,11 @@ mod tests {
         let t = l.run_trial(&mut w, &pre, &syn, 5).unwrap();
         assert!(t.grasp.decided, "{t:?}");
         assert_eq!(t.grasp.regrasps, 0);
-        assert_eq!(calls.load(Ordering::Relaxed), 3, "one call per step, 3 steps");
+        assert_eq!(
+            calls.load(Ordering::Relaxed),
+            3,
+            "one call per step, 3 steps"
+        );
         // The routine alone runs far longer than 3 steps.
         let mut plain = Lifter::new(&LiftRule::RoutineEnd).unwrap();
         let r = plain.run_trial(&mut w, &pre, &syn, 5).unwrap();

@@ -118,7 +118,9 @@ static LOADER: RwLock<Option<EstimatorLoader>> = RwLock::new(None);
 /// Installs the loader [`load_estimator`] uses (the `mogt` CLI and the Python module install
 /// `mogt_estimators::install_loader` at start-up); a second call replaces the first.
 pub fn set_estimator_loader(loader: EstimatorLoader) {
-    let mut slot = LOADER.write().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let mut slot = LOADER
+        .write()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     *slot = Some(loader);
 }
 
@@ -136,7 +138,9 @@ pub fn estimator_loader_installed() -> bool {
 /// [`Error::InvalidConfig`] naming `lift.models` when no loader is installed; else the
 /// loader's error (a missing or corrupt model file).
 pub fn load_estimator(dir: &Path) -> Result<Box<dyn QuantityEstimator>> {
-    let loader = *LOADER.read().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let loader = *LOADER
+        .read()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let Some(load) = loader else {
         return Err(Error::config(
             "lift.models",
