@@ -99,5 +99,61 @@ fn inference(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, inference);
+/// One grasp trial (30 spheres, built-in cppg2, the same pile seeds) under `routine_end` and
+/// under the voting rule with the models: the vote's inference against the physics.
+fn voting_trial(c: &mut Criterion) {
+    use mogt_envs::envs::{LiftRule, Lifter};
+    use mogt_envs::grasp::GraspTypes;
+    use mogt_envs::grasp::voting::VoteTarget;
+    use mogt_envs::world::{GraspWorld, SceneConfig};
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let dir = models_dir(tmp.path());
+    let scene = SceneConfig::default();
+    let g = GraspTypes::default().get("cppg2").cloned().expect("cppg2");
+    let syn = g.synergy(&scene.hand).expect("synergy");
+    let pre = g.pre_grasp();
+    let mut world = GraspWorld::new(scene, 0).expect("world");
+    let voting = LiftRule::Voting {
+        models: dir.display().to_string(),
+        target: VoteTarget::Exactly(2),
+        consecutive: 3,
+        max_regrasps: 2,
+    };
+    let est = Box::new(Estimators::load(&dir).expect("models"));
+    let mut rules = [
+        (
+            "routine_end",
+            Lifter::new(&LiftRule::RoutineEnd).expect("rule"),
+        ),
+        (
+            "voting",
+            Lifter::with_estimator(&voting, est).expect("rule"),
+        ),
+    ];
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let mut g = c.benchmark_group("grasp_trial");
+    g.sample_size(20)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(6));
+    for (name, lifter) in &mut rules {
+        let mut seed = 0u64;
+        g.bench_function(*name, |b| {
+            pool.install(|| {
+                b.iter(|| {
+                    seed = (seed + 1) % 16;
+                    let t = lifter
+                        .run_trial(&mut world, &pre, &syn, seed)
+                        .expect("trial");
+                    black_box(t.held);
+                });
+            });
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, inference, voting_trial);
 criterion_main!(benches);

@@ -20,6 +20,9 @@ mod vec;
 #[pymodule]
 fn _mogt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // Env configs with the voting lift rule (`lift={"kind": "voting", ...}`) load trained
+    // models through this loader (docs/estimators.md).
+    mogt_estimators::install_loader();
     errors::register(m)?;
     fork::register(m)?;
     m.add_class::<env::PyEnv>()?;

@@ -1,7 +1,8 @@
 //! `mogt grasp [--spread DEG --f12 DEG --f3 DEG] [--objects N] [--trials K] [--seed S]
 //! [--domain sim|real] [--render PNG]`: K close-to-stop-and-lift trials from one pre-grasp,
 //! printed as JSON (per trial: count lifted, spilled, final joints, peak taxel force; and the
-//! outcome histogram).
+//! outcome histogram). With `--lift routine_end|voting` the trials run a grasp type's synergy
+//! under that lift rule instead (`grasp_rule.rs`).
 
 use anyhow::Context as _;
 use mogt_envs::grasp::{PreGrasp, run_close_lift_trial};
@@ -36,6 +37,9 @@ pub struct GraspArgs {
     /// Write a PNG of the scene after the last trial's lift.
     #[arg(long)]
     pub render: Option<PathBuf>,
+    /// The lift rule and its grasp type (`--lift routine_end|voting`).
+    #[command(flatten)]
+    pub rule: super::grasp_rule::RuleArgs,
 }
 
 /// One trial in the JSON output.
@@ -89,21 +93,7 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
     check_deg("spread", args.spread, 180.0)?;
     check_deg("f12", args.f12, 140.0)?;
     check_deg("f3", args.f3, 140.0)?;
-    if args.trials == 0 || args.trials > MAX_TRIALS {
-        anyhow::bail!("--trials must be in 1..={MAX_TRIALS}, got {}", args.trials);
-    }
-    if let Some(path) = &args.render {
-        crate::output::check_png_output(path)?;
-    }
-    let domain: Domain = args
-        .domain
-        .parse()
-        .with_context(|| "--domain must be sim or real".to_string())?;
-    let mut cfg = SceneConfig::default();
-    cfg.pile.count = args.objects;
-    cfg.domain = domain;
-    let mut world =
-        GraspWorld::new(cfg, args.seed).context("building the grasp world (--objects?)")?;
+    let mut world = world_of(args)?;
     let pg = PreGrasp::from_degrees(
         f64::from(args.spread),
         f64::from(args.f12),
@@ -124,12 +114,7 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
     if let Some(path) = &args.render {
         world.write_png(path, 640, 480)?;
     }
-    let max = results.iter().map(|r| r.lifted).max().unwrap_or(0);
-    let mut histogram = vec![0u64; max + 1];
-    for r in &results {
-        histogram[r.lifted] += 1;
-    }
-    let mean_lifted = results.iter().map(|r| r.lifted as f64).sum::<f64>() / results.len() as f64;
+    let (histogram, mean_lifted) = histogram(results.iter().map(|r| r.lifted));
     Ok(GraspReport {
         pregrasp_deg: [args.spread, args.f12, args.f3],
         objects: args.objects,
@@ -142,8 +127,44 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
     })
 }
 
+/// The outcome histogram (`h[i]` = trials that lifted `i`) and the mean count lifted.
+pub(crate) fn histogram(lifted: impl Iterator<Item = usize> + Clone) -> (Vec<u64>, f64) {
+    let max = lifted.clone().max().unwrap_or(0);
+    let mut h = vec![0u64; max + 1];
+    let (mut sum, mut n) = (0usize, 0usize);
+    for l in lifted {
+        h[l] += 1;
+        sum += l;
+        n += 1;
+    }
+    (h, sum as f64 / n.max(1) as f64)
+}
+
+/// Checks the flags shared by both modes and builds the world.
+pub(crate) fn world_of(args: &GraspArgs) -> anyhow::Result<GraspWorld> {
+    if args.trials == 0 || args.trials > MAX_TRIALS {
+        anyhow::bail!("--trials must be in 1..={MAX_TRIALS}, got {}", args.trials);
+    }
+    if let Some(path) = &args.render {
+        crate::output::check_png_output(path)?;
+    }
+    let domain: Domain = args
+        .domain
+        .parse()
+        .with_context(|| "--domain must be sim or real".to_string())?;
+    let mut cfg = SceneConfig::default();
+    cfg.pile.count = args.objects;
+    cfg.domain = domain;
+    GraspWorld::new(cfg, args.seed).context("building the grasp world (--objects?)")
+}
+
 /// Runs `mogt grasp`.
 pub fn run(args: &GraspArgs) -> anyhow::Result<()> {
+    if args.rule.is_rule() {
+        let r = super::grasp_rule::report(args)?;
+        emitln!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
     let r = report(args)?;
     emitln!("{}", serde_json::to_string_pretty(&r)?);
     Ok(())

@@ -12,11 +12,13 @@ macro_rules! emitln {
 pub mod dataset;
 pub mod evaluate;
 pub mod grasp;
+pub mod grasp_rule;
 pub mod run;
 pub mod select;
 pub mod solve;
 pub mod sweep;
 pub mod train;
+pub mod train_plots;
 
 /// The `mogt` command line.
 #[derive(Debug, Parser)]
@@ -54,6 +56,8 @@ pub enum Command {
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    // Env configs with the voting lift rule load trained models through this loader.
+    mogt_estimators::install_loader();
     match cli.command {
         Command::Run(args) => run::run(&args),
         Command::Solve(args) => solve::run(&args),

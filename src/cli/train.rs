@@ -30,6 +30,11 @@ pub struct TrainArgs {
     /// Root seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Also score these models directories on this dataset's test split (each at its own
+    /// thresholds) and write `transfer.md` comparing them with the models trained here; the
+    /// --finetune base is always included (the sim -> real report).
+    #[arg(long)]
+    pub compare: Vec<PathBuf>,
 }
 
 struct Bar {
@@ -52,6 +57,39 @@ impl TrainProgress for Bar {
                 .set_message(format!("{} val loss {v:.4}", self.bar.message()));
         }
     }
+}
+
+/// Scores the base, the compared and the new models on the test split into `transfer.md`.
+fn write_transfer(args: &TrainArgs, data: &Dataset) -> anyhow::Result<()> {
+    use mogt_estimators::Split;
+    use mogt_estimators::transfer::{evaluate_dir, transfer_table};
+    let mut sets = Vec::new();
+    if let Some(base) = &args.finetune {
+        sets.push((
+            format!("base `{}`", base.display()),
+            evaluate_dir(base, data, Split::Test)?,
+        ));
+    }
+    for dir in &args.compare {
+        sets.push((
+            format!("`{}`", dir.display()),
+            evaluate_dir(dir, data, Split::Test)?,
+        ));
+    }
+    let here = if args.finetune.is_some() {
+        "fine-tuned"
+    } else {
+        "trained here"
+    };
+    sets.push((
+        format!("{here} `{}`", args.out.display()),
+        evaluate_dir(&args.out, data, Split::Test)?,
+    ));
+    let refs: Vec<(&str, _)> = sets.iter().map(|(n, m)| (n.as_str(), m)).collect();
+    let title = format!("Models on the test split of `{}`", args.data.display());
+    let md = transfer_table(&title, &refs);
+    mogt_estimators::error::write_atomic(&args.out.join("transfer.md"), md.as_bytes())?;
+    Ok(())
 }
 
 /// Runs `mogt train`.
@@ -93,6 +131,10 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         mogt_envs::world::Domain::Real => table::table2(&title, None, Some(&file)),
     };
     mogt_estimators::error::write_atomic(&args.out.join("table2.md"), md.as_bytes())?;
+    super::train_plots::write_all(&file, &args.out)?;
+    if args.finetune.is_some() || !args.compare.is_empty() {
+        write_transfer(args, &data)?;
+    }
     let summary: serde_json::Map<String, serde_json::Value> = file
         .models
         .iter()
