@@ -28,9 +28,9 @@
 use mogt_mdp::seed::{Rng, rng_from_seed};
 use serde::{Deserialize, Serialize};
 
+use super::lifter::Lifter;
 use super::physics_common::{
-    LiftRule, PhysicsEnvConfig, ReadyGrasp, build_world, grasp_with_rule, load_grasps, render,
-    reset_world,
+    LiftRule, PhysicsEnvConfig, ReadyGrasp, build_world, load_grasps, render, reset_world,
 };
 use crate::api::{
     ActionRef, BoxSpace, Discrete, EnvCore, EnvDynamics, EnvError, EnvResult, Info, RgbImage, Space,
@@ -45,7 +45,8 @@ pub struct TransferConfig {
     pub physics: PhysicsEnvConfig,
     /// Target quantity n (objects, 1 ..= pile count). Default 10.
     pub target: u32,
-    /// When to lift. Default `{"kind": "routine_end"}`.
+    /// When to lift (also accepted as `lift`). Default `{"kind": "routine_end"}`.
+    #[serde(alias = "lift")]
     pub lift_rule: LiftRule,
     /// Reward of reaching n. Default 100000 (eq. 1).
     pub goal_reward: f64,
@@ -96,6 +97,7 @@ pub struct TransferEnv {
     core: EnvCore<TransferConfig>,
     world: GraspWorld,
     grasps: Vec<ReadyGrasp>,
+    lifter: Lifter,
     rng: Rng,
     transfers: u32,
     /// The current run of the same failed grasp: grasp type, planned point, length.
@@ -126,7 +128,7 @@ impl TransferEnv {
                 return Err(EnvError::config(f, "must be finite"));
             }
         }
-        cfg.lift_rule.validate()?;
+        let lifter = Lifter::new(&cfg.lift_rule)?;
         let grasps = load_grasps(&cfg.physics)?;
         let world = build_world(&cfg.physics)?;
         let n = cfg.target as f32;
@@ -141,6 +143,7 @@ impl TransferEnv {
             core: EnvCore::new(cfg, obs_space, act_space, max_steps),
             world,
             grasps,
+            lifter,
             rng: rng_from_seed(0),
             transfers: 0,
             fail_run: (0, None, 0),
@@ -211,7 +214,8 @@ impl EnvDynamics for TransferEnv {
         let t = self.world.counts().destination;
         let g = &self.grasps[*action];
         self.world.approach(&g.pre, None)?;
-        let (ticks, regrasps) = grasp_with_rule(&mut self.world, g, self.core.cfg.lift_rule)?;
+        let grasped = self.lifter.grasp(&mut self.world, &g.synergy)?;
+        let (ticks, regrasps) = (grasped.ticks, grasped.regrasps);
         // The robot counts what it holds after the lift (Algorithm 1, line 206).
         let lifted = self.world.lift()?.in_hand;
         let over = t + lifted > n;
