@@ -34,7 +34,8 @@ pub use policy::{
     tabulate,
 };
 pub use report::{
-    EvaluateOptions, EvaluationReport, SolutionReport, evaluate, evaluate_json, solve_json,
+    EvaluateOptions, EvaluationReport, SolutionReport, evaluate, evaluate_json, evaluate_policy,
+    solve_json,
 };
 pub use solve::{Solution, SolveOptions, SolverKind, solve};
 pub use stats::{PolicyStats, policy_stats, policy_values};

@@ -118,7 +118,16 @@ pub fn evaluate(
     opts: &EvaluateOptions,
 ) -> Result<EvaluationReport> {
     let policy = make_policy(model, choice)?;
-    let table = tabulate(model, policy.as_ref())?;
+    evaluate_policy(model, policy.as_ref(), opts)
+}
+
+/// Evaluates any [`Policy`] (e.g. a learned one) on a model exactly and by Monte Carlo.
+pub fn evaluate_policy(
+    model: &MogtMdp,
+    policy: &dyn crate::policy::Policy,
+    opts: &EvaluateOptions,
+) -> Result<EvaluationReport> {
+    let table = tabulate(model, policy)?;
     let stats = policy_stats(model, &table)?;
     let values = crate::stats::policy_values(model, &table)?;
     let monte_carlo = if opts.episodes == 0 {

@@ -1,4 +1,4 @@
-//! `mogt evaluate MODEL.json --policy optimal|naive|single|PATH [--episodes N] [--seed S]`.
+//! `mogt evaluate MODEL.json --policy optimal|naive|single|PATH|POLICY_DIR [--episodes N] [--seed S]`.
 
 use anyhow::Context as _;
 use mogt_mdp::{EvaluateOptions, MogtMdp, PolicyChoice};
@@ -9,7 +9,8 @@ use std::path::PathBuf;
 pub struct EvaluateArgs {
     /// MODEL.json.
     pub model: PathBuf,
-    /// optimal, naive, single, or the path of a policy file (e.g. a SOLUTION.json).
+    /// optimal, naive, single, the path of a policy file (e.g. a SOLUTION.json), or a
+    /// POLICY_DIR of `mogt train-policy` (its greedy policy).
     #[arg(long)]
     pub policy: String,
     /// Monte Carlo episodes (0 skips the simulation).
@@ -25,14 +26,20 @@ pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
     let text = super::solve::read_model_text(&args.model)?;
     let model = MogtMdp::from_json_str(&text)
         .with_context(|| format!("invalid model {}", args.model.display()))?;
-    let choice: PolicyChoice = args.policy.parse()?;
     let opts = EvaluateOptions {
         episodes: args.episodes,
         seed: args.seed,
         ..EvaluateOptions::default()
     };
-    let report = mogt_mdp::evaluate(&model, &choice, &opts)
-        .with_context(|| format!("evaluating policy `{}`", args.policy))?;
+    let path = std::path::Path::new(&args.policy);
+    let report = if mogt_policies::PolicyDir::is_policy_dir(path) {
+        let learned = mogt_policies::LearnedPolicy::load(path)?;
+        mogt_mdp::evaluate_policy(&model, &learned, &opts)
+    } else {
+        let choice: PolicyChoice = args.policy.parse()?;
+        mogt_mdp::evaluate(&model, &choice, &opts)
+    }
+    .with_context(|| format!("evaluating policy `{}`", args.policy))?;
     emitln!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())
 }

@@ -9,6 +9,7 @@ macro_rules! emitln {
     };
 }
 
+pub mod compare;
 pub mod dataset;
 pub mod evaluate;
 pub mod grasp;
@@ -17,6 +18,7 @@ pub mod select;
 pub mod solve;
 pub mod sweep;
 pub mod train;
+pub mod train_policy;
 
 /// The `mogt` command line.
 #[derive(Debug, Parser)]
@@ -50,6 +52,10 @@ pub enum Command {
     Dataset(dataset::DatasetArgs),
     /// Train the five tactile quantity estimators on a dataset (models.json, table2.md).
     Train(train::TrainArgs),
+    /// Train a learned transfer policy (q, dqn, ppo) into a POLICY_DIR (resumable).
+    TrainPolicy(train_policy::TrainPolicyArgs),
+    /// Compare policies (optimal, naive, single, POLICY_DIRs) on the same seeded episodes.
+    Compare(compare::CompareArgs),
 }
 
 /// Runs a parsed command line.
@@ -63,6 +69,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Grasp(args) => grasp::run(&args),
         Command::Dataset(args) => dataset::run(&args),
         Command::Train(args) => train::run(&args),
+        Command::TrainPolicy(args) => train_policy::run(&args),
+        Command::Compare(args) => compare::run(&args),
     }
 }
 

@@ -1,0 +1,563 @@
+//! PPO with the clipped surrogate objective (Schulman et al. 2017) for discrete actions: an
+//! actor (logits) and a critic (value), both tanh MLPs; rollouts of `n_steps` vector steps;
+//! GAE; several epochs of shuffled minibatches with per-minibatch advantage normalisation;
+//! running observation normalisation and reward scaling by the running standard deviation of
+//! the discounted return (SB3's `VecNormalize`, which the goal reward makes necessary:
+//! docs/policies.md). A truncated episode's final value is folded into its last reward.
+
+use burn::module::Module;
+use burn::optim::grad_clipping::GradientClippingConfig;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::activation::log_softmax;
+use burn::tensor::{Bytes, Device};
+use rand::Rng as _;
+use rand::seq::SliceRandom as _;
+use serde::{Deserialize, Serialize};
+
+use crate::env_facts::EnvFacts;
+use crate::error::{PolicyError, Result, invalid};
+use crate::gae::gae;
+use crate::learned::Greedy;
+use crate::net::{Activation, Mlp, MlpShape, argmax, host, tensor2};
+use crate::normalise::RunningNorm;
+use crate::policy_dir::{PolicyDir, PolicyFile, parse_section, to_value};
+use crate::rollout::Transitions;
+use crate::train::Learner;
+use mogt_mdp::seed::{Rng, rng_from_seed, substream};
+
+/// Default env steps of `--algo ppo`.
+pub const DEFAULT_STEPS: u64 = 500_000;
+/// Default envs of `--algo ppo`.
+pub const DEFAULT_ENVS: usize = 16;
+const NET_FILE: &str = "actor_critic.bpk";
+const OPTIM_FILE: &str = "ppo_adam.bpk";
+
+/// Hyper-parameters of PPO.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Hidden layer widths of the actor and of the critic. Default [64, 64].
+    pub hidden: Vec<usize>,
+    /// Vector steps per rollout. Default 64.
+    pub n_steps: usize,
+    /// Passes over each rollout. Default 4.
+    pub epochs: usize,
+    /// Minibatch size (transitions). Default 256.
+    pub minibatch: usize,
+    /// Adam learning rate at the start (linear decay to 0). Default 1e-3.
+    pub lr: f64,
+    /// GAE lambda. Default 0.95.
+    pub gae_lambda: f64,
+    /// Clipping range of the probability ratio. Default 0.2.
+    pub clip: f64,
+    /// Value-loss weight. Default 0.5.
+    pub vf_coef: f64,
+    /// Entropy bonus weight. Default 0.0.
+    pub ent_coef: f64,
+    /// Gradient-norm clip. Default 0.5.
+    pub max_grad_norm: f64,
+    /// Normalise observations with running statistics. Default true.
+    pub normalise_obs: bool,
+    /// Scale rewards by the running std of the discounted return. Default true.
+    pub normalise_reward: bool,
+    /// Clip of normalised observations and rewards. Default 10.
+    pub norm_clip: f64,
+    /// Seed of the weight initialisation stream. Default 0.
+    pub init_seed: u64,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            hidden: vec![64, 64],
+            n_steps: 64,
+            epochs: 4,
+            minibatch: 256,
+            lr: 1e-3,
+            gae_lambda: 0.95,
+            clip: 0.2,
+            vf_coef: 0.5,
+            ent_coef: 0.0,
+            max_grad_norm: 0.5,
+            normalise_obs: true,
+            normalise_reward: true,
+            norm_clip: 10.0,
+            init_seed: 0,
+        }
+    }
+}
+
+/// The actor and critic, trained by one optimiser.
+#[derive(Module, Debug)]
+pub struct ActorCritic {
+    actor: Mlp,
+    critic: Mlp,
+}
+
+/// What PPO keeps in `policy.json` besides the weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PpoState {
+    actor: MlpShape,
+    critic: MlpShape,
+    obs_norm: Option<RunningNorm>,
+    ret_norm: RunningNorm,
+    updates: u64,
+}
+
+/// One rollout's storage, `[T x N]` row-major by step (allocated once).
+#[derive(Debug, Default)]
+struct Buffer {
+    obs: Vec<f32>,
+    act: Vec<i64>,
+    logp: Vec<f32>,
+    value: Vec<f32>,
+    rew: Vec<f32>,
+    done: Vec<bool>,
+    adv: Vec<f32>,
+    ret: Vec<f32>,
+    steps: usize,
+}
+
+/// The PPO learner.
+pub struct PpoLearner {
+    cfg: PpoConfig,
+    gamma: f64,
+    n: usize,
+    d: usize,
+    a_n: usize,
+    device: Device,
+    plain: Device,
+    net: ActorCritic,
+    optim: burn::optim::ModuleOptimizer,
+    obs_norm: Option<RunningNorm>,
+    ret_norm: RunningNorm,
+    disc_ret: Vec<f64>,
+    buf: Buffer,
+    /// Normalised observations of the last `act` (`[N x D]`).
+    last_obs: Vec<f32>,
+    last_logp: Vec<f32>,
+    last_value: Vec<f32>,
+    updates: u64,
+    state: PpoState,
+}
+
+impl std::fmt::Debug for PpoLearner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PpoLearner")
+            .field("cfg", &self.cfg)
+            .field("updates", &self.updates)
+            .finish_non_exhaustive()
+    }
+}
+
+fn model_err(path: &str, e: impl std::fmt::Display) -> PolicyError {
+    PolicyError::Model {
+        path: path.into(),
+        reason: e.to_string(),
+    }
+}
+
+/// Softmax of `logits` into `probs` (numerically stable).
+fn softmax_into(logits: &[f32], probs: &mut [f32]) {
+    let m = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut sum = 0.0;
+    for (p, &z) in probs.iter_mut().zip(logits) {
+        *p = (z - m).exp();
+        sum += *p;
+    }
+    for p in probs.iter_mut() {
+        *p /= sum;
+    }
+}
+
+impl PpoLearner {
+    /// A fresh learner, or one resumed from `dir`.
+    ///
+    /// # Errors
+    /// A Box-action env, bad hyper-parameters, a corrupt checkpoint.
+    pub fn new(
+        facts: &EnvFacts,
+        hyper: &serde_json::Value,
+        gamma: f64,
+        envs: usize,
+        resume: Option<(&serde_json::Value, &PolicyDir)>,
+    ) -> Result<Self> {
+        let cfg: PpoConfig = parse_section("hyper", hyper)?;
+        if cfg.n_steps == 0 || cfg.epochs == 0 || cfg.minibatch == 0 {
+            return Err(invalid(
+                "hyper",
+                "n_steps, epochs and minibatch must be >= 1",
+            ));
+        }
+        if !(cfg.lr > 0.0 && cfg.clip > 0.0 && (0.0..=1.0).contains(&cfg.gae_lambda)) {
+            return Err(invalid(
+                "hyper",
+                "lr and clip must be > 0, gae_lambda in [0, 1]",
+            ));
+        }
+        let a_n = facts.discrete_actions("ppo (continuous actions: not yet)")?;
+        let d = facts.obs_dim;
+        let shape = |outputs| MlpShape {
+            inputs: d,
+            hidden: cfg.hidden.clone(),
+            outputs,
+            activation: Activation::Tanh,
+        };
+        let plain = Device::flex();
+        let device = plain.clone().autodiff();
+        let mut rng = rng_from_seed(substream(cfg.init_seed, 2));
+        let (actor_shape, critic_shape) = (shape(a_n), shape(1));
+        let net = ActorCritic {
+            actor: actor_shape.init(0.01, &mut rng, &device)?,
+            critic: critic_shape.init(1.0, &mut rng, &device)?,
+        };
+        let clip = cfg.norm_clip;
+        let state = PpoState {
+            actor: actor_shape,
+            critic: critic_shape,
+            obs_norm: cfg.normalise_obs.then(|| RunningNorm::new(d, clip)),
+            ret_norm: RunningNorm::new(1, clip),
+            updates: 0,
+        };
+        let optim = AdamConfig::new()
+            .with_epsilon(1e-5)
+            .with_grad_clipping(Some(GradientClippingConfig::Norm(cfg.max_grad_norm as f32)))
+            .init();
+        let mut me = Self {
+            gamma,
+            n: envs,
+            d,
+            a_n,
+            device,
+            plain,
+            net,
+            optim,
+            obs_norm: state.obs_norm.clone(),
+            ret_norm: state.ret_norm.clone(),
+            disc_ret: vec![0.0; envs],
+            buf: Buffer::default(),
+            last_obs: Vec::new(),
+            last_logp: vec![0.0; envs],
+            last_value: vec![0.0; envs],
+            updates: 0,
+            state,
+            cfg,
+        };
+        if let Some((state, dir)) = resume {
+            let st = parse_state(state)?;
+            me.net = load_net(&st, dir, &me.device)?;
+            me.optim = me
+                .optim
+                .from_bytes(Bytes::from_bytes_vec(dir.read_bytes(OPTIM_FILE)?))
+                .map_err(|e| model_err(OPTIM_FILE, e))?;
+            me.obs_norm = st.obs_norm.clone();
+            me.ret_norm = st.ret_norm.clone();
+            me.updates = st.updates;
+            me.state = st;
+        }
+        Ok(me)
+    }
+
+    fn normalise(&self, obs: &[f32], out: &mut Vec<f32>) {
+        out.clear();
+        match &self.obs_norm {
+            Some(n) => n.apply_into(obs, out),
+            None => out.extend_from_slice(obs),
+        }
+    }
+
+    /// Values of normalised observation rows (plain device).
+    fn values(&self, net: &ActorCritic, x: &[f32]) -> Result<Vec<f32>> {
+        let rows = x.len() / self.d;
+        host(net.critic.forward(
+            tensor2(x.to_vec(), rows, self.d, &self.plain),
+            Activation::Tanh,
+        ))
+    }
+
+    /// The PPO update on a full rollout; returns the mean loss.
+    fn update(&mut self, rng: &mut Rng, progress: f64) -> Result<f64> {
+        let total = self.buf.act.len();
+        let (d, a_n) = (self.d, self.a_n);
+        let lr = self.cfg.lr * (1.0 - progress).max(0.02);
+        let mut order: Vec<usize> = (0..total).collect();
+        let (mut loss_sum, mut count) = (0.0, 0usize);
+        let mb = self.cfg.minibatch.min(total).max(1);
+        let (mut x, mut mask, mut old_logp, mut adv, mut ret) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..self.cfg.epochs {
+            order.shuffle(rng);
+            for idx in order.chunks(mb) {
+                let b = idx.len();
+                x.clear();
+                mask.clear();
+                mask.resize(b * a_n, 0f32);
+                old_logp.clear();
+                adv.clear();
+                ret.clear();
+                for (r, &k) in idx.iter().enumerate() {
+                    x.extend_from_slice(&self.buf.obs[k * d..(k + 1) * d]);
+                    mask[r * a_n + self.buf.act[k] as usize] = 1.0;
+                    old_logp.push(self.buf.logp[k]);
+                    adv.push(self.buf.adv[k]);
+                    ret.push(self.buf.ret[k]);
+                }
+                let mean = adv.iter().sum::<f32>() / b as f32;
+                let std =
+                    (adv.iter().map(|a| (a - mean) * (a - mean)).sum::<f32>() / b as f32).sqrt();
+                for a in &mut adv {
+                    *a = (*a - mean) / (std + 1e-8);
+                }
+                let dev = &self.device;
+                let xt = tensor2(x.clone(), b, d, dev);
+                let logits = self.net.actor.forward(xt.clone(), Activation::Tanh);
+                let logp_all = log_softmax(logits, 1);
+                let maskt = tensor2(mask.clone(), b, a_n, dev);
+                let logp = (logp_all.clone() * maskt).sum_dim(1);
+                let ratio = (logp - tensor2(old_logp.clone(), b, 1, dev)).exp();
+                let advt = tensor2(adv.clone(), b, 1, dev);
+                let c = self.cfg.clip as f32;
+                let surr =
+                    (ratio.clone() * advt.clone()).min_pair(ratio.clamp(1.0 - c, 1.0 + c) * advt);
+                let v = self.net.critic.forward(xt, Activation::Tanh);
+                let verr = v - tensor2(ret.clone(), b, 1, dev);
+                let entropy = (logp_all.clone().exp() * logp_all).sum_dim(1).neg().mean();
+                let loss = surr.mean().neg()
+                    + (verr.clone() * verr).mean() * self.cfg.vf_coef as f32
+                    - entropy * self.cfg.ent_coef as f32;
+                loss_sum += f64::from(loss.clone().into_scalar::<f32>());
+                count += 1;
+                let grads = GradientsParams::from_grads(loss.backward(), &self.net);
+                let net = std::mem::replace(&mut self.net, placeholder(&self.state, &self.device)?);
+                self.net = self.optim.step(lr, net, grads);
+            }
+        }
+        self.updates += 1;
+        Ok(loss_sum / count.max(1) as f64)
+    }
+}
+
+fn parse_state(v: &serde_json::Value) -> Result<PpoState> {
+    serde_path_to_error::deserialize(v.clone())
+        .map_err(|e| invalid(format!("state.{}", e.path()), e.inner().to_string()))
+}
+
+/// A throw-away network to hold the place of the one being stepped.
+fn placeholder(st: &PpoState, device: &Device) -> Result<ActorCritic> {
+    let mut rng = rng_from_seed(0);
+    Ok(ActorCritic {
+        actor: st.actor.init(1.0, &mut rng, device)?,
+        critic: st.critic.init(1.0, &mut rng, device)?,
+    })
+}
+
+fn load_net(st: &PpoState, dir: &PolicyDir, device: &Device) -> Result<ActorCritic> {
+    let record =
+        burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(dir.read_bytes(NET_FILE)?))
+            .map_err(|e| model_err(NET_FILE, e))?;
+    placeholder(st, device)?
+        .try_load_record(record)
+        .map_err(|e| model_err(NET_FILE, e))
+}
+
+impl Learner for PpoLearner {
+    fn act(
+        &mut self,
+        obs: &[f32],
+        rng: &mut Rng,
+        actions: &mut [i64],
+        _: &mut [f32],
+    ) -> Result<()> {
+        if let Some(n) = &mut self.obs_norm {
+            n.update(obs);
+        }
+        let mut x = std::mem::take(&mut self.last_obs);
+        self.normalise(obs, &mut x);
+        let net = self.net.valid();
+        let rows = actions.len();
+        let logits = host(net.actor.forward(
+            tensor2(x.clone(), rows, self.d, &self.plain),
+            Activation::Tanh,
+        ))?;
+        let values = self.values(&net, &x)?;
+        let mut probs = vec![0f32; self.a_n];
+        for (i, a) in actions.iter_mut().enumerate() {
+            softmax_into(&logits[i * self.a_n..(i + 1) * self.a_n], &mut probs);
+            let u: f32 = rng.random();
+            let mut acc = 0.0;
+            let mut pick = self.a_n - 1;
+            for (j, &p) in probs.iter().enumerate() {
+                acc += p;
+                if u < acc {
+                    pick = j;
+                    break;
+                }
+            }
+            *a = pick as i64;
+            self.last_logp[i] = probs[pick].max(1e-30).ln();
+            self.last_value[i] = values[i];
+        }
+        self.last_obs = x;
+        Ok(())
+    }
+
+    fn learn(&mut self, t: &Transitions<'_>, progress: f64, rng: &mut Rng) -> Result<Option<f64>> {
+        let n = self.n;
+        // Reward scale: the running std of the discounted return (reset at episode ends).
+        for i in 0..n {
+            self.disc_ret[i] = self.disc_ret[i] * self.gamma + t.rewards[i];
+        }
+        if self.cfg.normalise_reward {
+            self.ret_norm.update_scalars(&self.disc_ret);
+        }
+        let scale = if self.cfg.normalise_reward {
+            self.ret_norm.std(0)
+        } else {
+            1.0
+        };
+        let clip = self.cfg.norm_clip;
+        // Truncated episodes: fold gamma V(final obs) into the last reward.
+        let trunc: Vec<usize> = (0..n)
+            .filter(|&i| t.truncated[i] && !t.terminated[i])
+            .collect();
+        let mut boot = vec![0f32; n];
+        if !trunc.is_empty() {
+            let mut raw = Vec::with_capacity(trunc.len() * self.d);
+            for &i in &trunc {
+                raw.extend_from_slice(&t.next_obs[i * self.d..(i + 1) * self.d]);
+            }
+            let mut x = Vec::new();
+            self.normalise(&raw, &mut x);
+            let v = self.values(&self.net.valid(), &x)?;
+            for (j, &i) in trunc.iter().enumerate() {
+                boot[i] = self.gamma as f32 * v[j];
+            }
+        }
+        let b = &mut self.buf;
+        b.obs.extend_from_slice(&self.last_obs);
+        b.act.extend_from_slice(t.actions);
+        b.logp.extend_from_slice(&self.last_logp);
+        b.value.extend_from_slice(&self.last_value);
+        for i in 0..n {
+            let r = (t.rewards[i] / scale).clamp(-clip, clip) as f32;
+            b.rew.push(r + boot[i]);
+            let done = t.terminated[i] || t.truncated[i];
+            b.done.push(done);
+            if done {
+                self.disc_ret[i] = 0.0;
+            }
+        }
+        b.steps += 1;
+        if b.steps < self.cfg.n_steps {
+            return Ok(None);
+        }
+        // The value of each env's current observation bootstraps the rollout's end (unused,
+        // through `done`, where the last step ended an episode).
+        let mut x = Vec::new();
+        self.normalise(t.next_obs, &mut x);
+        let last = self.values(&self.net.valid(), &x)?;
+        let len = self.buf.rew.len();
+        self.buf.adv.resize(len, 0.0);
+        self.buf.ret.resize(len, 0.0);
+        gae(
+            &self.buf.rew,
+            &self.buf.value,
+            &self.buf.done,
+            &last,
+            n,
+            self.gamma as f32,
+            self.cfg.gae_lambda as f32,
+            &mut self.buf.adv,
+            &mut self.buf.ret,
+        );
+        let loss = self.update(rng, progress)?;
+        let b = &mut self.buf;
+        for v in [
+            &mut b.obs,
+            &mut b.logp,
+            &mut b.value,
+            &mut b.rew,
+            &mut b.adv,
+            &mut b.ret,
+        ] {
+            v.clear();
+        }
+        b.act.clear();
+        b.done.clear();
+        b.steps = 0;
+        Ok(Some(loss))
+    }
+
+    fn save(&self, dir: &PolicyDir) -> Result<serde_json::Value> {
+        let bytes = self
+            .net
+            .valid()
+            .into_record()
+            .into_bytes()
+            .map_err(|e| model_err(NET_FILE, e))?;
+        dir.write_bytes(NET_FILE, &bytes)?;
+        let optim = self
+            .optim
+            .into_bytes()
+            .map_err(|e| model_err(OPTIM_FILE, e))?;
+        dir.write_bytes(OPTIM_FILE, &optim)?;
+        let mut st = self.state.clone();
+        st.obs_norm = self.obs_norm.clone();
+        st.ret_norm = self.ret_norm.clone();
+        st.updates = self.updates;
+        Ok(to_value(&st))
+    }
+
+    fn hyper(&self) -> serde_json::Value {
+        to_value(&self.cfg)
+    }
+}
+
+/// The greedy actor of a PPO POLICY_DIR (argmax of the logits).
+struct PpoGreedy {
+    actor: Mlp,
+    obs_norm: Option<RunningNorm>,
+    d: usize,
+    a_n: usize,
+    device: Device,
+}
+
+impl Greedy for PpoGreedy {
+    fn greedy(&self, obs: &[f32], out: &mut [i64]) -> Result<()> {
+        let mut x = Vec::with_capacity(obs.len());
+        match &self.obs_norm {
+            Some(n) => n.apply_into(obs, &mut x),
+            None => x.extend_from_slice(obs),
+        }
+        let logits = host(self.actor.forward(
+            tensor2(x, out.len(), self.d, &self.device),
+            Activation::Tanh,
+        ))?;
+        for (i, a) in out.iter_mut().enumerate() {
+            *a = argmax(&logits[i * self.a_n..(i + 1) * self.a_n]) as i64;
+        }
+        Ok(())
+    }
+}
+
+/// Loads the actor of a PPO POLICY_DIR for greedy acting.
+///
+/// # Errors
+/// Missing files or a network of another shape.
+pub fn load_greedy(
+    file: &PolicyFile,
+    _facts: &EnvFacts,
+    dir: &PolicyDir,
+) -> Result<Box<dyn Greedy>> {
+    let st = parse_state(&file.state)?;
+    let device = Device::flex();
+    let net = load_net(&st, dir, &device)?;
+    Ok(Box::new(PpoGreedy {
+        actor: net.actor,
+        obs_norm: st.obs_norm,
+        d: st.actor.inputs,
+        a_n: st.actor.outputs,
+        device,
+    }))
+}
