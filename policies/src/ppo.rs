@@ -329,8 +329,7 @@ impl PpoLearner {
                 loss_sum += f64::from(loss.clone().into_scalar::<f32>());
                 count += 1;
                 let grads = GradientsParams::from_grads(loss.backward(), &self.net);
-                let net = std::mem::replace(&mut self.net, placeholder(&self.state, &self.device)?);
-                self.net = self.optim.step(lr, net, grads);
+                self.net = self.optim.step(lr, self.net.clone(), grads);
             }
         }
         self.updates += 1;
@@ -343,8 +342,8 @@ fn parse_state(v: &serde_json::Value) -> Result<PpoState> {
         .map_err(|e| invalid(format!("state.{}", e.path()), e.inner().to_string()))
 }
 
-/// A throw-away network to hold the place of the one being stepped.
-fn placeholder(st: &PpoState, device: &Device) -> Result<ActorCritic> {
+/// A network of the recorded shapes (weights to be overwritten by a loaded record).
+fn shaped(st: &PpoState, device: &Device) -> Result<ActorCritic> {
     let mut rng = rng_from_seed(0);
     Ok(ActorCritic {
         actor: st.actor.init(1.0, &mut rng, device)?,
@@ -356,7 +355,7 @@ fn load_net(st: &PpoState, dir: &PolicyDir, device: &Device) -> Result<ActorCrit
     let record =
         burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(dir.read_bytes(NET_FILE)?))
             .map_err(|e| model_err(NET_FILE, e))?;
-    placeholder(st, device)?
+    shaped(st, device)?
         .try_load_record(record)
         .map_err(|e| model_err(NET_FILE, e))
 }

@@ -45,7 +45,7 @@ fn sampled_intervals_cover_the_exact_statistics_and_learned_policies_join() {
     let dir = tempfile::tempdir().unwrap();
     let mut opts = TrainOptions::new(MODEL_ENV, Algo::Q);
     opts.config = config.clone();
-    opts.steps = Some(40_000);
+    opts.steps = Some(400_000);
     train(&opts, &PolicyDir::new(dir.path()), &mut ()).unwrap();
     let r = compare(&CompareOptions {
         env: MODEL_ENV.into(),
@@ -63,17 +63,25 @@ fn sampled_intervals_cover_the_exact_statistics_and_learned_policies_join() {
     // The config came from the POLICY_DIR.
     assert_eq!(r.config, config);
     let opt = r.optimal.unwrap();
+    // Within the interval; a degenerate one (all samples equal) allows the exact's rounding.
+    let covers =
+        |e: &mogt_mdp::montecarlo::Estimate, x: f64| e.ci_low - 1e-9 <= x && x <= e.ci_high + 1e-9;
     for p in &r.policies {
         let e = p.exact.unwrap();
         assert!(
-            p.lifts.contains(e.expected_lifts),
+            covers(&p.lifts, e.expected_lifts),
             "{}: {:?} vs {}",
             p.name,
             p.lifts,
             e.expected_lifts
         );
-        assert!(p.transfers.contains(e.expected_transfers), "{}", p.name);
-        assert!(p.success.contains(e.success_probability), "{}", p.name);
+        assert!(covers(&p.transfers, e.expected_transfers), "{}", p.name);
+        assert!(
+            covers(&p.success, e.success_probability),
+            "{}: {:?}",
+            p.name,
+            p.success
+        );
     }
     // The learned (last) policy is the optimum: zero regret, the same sampled episodes.
     let learned = &r.policies[3];

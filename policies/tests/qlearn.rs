@@ -18,10 +18,10 @@ fn q_learning_on_a_three_state_mdp_converges_to_the_known_optimum() {
     let dir = tempfile::tempdir().unwrap();
     let mut opts = TrainOptions::new(MODEL_ENV, Algo::Q);
     opts.config = cfg;
-    opts.steps = Some(40_000);
+    opts.steps = Some(400_000);
     opts.seed = 3;
     let file = train(&opts, &PolicyDir::new(dir.path()), &mut ()).unwrap();
-    assert!(file.complete && file.steps_done >= 40_000);
+    assert!(file.complete && file.steps_done >= 400_000);
     assert_eq!(file.gamma, 0.95);
     let learned = LearnedPolicy::load(dir.path()).unwrap();
     for (s, &a) in policy.iter().enumerate() {

@@ -41,12 +41,21 @@ fn chart(r: &CompareReport, what: &str) -> BarChart {
     let mut series = vec![BarSeries {
         name: format!("sampled ({} episodes, 95 % CI)", r.episodes),
         values: r.policies.iter().map(|p| pick(p).0.mean).collect(),
-        errors: Some(r.policies.iter().map(|p| (pick(p).0.ci_low, pick(p).0.ci_high)).collect()),
+        errors: Some(
+            r.policies
+                .iter()
+                .map(|p| (pick(p).0.ci_low, pick(p).0.ci_high))
+                .collect(),
+        ),
     }];
     if r.optimal.is_some() {
         series.push(BarSeries {
             name: "exact".into(),
-            values: r.policies.iter().map(|p| pick(p).1.unwrap_or(f64::NAN)).collect(),
+            values: r
+                .policies
+                .iter()
+                .map(|p| pick(p).1.unwrap_or(f64::NAN))
+                .collect(),
             errors: None,
         });
     }

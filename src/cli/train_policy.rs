@@ -82,7 +82,11 @@ pub(crate) fn write_curves(dir: &Path, title: &str, curve: &Curve) -> anyhow::Re
     for (stem, label, ys) in [
         ("curve_return", "mean episode return", &curve.ret),
         ("curve_lifts", "mean lifts per episode", &curve.lifts),
-        ("curve_transfers", "mean transfers per episode", &curve.transfers),
+        (
+            "curve_transfers",
+            "mean transfers per episode",
+            &curve.transfers,
+        ),
         ("curve_loss", "mean training loss", &curve.loss),
     ] {
         let chart = LineChart {
