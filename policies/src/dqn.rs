@@ -177,10 +177,11 @@ impl DqnLearner {
             gamma,
             online: shape.init(
                 1.0,
+                0,
                 &mut rng_from_seed(substream(cfg.init_seed, 1)),
                 &device,
             )?,
-            target: shape.init(1.0, &mut rng_from_seed(0), &plain)?,
+            target: shape.init(1.0, 0, &mut rng_from_seed(0), &plain)?,
             optim: AdamConfig::new().init(),
             replay: Replay::new(cfg.buffer, facts.obs_dim),
             batch: ReplayBatch::default(),

@@ -44,10 +44,18 @@ pub struct MlpShape {
 impl MlpShape {
     /// A network with weights and biases U(-k, k), k = 1 / sqrt(fan_in) (burn's and PyTorch's
     /// default), the last layer's scaled by `out_scale` (small for policy heads), drawn from `rng`.
+    /// Parameter ids are `first_id`, `first_id + 1`, ...: networks trained by one optimiser
+    /// (PPO's actor and critic) need disjoint ids, or their gradients and Adam states mix.
     ///
     /// # Errors
     /// A zero width.
-    pub fn init(&self, out_scale: f32, rng: &mut impl rand::Rng, device: &Device) -> Result<Mlp> {
+    pub fn init(
+        &self,
+        out_scale: f32,
+        first_id: u64,
+        rng: &mut impl rand::Rng,
+        device: &Device,
+    ) -> Result<Mlp> {
         let mut widths = vec![self.inputs];
         widths.extend_from_slice(&self.hidden);
         widths.push(self.outputs);
@@ -68,7 +76,7 @@ impl MlpShape {
             let t = Tensor::from_data(TensorData::new(values, shape), device);
             Param::initialized(ParamId::from(*id - 1), t).set_require_grad(true)
         }
-        let mut id = 0u64;
+        let mut id = first_id;
         let layers = widths
             .windows(2)
             .enumerate()
@@ -140,7 +148,7 @@ impl Mlp {
             .map_err(|e| model_err(e.to_string()))?;
         let mut rng = mogt_mdp::seed::rng_from_seed(0);
         shape
-            .init(1.0, &mut rng, device)?
+            .init(1.0, 0, &mut rng, device)?
             .try_load_record(record)
             .map_err(|e| model_err(e.to_string()))
     }
@@ -192,7 +200,7 @@ mod tests {
     #[test]
     fn saved_bytes_reload_to_identical_outputs_and_seeds_fix_the_weights() {
         let dev = Device::flex();
-        let net = shape().init(1.0, &mut rng_from_seed(3), &dev).unwrap();
+        let net = shape().init(1.0, 0, &mut rng_from_seed(3), &dev).unwrap();
         let bytes = net.to_bytes().unwrap();
         let back = Mlp::from_bytes(&shape(), bytes.clone(), &dev, "test").unwrap();
         let x: Vec<f32> = (0..15).map(|i| i as f32 * 0.3 - 2.0).collect();
@@ -200,9 +208,9 @@ mod tests {
             |m: &Mlp| host(m.forward(tensor2(x.clone(), 5, 3, &dev), Activation::Tanh)).unwrap();
         assert_eq!(out(&net), out(&back));
         // Same seed, same bytes; another seed, other weights.
-        let again = shape().init(1.0, &mut rng_from_seed(3), &dev).unwrap();
+        let again = shape().init(1.0, 0, &mut rng_from_seed(3), &dev).unwrap();
         assert_eq!(again.to_bytes().unwrap(), bytes);
-        let other = shape().init(1.0, &mut rng_from_seed(4), &dev).unwrap();
+        let other = shape().init(1.0, 0, &mut rng_from_seed(4), &dev).unwrap();
         assert_ne!(out(&other), out(&net));
         let wrong = MlpShape {
             outputs: 5,

@@ -31,6 +31,8 @@ pub const DEFAULT_STEPS: u64 = 500_000;
 pub const DEFAULT_ENVS: usize = 16;
 const NET_FILE: &str = "actor_critic.bpk";
 const OPTIM_FILE: &str = "ppo_adam.bpk";
+/// First parameter id of the critic (the actor's start at 0).
+const CRITIC_IDS: u64 = 1 << 20;
 
 /// Hyper-parameters of PPO.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -209,8 +211,8 @@ impl PpoLearner {
         let mut rng = rng_from_seed(substream(cfg.init_seed, 2));
         let (actor_shape, critic_shape) = (shape(a_n), shape(1));
         let net = ActorCritic {
-            actor: actor_shape.init(0.01, &mut rng, &device)?,
-            critic: critic_shape.init(1.0, &mut rng, &device)?,
+            actor: actor_shape.init(0.01, 0, &mut rng, &device)?,
+            critic: critic_shape.init(1.0, CRITIC_IDS, &mut rng, &device)?,
         };
         let clip = cfg.norm_clip;
         let state = PpoState {
@@ -346,8 +348,8 @@ fn parse_state(v: &serde_json::Value) -> Result<PpoState> {
 fn shaped(st: &PpoState, device: &Device) -> Result<ActorCritic> {
     let mut rng = rng_from_seed(0);
     Ok(ActorCritic {
-        actor: st.actor.init(1.0, &mut rng, device)?,
-        critic: st.critic.init(1.0, &mut rng, device)?,
+        actor: st.actor.init(1.0, 0, &mut rng, device)?,
+        critic: st.critic.init(1.0, CRITIC_IDS, &mut rng, device)?,
     })
 }
 
