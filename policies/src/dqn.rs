@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::env_facts::EnvFacts;
 use crate::error::{PolicyError, Result, invalid};
 use crate::learned::Greedy;
-use crate::net::{Activation, Mlp, MlpShape, argmax, host, tensor2};
+use crate::net::{Activation, Mlp, MlpShape, argmax, argmax_rows, host, tensor2};
 use crate::normalise::BoundsScale;
 use crate::policy_dir::{PolicyDir, PolicyFile, parse_section, to_value};
 use crate::qlearn::linear_epsilon;
@@ -394,10 +394,7 @@ impl Greedy for DqnGreedy {
             tensor2(input, out.len(), self.shape.inputs, &self.device),
             self.shape.activation,
         ))?;
-        let a_n = self.shape.outputs;
-        for (i, a) in out.iter_mut().enumerate() {
-            *a = argmax(&q[i * a_n..(i + 1) * a_n]) as i64;
-        }
+        argmax_rows(&q, self.shape.outputs, out);
         Ok(())
     }
 }

@@ -182,6 +182,13 @@ pub fn argmax(row: &[f32]) -> usize {
     best
 }
 
+/// The [`argmax`] of each `width`-wide row of `values` into `out` (one action per row).
+pub fn argmax_rows(values: &[f32], width: usize, out: &mut [i64]) {
+    for (a, row) in out.iter_mut().zip(values.chunks_exact(width)) {
+        *a = argmax(row) as i64;
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -223,5 +230,8 @@ mod tests {
     fn argmax_takes_the_first_of_ties() {
         assert_eq!(argmax(&[1.0, 3.0, 3.0, 0.0]), 1);
         assert_eq!(argmax(&[f32::NAN, 0.0]), 1);
+        let mut out = [0i64; 2];
+        argmax_rows(&[0.0, 2.0, 1.0, 5.0, 4.0, 3.0], 3, &mut out);
+        assert_eq!(out, [1, 0]);
     }
 }

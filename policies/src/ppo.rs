@@ -18,7 +18,7 @@ use crate::env_facts::EnvFacts;
 use crate::error::{PolicyError, Result, invalid};
 use crate::gae::gae;
 use crate::learned::Greedy;
-use crate::net::{Activation, Mlp, MlpShape, argmax, host, tensor2};
+use crate::net::{Activation, Mlp, MlpShape, argmax_rows, host, tensor2};
 use crate::normalise::RunningNorm;
 use crate::policy_dir::{PolicyDir, PolicyFile, parse_section, to_value};
 use crate::rollout::Transitions;
@@ -535,9 +535,7 @@ impl Greedy for PpoGreedy {
             tensor2(x, out.len(), self.d, &self.device),
             Activation::Tanh,
         ))?;
-        for (i, a) in out.iter_mut().enumerate() {
-            *a = argmax(&logits[i * self.a_n..(i + 1) * self.a_n]) as i64;
-        }
+        argmax_rows(&logits, self.a_n, out);
         Ok(())
     }
 }
