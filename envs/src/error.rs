@@ -48,10 +48,12 @@ pub enum Error {
         source: Box<Error>,
     },
     /// A config JSON does not match the config struct (unknown field, wrong type).
-    #[error("invalid config for {id}: {source}")]
+    #[error("invalid config for {id} at `{field}`: {source}")]
     ConfigJson {
         /// What was parsed (an env id or a file).
         id: String,
+        /// JSON path of the offending field (`physics.scene.pile`; `.` for the top level).
+        field: String,
         /// The serde error (names the offending field).
         #[source]
         source: serde_json::Error,

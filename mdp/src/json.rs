@@ -27,25 +27,117 @@ pub fn excerpt(s: &str) -> String {
 }
 
 /// Parses a serde type from `text`; `what` names the document. Errors name the field path
-/// (`scene.pile.count`); duplicate keys are rejected.
+/// (`scene.pile.count`, `actions[0].probs[2]`), including for the `NaN`/`Infinity` tokens that
+/// Python's `json.dumps` writes; duplicate keys are rejected.
 ///
 /// # Errors
 /// [`MdpError::Json`] for malformed text, [`MdpError::Invalid`] naming the field otherwise.
 pub fn from_json<T: DeserializeOwned>(text: &str, what: &str) -> Result<T> {
-    reject_duplicate_keys(text)?;
+    match deserialize_at_path::<T>(text) {
+        Ok(value) => {
+            reject_duplicate_keys(text)?;
+            Ok(value)
+        }
+        Err((_, e)) if e.is_syntax() || e.is_eof() => Err(syntax_error(text, what, &e)),
+        Err((path, e)) => Err(field_error(&path, &e, what)),
+    }
+}
+
+/// `T` from `text`, or serde_path_to_error's path (empty at the top level) with the error.
+fn deserialize_at_path<T: DeserializeOwned>(
+    text: &str,
+) -> std::result::Result<T, (String, serde_json::Error)> {
     let mut de = serde_json::Deserializer::from_str(text);
     let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
-        let inner = e.into_inner();
-        if inner.is_syntax() || inner.is_eof() || path == "." {
-            MdpError::Json(format!("malformed {what} JSON: {inner}"))
-        } else {
-            MdpError::invalid(path, inner.to_string())
-        }
+        let path = if path == "." { String::new() } else { path };
+        (path, e.into_inner())
     })?;
-    de.end()
-        .map_err(|e| MdpError::Json(format!("malformed {what} JSON: {e}")))?;
+    de.end().map_err(|e| (String::new(), e))?;
     Ok(value)
+}
+
+/// The error of text that is not JSON: a bare non-finite number token named by its field, or
+/// the parser's message with the nearest field before the fault.
+fn syntax_error(text: &str, what: &str, strict: &serde_json::Error) -> MdpError {
+    if let Ok(v) = serde_json::from_str::<Value>(&quote_non_finite(text)) {
+        if let Some((path, token)) = first_non_finite(&v, String::new()) {
+            return MdpError::invalid(
+                path,
+                format!("expected a finite number, got {token} (JSON has no NaN or Infinity)"),
+            );
+        }
+    }
+    let near = last_key_before(text, strict.line(), strict.column())
+        .map(|k| format!(" (near field `{k}`)"))
+        .unwrap_or_default();
+    MdpError::Json(format!("malformed {what} JSON{near}: {strict}"))
+}
+
+/// A data error at `path` as [`MdpError::Invalid`]; a missing, unknown or repeated field is
+/// named by its own path (`actions[0].probs`), not its parent's.
+fn field_error(path: &str, e: &serde_json::Error, what: &str) -> MdpError {
+    let msg = e.to_string();
+    let named = ["missing field `", "unknown field `", "duplicate field `"]
+        .iter()
+        .find_map(|p| msg.strip_prefix(p))
+        .and_then(|rest| rest.split('`').next());
+    let field = match named {
+        // serde_path_to_error has already entered an unknown key, not a missing one.
+        Some(key) if path == key || path.ends_with(&format!(".{key}")) => path.to_string(),
+        Some(key) => join(path, &excerpt(key)),
+        None if path.is_empty() => what.to_string(),
+        None => path.to_string(),
+    };
+    MdpError::invalid(field, msg)
+}
+
+/// The path and token of the first non-finite number (quoted by [`quote_non_finite`]) in `v`.
+fn first_non_finite(v: &Value, path: String) -> Option<(String, String)> {
+    match v {
+        Value::String(s) if is_non_finite_token(s) => Some((path, s.clone())),
+        Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| first_non_finite(x, format!("{path}[{i}]"))),
+        Value::Object(map) => map
+            .iter()
+            .find_map(|(k, x)| first_non_finite(x, join(&path, k))),
+        _ => None,
+    }
+}
+
+/// Accepts a non-negative integer, also written as an integral float (`10.0`, as numpy and
+/// some JSON writers give it).
+///
+/// # Errors
+/// Anything else, or a value over `u32::MAX`.
+pub fn de_u32<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    de_u32_max(d, u32::MAX)
+}
+
+/// As [`de_u32`], with the limit `max` named in the error.
+///
+/// # Errors
+/// Anything but a non-negative integer of at most `max`.
+pub fn de_u32_max<'de, D: serde::Deserializer<'de>>(
+    d: D,
+    max: u32,
+) -> std::result::Result<u32, D::Error> {
+    let x = <f64 as serde::Deserialize>::deserialize(d)?;
+    if !(x.is_finite() && x.fract() == 0.0 && x >= 0.0) {
+        return Err(serde::de::Error::custom(format!(
+            "expected a non-negative integer, got {x}"
+        )));
+    }
+    if x > f64::from(max) {
+        return Err(serde::de::Error::custom(format!(
+            "{x} is too large (at most {max})"
+        )));
+    }
+    // Integral and in range (checked above): the cast is exact.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    Ok(x as u32)
 }
 
 /// Fails with the path of the first key that appears twice in one object of `text` (which must
@@ -168,19 +260,6 @@ pub(crate) fn parse_object(text: &str, what: &str) -> Result<Map<String, Value>>
     }
 }
 
-/// Rejects keys not in `known`, naming the first unknown one with its path.
-pub(crate) fn deny_unknown(map: &Map<String, Value>, path: &str, known: &[&str]) -> Result<()> {
-    for key in map.keys() {
-        if !known.contains(&key.as_str()) {
-            return Err(MdpError::invalid(
-                join(path, key),
-                format!("unknown field; expected one of: {}", known.join(", ")),
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// `path.key`, or `key` at the top level.
 pub(crate) fn join(path: &str, key: &str) -> String {
     if path.is_empty() {
@@ -203,44 +282,6 @@ pub(crate) fn type_name(v: &Value) -> String {
     }
 }
 
-/// Reads a finite number.
-pub(crate) fn as_f64(v: &Value, field: &str) -> Result<f64> {
-    match v.as_f64() {
-        Some(x) if x.is_finite() => Ok(x),
-        _ => Err(MdpError::invalid(
-            field,
-            format!("expected a finite number, got {}", type_name(v)),
-        )),
-    }
-}
-
-/// Reads a non-negative integer of at most `max`.
-pub(crate) fn as_u32(v: &Value, field: &str, max: u32) -> Result<u32> {
-    let too_large = |x: &dyn std::fmt::Display| {
-        MdpError::invalid(field, format!("{x} is too large (at most {max})"))
-    };
-    if let Some(x) = v.as_u64() {
-        return match u32::try_from(x) {
-            Ok(x) if x <= max => Ok(x),
-            _ => Err(too_large(&x)),
-        };
-    }
-    if let Some(x) = v.as_f64() {
-        if x.is_finite() && x.fract() == 0.0 && x >= 0.0 {
-            if x > f64::from(max) {
-                return Err(too_large(&x));
-            }
-            // 10.0 is accepted as 10; truncation cannot happen (checked above).
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-            return Ok(x as u32);
-        }
-    }
-    Err(MdpError::invalid(
-        field,
-        format!("expected a non-negative integer, got {}", describe(v)),
-    ))
-}
-
 /// Reads a string.
 pub(crate) fn as_str<'a>(v: &'a Value, field: &str) -> Result<&'a str> {
     match v {
@@ -256,29 +297,6 @@ pub(crate) fn as_str<'a>(v: &'a Value, field: &str) -> Result<&'a str> {
 pub(crate) fn as_array<'a>(v: &'a Value, field: &str) -> Result<&'a Vec<Value>> {
     v.as_array()
         .ok_or_else(|| MdpError::invalid(field, format!("expected an array, got {}", type_name(v))))
-}
-
-/// Reads an object.
-pub(crate) fn as_object<'a>(v: &'a Value, field: &str) -> Result<&'a Map<String, Value>> {
-    v.as_object().ok_or_else(|| {
-        MdpError::invalid(field, format!("expected an object, got {}", type_name(v)))
-    })
-}
-
-/// Reads an array of finite numbers.
-pub(crate) fn as_f64_vec(v: &Value, field: &str) -> Result<Vec<f64>> {
-    as_array(v, field)?
-        .iter()
-        .enumerate()
-        .map(|(i, x)| as_f64(x, &format!("{field}[{i}]")))
-        .collect()
-}
-
-fn describe(v: &Value) -> String {
-    match v {
-        Value::Number(n) => n.to_string(),
-        other => type_name(other),
-    }
 }
 
 const NON_FINITE: [&str; 6] = ["-Infinity", "Infinity", "-NaN", "NaN", "-inf", "inf"];
@@ -372,11 +390,41 @@ fn last_key_before(text: &str, line: usize, column: usize) -> Option<String> {
 mod tests {
     use super::*;
 
+    /// The message of the error `text` must give.
+    fn message<T: DeserializeOwned + std::fmt::Debug>(text: &str, what: &str) -> String {
+        from_json::<T>(text, what).unwrap_err().to_string()
+    }
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Probs {
+        probs: Vec<f64>,
+        #[serde(default, deserialize_with = "de_u32")]
+        n: u32,
+    }
+
     #[test]
-    fn nan_token_is_quoted_and_then_named() {
-        let m = parse_object(r#"{"probs": [NaN, 1.0]}"#, "model").unwrap();
-        let err = as_f64_vec(&m["probs"], "probs").unwrap_err().to_string();
-        assert!(err.contains("probs[0]") && err.contains("NaN"), "{err}");
+    fn nan_token_is_named_by_its_field() {
+        let err = message::<Probs>(r#"{"probs": [1.0, NaN]}"#, "model");
+        assert!(err.contains("`probs[1]`") && err.contains("NaN"), "{err}");
+        let err = message::<Probs>(r#"{"probs": [-Infinity]}"#, "model");
+        assert!(
+            err.contains("`probs[0]`") && err.contains("-Infinity"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn missing_and_unknown_fields_are_named_by_their_own_path() {
+        let err = message::<Outer>(r#"{"inner": {}}"#, "config");
+        assert!(err.contains("for `inner.count`:"), "{err}");
+        let err = message::<Probs>(r#"{"probs": [], "colour": 1}"#, "model");
+        assert!(err.contains("for `colour`:"), "{err}");
+        let err = message::<Outer>(r#"{"inner": {"count": 1, "size": 2}}"#, "config");
+        assert!(err.contains("for `inner.size`:"), "{err}");
+        let err = message::<Probs>("1", "model");
+        assert!(err.contains("`model`"), "{err}");
     }
 
     #[test]
@@ -398,15 +446,14 @@ mod tests {
     }
 
     #[test]
-    fn u32_rejects_negative_and_fraction() {
-        assert!(as_u32(&serde_json::json!(-1), "n", 100).is_err());
-        assert!(as_u32(&serde_json::json!(1.5), "n", 100).is_err());
-        assert_eq!(as_u32(&serde_json::json!(10.0), "n", 100).unwrap(), 10);
-        let err = as_u32(&serde_json::json!(101), "n", 100)
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("at most 100"), "{err}");
-        assert!(as_u32(&serde_json::json!(1e12), "n", 100).is_err());
+    fn u32_accepts_integral_floats_and_rejects_the_rest() {
+        let n = |v: &str| from_json::<Probs>(&format!(r#"{{"probs": [], "n": {v}}}"#), "m");
+        assert_eq!(n("10.0").unwrap().n, 10);
+        assert_eq!(n("7").unwrap().n, 7);
+        for bad in ["-1", "1.5", "1e12", "\"3\"", "NaN"] {
+            let err = n(bad).unwrap_err().to_string();
+            assert!(err.contains("`n`"), "{bad}: {err}");
+        }
     }
 
     #[test]
@@ -429,6 +476,7 @@ mod tests {
         inner: Inner,
     }
     #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
     #[allow(dead_code)]
     struct Inner {
         count: u32,
@@ -436,17 +484,11 @@ mod tests {
 
     #[test]
     fn serde_errors_name_the_field_path() {
-        let err = from_json::<Outer>(r#"{"inner": {"count": -1}}"#, "config")
-            .unwrap_err()
-            .to_string();
+        let err = message::<Outer>(r#"{"inner": {"count": -1}}"#, "config");
         assert!(err.contains("`inner.count`"), "{err}");
-        let err = from_json::<Outer>(r#"{"inner": {"count": 1}} x"#, "config")
-            .unwrap_err()
-            .to_string();
+        let err = message::<Outer>(r#"{"inner": {"count": 1}} x"#, "config");
         assert!(err.contains("malformed config JSON"), "{err}");
-        let err = from_json::<Outer>(r#"{"inner": {"count": 1, "count": 2}}"#, "config")
-            .unwrap_err()
-            .to_string();
+        let err = message::<Outer>(r#"{"inner": {"count": 1, "count": 2}}"#, "config");
         assert!(
             err.contains("inner.count") && err.contains("duplicate"),
             "{err}"

@@ -27,9 +27,10 @@ impl ModelKind {
     /// parser then reports what is wrong with it.
     #[must_use]
     pub fn detect(text: &str) -> Self {
-        let has_source = serde_json::from_str::<serde_json::Value>(text)
-            .ok()
-            .is_some_and(|v| v.get("source").is_some());
+        // parse_object also reads documents with NaN tokens, so their errors come from the
+        // parser of their own form.
+        let has_source =
+            crate::json::parse_object(text, "model").is_ok_and(|m| m.contains_key("source"));
         if has_source { Self::Pile } else { Self::Mogt }
     }
 }

@@ -28,6 +28,7 @@ pub const MAX_PILE_STATES: u64 = 10_000_000;
 #[serde(deny_unknown_fields)]
 pub struct PileTable {
     /// Applies when at most this many objects are left (the smallest matching entry wins).
+    #[serde(deserialize_with = "json::de_u32")]
     pub max_left: u32,
     /// `probs[k]` = P(k objects lifted).
     pub probs: Vec<f64>,
@@ -58,8 +59,10 @@ pub struct PileAction {
 #[serde(deny_unknown_fields)]
 pub struct PileModelSpec {
     /// Target quantity n >= 1.
+    #[serde(deserialize_with = "crate::model::de_count")]
     pub n: u32,
     /// Objects in the source bin at the start (>= n).
+    #[serde(deserialize_with = "crate::model::de_count")]
     pub source: u32,
     /// Grasp actions.
     pub actions: Vec<PileAction>,
@@ -93,109 +96,7 @@ pub struct PileMdp {
 impl PileMdp {
     /// Parses and validates the pile-aware JSON form; errors name the field.
     pub fn from_json_str(text: &str) -> Result<Self> {
-        let map = json::parse_object(text, "pile model")?;
-        json::deny_unknown(
-            &map,
-            "",
-            &[
-                "n",
-                "source",
-                "actions",
-                "semantics",
-                "overshoot_reward",
-                "discount",
-                "goal_reward",
-                "overshoot_penalty",
-                "exhausted_penalty",
-            ],
-        )?;
-        let get = |k: &str| {
-            map.get(k)
-                .ok_or_else(|| MdpError::invalid(k, "missing field"))
-        };
-        let n = json::as_u32(get("n")?, "n", crate::model::MAX_N)?;
-        let source = json::as_u32(get("source")?, "source", crate::model::MAX_N)?;
-        let mut actions = Vec::new();
-        for (i, a) in json::as_array(get("actions")?, "actions")?
-            .iter()
-            .enumerate()
-        {
-            let path = format!("actions[{i}]");
-            let o = json::as_object(a, &path)?;
-            json::deny_unknown(
-                o,
-                &path,
-                &["name", "probs", "by_source", "drop_probability", "cost"],
-            )?;
-            let f = |k: &str| json::join(&path, k);
-            let name = json::as_str(
-                o.get("name")
-                    .ok_or_else(|| MdpError::invalid(f("name"), "missing field"))?,
-                &f("name"),
-            )?
-            .to_string();
-            let probs = json::as_f64_vec(
-                o.get("probs")
-                    .ok_or_else(|| MdpError::invalid(f("probs"), "missing field"))?,
-                &f("probs"),
-            )?;
-            let mut by_source = Vec::new();
-            if let Some(v) = o.get("by_source") {
-                for (j, t) in json::as_array(v, &f("by_source"))?.iter().enumerate() {
-                    let tp = format!("{}[{j}]", f("by_source"));
-                    let to = json::as_object(t, &tp)?;
-                    json::deny_unknown(to, &tp, &["max_left", "probs"])?;
-                    let g = |k: &str| json::join(&tp, k);
-                    by_source.push(PileTable {
-                        max_left: json::as_u32(
-                            to.get("max_left")
-                                .ok_or_else(|| MdpError::invalid(g("max_left"), "missing field"))?,
-                            &g("max_left"),
-                            u32::MAX,
-                        )?,
-                        probs: json::as_f64_vec(
-                            to.get("probs")
-                                .ok_or_else(|| MdpError::invalid(g("probs"), "missing field"))?,
-                            &g("probs"),
-                        )?,
-                    });
-                }
-            }
-            let num = |k: &str| o.get(k).map_or(Ok(0.0), |v| json::as_f64(v, &f(k)));
-            actions.push(PileAction {
-                name,
-                probs,
-                by_source,
-                drop_probability: num("drop_probability")?,
-                cost: num("cost")?,
-            });
-        }
-        let semantics = match map.get("semantics") {
-            None => Semantics::default(),
-            Some(v) => serde_json::from_value(v.clone())
-                .map_err(|_| MdpError::invalid("semantics", "expected one of: return, terminal"))?,
-        };
-        let overshoot_reward = match map.get("overshoot_reward") {
-            None => OvershootReward::default(),
-            Some(v) => serde_json::from_value(v.clone()).map_err(|_| {
-                MdpError::invalid(
-                    "overshoot_reward",
-                    "expected one of: penalty, state, state+penalty",
-                )
-            })?,
-        };
-        let num = |k: &str, d: f64| map.get(k).map_or(Ok(d), |v| json::as_f64(v, k));
-        Self::new(PileModelSpec {
-            n,
-            source,
-            actions,
-            semantics,
-            overshoot_reward,
-            discount: num("discount", 0.95)?,
-            goal_reward: num("goal_reward", 100_000.0)?,
-            overshoot_penalty: num("overshoot_penalty", -1000.0)?,
-            exhausted_penalty: num("exhausted_penalty", -1000.0)?,
-        })
+        Self::new(json::from_json(text, "pile model")?)
     }
 
     /// Validates a document.
@@ -221,6 +122,7 @@ impl PileMdp {
                 "at least one action is needed",
             ));
         }
+        crate::model::check_action_count(spec.actions.len())?;
         crate::model::validate_names(spec.actions.iter().map(|a| a.name.as_str()))?;
         for (i, a) in spec.actions.iter().enumerate() {
             let p = format!("actions[{i}]");
@@ -241,22 +143,15 @@ impl PileMdp {
                 ));
             }
         }
+        crate::model::validate_rewards(
+            spec.discount,
+            &[
+                ("goal_reward", spec.goal_reward),
+                ("overshoot_penalty", spec.overshoot_penalty),
+                ("exhausted_penalty", spec.exhausted_penalty),
+            ],
+        )?;
         let d = spec.discount;
-        if !(d.is_finite() && d > 0.0 && d <= 1.0) {
-            return Err(MdpError::invalid(
-                "discount",
-                format!("{d} is not in (0, 1]"),
-            ));
-        }
-        for (k, v) in [
-            ("goal_reward", spec.goal_reward),
-            ("overshoot_penalty", spec.overshoot_penalty),
-            ("exhausted_penalty", spec.exhausted_penalty),
-        ] {
-            if !v.is_finite() {
-                return Err(MdpError::invalid(k, "must be finite"));
-            }
-        }
         if d == 1.0 && spec.semantics == Semantics::Return && spec.overshoot_reward.has_penalty() {
             return Err(MdpError::invalid(
                 "discount",

@@ -107,11 +107,11 @@ impl RunConfig {
     /// Parses a configuration (unknown fields are errors).
     ///
     /// # Errors
-    /// [`Error::Invalid`] with serde's message (the field, line and column).
+    /// [`Error::Parse`] naming the field path (`grasps.sweep.trials`).
     pub fn from_json_str(text: &str) -> Result<Self> {
-        serde_json::from_str(text).map_err(|e| Error::Invalid {
-            field: "run configuration".into(),
-            reason: e.to_string(),
+        mogt_mdp::json::from_json(text, "run configuration").map_err(|source| Error::Parse {
+            path: "run configuration".into(),
+            source,
         })
     }
 

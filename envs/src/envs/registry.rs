@@ -59,9 +59,10 @@ pub fn parse_config<C: DeserializeOwned + Default>(
     if v.is_null() {
         return Ok(C::default());
     }
-    serde_json::from_value(v.clone()).map_err(|source| EnvError::ConfigJson {
+    serde_path_to_error::deserialize(v).map_err(|e| EnvError::ConfigJson {
         id: id.to_string(),
-        source,
+        field: e.path().to_string(),
+        source: e.into_inner(),
     })
 }
 

@@ -127,6 +127,7 @@ impl GraspAction {
 #[serde(deny_unknown_fields)]
 pub struct MogtModelSpec {
     /// Target quantity n >= 1 (objects).
+    #[serde(deserialize_with = "de_count")]
     pub n: u32,
     /// Grasp actions (non-empty, unique names).
     pub actions: Vec<GraspAction>,
@@ -145,6 +146,13 @@ pub struct MogtModelSpec {
     /// Overshoot penalty (default -1000).
     #[serde(default = "default_overshoot_penalty")]
     pub overshoot_penalty: f64,
+}
+
+/// Reads an object count of at most [`MAX_N`] (integral floats accepted).
+pub(crate) fn de_count<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<u32, D::Error> {
+    json::de_u32_max(d, MAX_N)
 }
 
 pub(crate) fn default_discount() -> f64 {
@@ -190,79 +198,7 @@ impl MogtMdp {
     /// Parses and validates MODEL.json. Errors name the offending field (e.g.
     /// `actions[0].probs[2]`); unknown fields, malformed JSON and invalid values are rejected.
     pub fn from_json_str(text: &str) -> Result<Self> {
-        let map = json::parse_object(text, "model")?;
-        json::deny_unknown(
-            &map,
-            "",
-            &[
-                "n",
-                "actions",
-                "semantics",
-                "overshoot_reward",
-                "discount",
-                "goal_reward",
-                "overshoot_penalty",
-            ],
-        )?;
-        let n = json::as_u32(
-            map.get("n")
-                .ok_or_else(|| MdpError::invalid("n", "missing field"))?,
-            "n",
-            MAX_N,
-        )?;
-        let actions_v = json::as_array(
-            map.get("actions")
-                .ok_or_else(|| MdpError::invalid("actions", "missing field"))?,
-            "actions",
-        )?;
-        check_action_count(actions_v.len())?;
-        let mut actions = Vec::with_capacity(actions_v.len());
-        for (i, a) in actions_v.iter().enumerate() {
-            actions.push(parse_action(a, &format!("actions[{i}]"))?);
-        }
-        let semantics = match map.get("semantics") {
-            None => Semantics::default(),
-            Some(v) => match json::as_str(v, "semantics")? {
-                "return" => Semantics::Return,
-                "terminal" => Semantics::Terminal,
-                other => {
-                    return Err(MdpError::invalid(
-                        "semantics",
-                        format!("`{}` is not one of: return, terminal", json::excerpt(other)),
-                    ));
-                }
-            },
-        };
-        let overshoot_reward = match map.get("overshoot_reward") {
-            None => OvershootReward::default(),
-            Some(v) => match json::as_str(v, "overshoot_reward")? {
-                "penalty" => OvershootReward::Penalty,
-                "state" => OvershootReward::State,
-                "state+penalty" => OvershootReward::StatePenalty,
-                other => {
-                    return Err(MdpError::invalid(
-                        "overshoot_reward",
-                        format!(
-                            "`{}` is not one of: penalty, state, state+penalty",
-                            json::excerpt(other)
-                        ),
-                    ));
-                }
-            },
-        };
-        let num = |key: &str, default: f64| -> Result<f64> {
-            map.get(key).map_or(Ok(default), |v| json::as_f64(v, key))
-        };
-        let spec = MogtModelSpec {
-            n,
-            actions,
-            semantics,
-            overshoot_reward,
-            discount: num("discount", default_discount())?,
-            goal_reward: num("goal_reward", default_goal_reward())?,
-            overshoot_penalty: num("overshoot_penalty", default_overshoot_penalty())?,
-        };
-        Self::new(spec)
+        Self::new(json::from_json(text, "model")?)
     }
 
     /// Validates a model document.
@@ -547,8 +483,8 @@ impl MdpView for MogtMdp {
 }
 
 mod parse;
-pub(crate) use parse::{check_action_count, validate_names, validate_pmf};
-use parse::{parse_action, validate};
+use parse::validate;
+pub(crate) use parse::{check_action_count, validate_names, validate_pmf, validate_rewards};
 
 #[cfg(test)]
 mod tests;

@@ -1,35 +1,10 @@
-//! Reading and checking a MOGT model: the field-by-field action reader (clear messages, NaN and
-//! Infinity handled, bounds) and the validation every model passes before it is solved.
+//! Checking a MOGT model: the validation every model passes before it is solved (the document
+//! itself is read by serde, `crate::json::from_json`).
 
 use super::{
-    GraspAction, MAX_ACTIONS, MAX_N, MAX_NAME_LEN, MAX_OUTCOMES, MogtModelSpec, PMF_TOLERANCE,
-    Semantics,
+    MAX_ACTIONS, MAX_N, MAX_NAME_LEN, MAX_OUTCOMES, MogtModelSpec, PMF_TOLERANCE, Semantics,
 };
 use crate::error::{MdpError, Result};
-use crate::json;
-
-pub(super) fn parse_action(v: &serde_json::Value, path: &str) -> Result<GraspAction> {
-    let obj = json::as_object(v, path)?;
-    json::deny_unknown(obj, path, &["name", "probs", "cost"])?;
-    let name_path = json::join(path, "name");
-    let probs_path = json::join(path, "probs");
-    let name = json::as_str(
-        obj.get("name")
-            .ok_or_else(|| MdpError::invalid(&name_path, "missing field"))?,
-        &name_path,
-    )?
-    .to_string();
-    let probs = json::as_f64_vec(
-        obj.get("probs")
-            .ok_or_else(|| MdpError::invalid(&probs_path, "missing field"))?,
-        &probs_path,
-    )?;
-    let cost = match obj.get("cost") {
-        None => 0.0,
-        Some(c) => json::as_f64(c, &json::join(path, "cost"))?,
-    };
-    Ok(GraspAction { name, probs, cost })
-}
 
 /// Fails when a model has more than [`MAX_ACTIONS`] actions (checked before they are read).
 pub(crate) fn check_action_count(len: usize) -> Result<()> {
@@ -105,6 +80,21 @@ pub(crate) fn validate_pmf(probs: &[f64], field: &str) -> Result<()> {
     Ok(())
 }
 
+/// Checks a discount in (0, 1] and finite reward constants (`rewards`: field name and value).
+pub(crate) fn validate_rewards(discount: f64, rewards: &[(&str, f64)]) -> Result<()> {
+    let d = discount;
+    if !(d.is_finite() && d > 0.0 && d <= 1.0) {
+        return Err(MdpError::invalid(
+            "discount",
+            format!("{d} is not in (0, 1]"),
+        ));
+    }
+    match crate::validate::first_non_finite(rewards) {
+        Some(k) => Err(MdpError::invalid(k, "must be finite")),
+        None => Ok(()),
+    }
+}
+
 pub(super) fn validate(spec: &MogtModelSpec) -> Result<()> {
     if spec.n == 0 {
         return Err(MdpError::invalid("n", "must be at least 1"));
@@ -132,19 +122,14 @@ pub(super) fn validate(spec: &MogtModelSpec) -> Result<()> {
             ));
         }
     }
+    validate_rewards(
+        spec.discount,
+        &[
+            ("goal_reward", spec.goal_reward),
+            ("overshoot_penalty", spec.overshoot_penalty),
+        ],
+    )?;
     let d = spec.discount;
-    if !(d.is_finite() && d > 0.0 && d <= 1.0) {
-        return Err(MdpError::invalid(
-            "discount",
-            format!("{d} is not in (0, 1]"),
-        ));
-    }
-    if !spec.goal_reward.is_finite() {
-        return Err(MdpError::invalid("goal_reward", "must be finite"));
-    }
-    if !spec.overshoot_penalty.is_finite() {
-        return Err(MdpError::invalid("overshoot_penalty", "must be finite"));
-    }
     if d == 1.0 {
         if spec.semantics == Semantics::Return && spec.overshoot_reward.has_penalty() {
             return Err(MdpError::invalid(
