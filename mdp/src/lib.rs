@@ -19,8 +19,10 @@ pub mod policy;
 pub mod report;
 pub mod seed;
 pub mod solve;
+mod spelling;
 pub mod stats;
 pub mod tabular;
+pub mod validate;
 pub mod view;
 
 pub use error::{MdpError, Result};

@@ -7,7 +7,7 @@
 //! fixed point as the plain Bellman operator.
 
 use crate::error::{MdpError, Result};
-use crate::view::{MdpView, StateKind};
+use crate::view::{MdpView, RowSummary, StateKind};
 use serde::{Deserialize, Serialize};
 
 /// Which solver to run.
@@ -23,38 +23,11 @@ pub enum SolverKind {
     Exact,
 }
 
-impl SolverKind {
-    /// The CLI / JSON spelling.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Vi => "vi",
-            Self::Pi => "pi",
-            Self::Exact => "exact",
-        }
-    }
-}
-
-impl std::str::FromStr for SolverKind {
-    type Err = MdpError;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "vi" => Ok(Self::Vi),
-            "pi" => Ok(Self::Pi),
-            "exact" => Ok(Self::Exact),
-            other => Err(MdpError::invalid(
-                "solver",
-                format!("`{other}` is not one of: vi, pi, exact"),
-            )),
-        }
-    }
-}
-
-impl std::fmt::Display for SolverKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
+crate::spelled_enum!(SolverKind, MdpError, MdpError::invalid, "solver", {
+    Vi => "vi",
+    Pi => "pi",
+    Exact => "exact",
+});
 
 /// Solver settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -197,16 +170,7 @@ pub fn exact<M: MdpView>(m: &M) -> Result<Solution> {
         if m.kind(s) != StateKind::Transient {
             continue;
         }
-        let (mut best, mut best_a) = (f64::NEG_INFINITY, 0);
-        for (a, row) in rows.iter_mut().enumerate() {
-            let (sum, acc) = m.expect(s, a, &values);
-            *row = (sum.reward, sum.p_self, acc);
-            let q = self_loop_value(sum.reward, sum.p_self, acc, g);
-            if a == 0 || q > best {
-                best = q;
-                best_a = a;
-            }
-        }
+        let (best, best_a) = best_backup(m, s, &values, &mut rows, |_| {});
         values[s] = best;
         policy[s] = best_a;
         residual = residual.max(gap(max_plain_backup(&rows, g, best), best));
@@ -218,6 +182,32 @@ pub fn exact<M: MdpView>(m: &M) -> Result<Solution> {
         residual,
         solver: SolverKind::Exact,
     })
+}
+
+/// The closed-form (self-loop) backup of state `s`: the best value and action, first action
+/// on ties. Fills `rows` with (R, p_self, sum_{s' != s} p V(s')) per action and shows each
+/// action's row summary to `on_row`.
+#[inline]
+fn best_backup<M: MdpView>(
+    m: &M,
+    s: usize,
+    values: &[f64],
+    rows: &mut [(f64, f64, f64)],
+    mut on_row: impl FnMut(&RowSummary),
+) -> (f64, usize) {
+    let g = m.discount();
+    let (mut best, mut best_a) = (f64::NEG_INFINITY, 0);
+    for (a, row) in rows.iter_mut().enumerate() {
+        let (sum, acc) = m.expect(s, a, values);
+        on_row(&sum);
+        *row = (sum.reward, sum.p_self, acc);
+        let q = self_loop_value(sum.reward, sum.p_self, acc, g);
+        if a == 0 || q > best {
+            best = q;
+            best_a = a;
+        }
+    }
+    (best, best_a)
 }
 
 /// The contraction modulus of the closed-form Gauss-Seidel operator:
@@ -266,21 +256,13 @@ pub fn value_iteration<M: MdpView>(m: &M, opts: &SolveOptions) -> Result<Solutio
             if m.kind(s) != StateKind::Transient {
                 continue;
             }
-            let (mut best, mut best_a) = (f64::NEG_INFINITY, 0);
-            for (a, row) in rows.iter_mut().enumerate() {
-                let (sum, acc) = m.expect(s, a, &values);
-                *row = (sum.reward, sum.p_self, acc);
+            let (best, best_a) = best_backup(m, s, &values, &mut rows, |sum| {
                 let denom = 1.0 - g * sum.p_self;
                 if first && denom > 0.0 {
                     // The contraction modulus is gathered during the first sweep.
                     beta = beta.max(g * (sum.mass - sum.p_self) / denom);
                 }
-                let q = self_loop_value(sum.reward, sum.p_self, acc, g);
-                if a == 0 || q > best {
-                    best = q;
-                    best_a = a;
-                }
-            }
+            });
             delta = delta.max(gap(best, values[s]));
             if best.is_finite() {
                 vmax = vmax.max(best.abs());

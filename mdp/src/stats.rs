@@ -191,27 +191,24 @@ fn absorption_sets<M: MdpView>(m: &M, policy: &[usize]) -> (Vec<bool>, Vec<bool>
         });
     }
     let mut reaches: Vec<bool> = (0..n).map(|s| m.kind(s).is_absorbing()).collect();
-    let mut stack: Vec<usize> = (0..n).filter(|&s| reaches[s]).collect();
-    while let Some(t) = stack.pop() {
-        for &s in &preds[t] {
-            if !reaches[s] {
-                reaches[s] = true;
-                stack.push(s);
-            }
-        }
-    }
+    mark_predecessors(&preds, &mut reaches);
     // Bad = can reach a state that cannot reach the absorbing set.
     let mut bad: Vec<bool> = reaches.iter().map(|r| !r).collect();
-    let mut stack: Vec<usize> = (0..n).filter(|&s| bad[s]).collect();
+    mark_predecessors(&preds, &mut bad);
+    (reaches, bad.iter().map(|b| !b).collect())
+}
+
+/// Marks every state that reaches a marked one (`preds[t]`: the states with an edge into t).
+fn mark_predecessors(preds: &[Vec<usize>], marked: &mut [bool]) {
+    let mut stack: Vec<usize> = (0..marked.len()).filter(|&s| marked[s]).collect();
     while let Some(t) = stack.pop() {
         for &s in &preds[t] {
-            if !bad[s] {
-                bad[s] = true;
+            if !marked[s] {
+                marked[s] = true;
                 stack.push(s);
             }
         }
     }
-    (reaches, bad.iter().map(|b| !b).collect())
 }
 
 fn general<M: MdpView>(m: &M, policy: &[usize], q: Quantity) -> Result<Vec<f64>> {

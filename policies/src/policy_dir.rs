@@ -30,29 +30,11 @@ pub enum Algo {
     Ppo,
 }
 
-impl Algo {
-    /// The CLI / JSON name.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Q => "q",
-            Self::Dqn => "dqn",
-            Self::Ppo => "ppo",
-        }
-    }
-}
-
-impl std::str::FromStr for Algo {
-    type Err = PolicyError;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "q" => Ok(Self::Q),
-            "dqn" => Ok(Self::Dqn),
-            "ppo" => Ok(Self::Ppo),
-            _ => Err(invalid("algo", format!("`{s}`: expected q, dqn or ppo"))),
-        }
-    }
-}
+mogt_mdp::spelled_enum!(Algo, PolicyError, invalid, "algo", {
+    Q => "q",
+    Dqn => "dqn",
+    Ppo => "ppo",
+});
 
 /// `policy.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -133,13 +115,7 @@ impl PolicyDir {
     /// A missing or malformed file (the error names the field).
     pub fn read(&self) -> Result<PolicyFile> {
         let path = self.file(POLICY_FILE);
-        let text = mogt_mdp::io::read_input(&path, "policy", MAX_FILE_BYTES)?;
-        let mut de = serde_json::Deserializer::from_str(&text);
-        let file: PolicyFile =
-            serde_path_to_error::deserialize(&mut de).map_err(|e| PolicyError::Format {
-                path: path.display().to_string(),
-                reason: e.to_string(),
-            })?;
+        let file: PolicyFile = self.read_json(POLICY_FILE)?;
         if file.format != FORMAT {
             return Err(PolicyError::Format {
                 path: path.display().to_string(),
@@ -182,8 +158,7 @@ impl PolicyDir {
     pub fn read_json<T: for<'de> Deserialize<'de>>(&self, name: &str) -> Result<T> {
         let path = self.file(name);
         let text = mogt_mdp::io::read_input(&path, name, MAX_FILE_BYTES)?;
-        let mut de = serde_json::Deserializer::from_str(&text);
-        serde_path_to_error::deserialize(&mut de).map_err(|e| PolicyError::Format {
+        mogt_mdp::json::from_json(&text, name).map_err(|e| PolicyError::Format {
             path: path.display().to_string(),
             reason: e.to_string(),
         })
@@ -215,7 +190,15 @@ pub fn parse_section<T: for<'de> Deserialize<'de> + Default>(
     if v.is_null() {
         return Ok(T::default());
     }
-    serde_path_to_error::deserialize(v.clone())
+    parse_value(what, v)
+}
+
+/// Parses a section of JSON that must be present, with field paths under `what` in errors.
+///
+/// # Errors
+/// Unknown fields or wrong types, naming the field.
+pub fn parse_value<T: for<'de> Deserialize<'de>>(what: &str, v: &serde_json::Value) -> Result<T> {
+    serde_path_to_error::deserialize(v)
         .map_err(|e| invalid(format!("{what}.{}", e.path()), e.inner().to_string()))
 }
 

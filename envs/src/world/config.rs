@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::Error;
 
 mod validate;
 
@@ -442,19 +442,10 @@ pub enum Domain {
     Real,
 }
 
-impl std::str::FromStr for Domain {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "sim" => Ok(Self::Sim),
-            "real" => Ok(Self::Real),
-            other => Err(Error::config(
-                "domain",
-                format!("expected `sim` or `real`, got `{other}`"),
-            )),
-        }
-    }
-}
+mogt_mdp::spelled_enum!(Domain, Error, Error::config, "domain", {
+    Sim => "sim",
+    Real => "real",
+});
 
 /// Perturbations of the `real` domain. All seeded: per trial (friction, mass, noise) from the
 /// pile seed, per world (dead taxels) from the world seed.

@@ -28,20 +28,11 @@ pub enum LabelKind {
     Both,
 }
 
-impl std::str::FromStr for LabelKind {
-    type Err = crate::Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "final" => Ok(Self::Final),
-            "counterfactual" => Ok(Self::Counterfactual),
-            "both" => Ok(Self::Both),
-            other => Err(invalid(
-                "labels",
-                format!("expected final, counterfactual or both, got `{other}`"),
-            )),
-        }
-    }
-}
+mogt_mdp::spelled_enum!(LabelKind, crate::Error, invalid, "labels", {
+    Final => "final",
+    Counterfactual => "counterfactual",
+    Both => "both",
+});
 
 /// The grasp routine that produced a trial.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
