@@ -9,19 +9,21 @@
 
 use burn::module::Module as _;
 use burn::optim::{AdamConfig, GradientsParams};
-use burn::tensor::{Bytes, Device};
+use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
 use crate::env_facts::EnvFacts;
-use crate::error::{PolicyError, Result, invalid};
+use crate::error::{Result, invalid};
 use crate::learned::Greedy;
-use crate::net::{Activation, Mlp, MlpShape, argmax, argmax_rows, host, tensor2};
+use crate::net::{
+    Activation, Mlp, MlpShape, argmax, greedy_rows, host, load_optim, save_optim, tensor2,
+};
 use crate::normalise::BoundsScale;
 use crate::policy_dir::{PolicyDir, PolicyFile, parse_section, to_value};
 use crate::qlearn::linear_epsilon;
 use crate::replay::{Replay, ReplayBatch};
 use crate::rollout::Transitions;
-use crate::train::Learner;
+use crate::train::{ActionsOut, Learner};
 use mogt_mdp::seed::{Rng, rng_from_seed, substream};
 use rand::Rng as _;
 
@@ -120,21 +122,7 @@ pub struct DqnLearner {
     input: Vec<f32>,
 }
 
-impl std::fmt::Debug for DqnLearner {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("DqnLearner")
-            .field("cfg", &self.cfg)
-            .field("updates", &self.updates)
-            .finish_non_exhaustive()
-    }
-}
-
-fn model_err(path: &str, e: impl std::fmt::Display) -> PolicyError {
-    PolicyError::Model {
-        path: path.into(),
-        reason: e.to_string(),
-    }
-}
+crate::train::learner_debug!(DqnLearner);
 
 impl DqnLearner {
     /// A fresh learner, or one resumed from `dir`.
@@ -201,22 +189,9 @@ impl DqnLearner {
             me.updates = st.updates;
             me.env_steps = st.env_steps;
             me.reward_scale = st.reward_scale;
-            me.online = Mlp::from_bytes(
-                &me.shape,
-                dir.read_bytes(ONLINE_FILE)?,
-                &me.device,
-                ONLINE_FILE,
-            )?;
-            me.target = Mlp::from_bytes(
-                &me.shape,
-                dir.read_bytes(TARGET_FILE)?,
-                &me.plain,
-                TARGET_FILE,
-            )?;
-            me.optim = AdamConfig::new()
-                .init()
-                .from_bytes(Bytes::from_bytes_vec(dir.read_bytes(OPTIM_FILE)?))
-                .map_err(|e| model_err(OPTIM_FILE, e))?;
+            me.online = Mlp::load(&me.shape, dir, ONLINE_FILE, &me.device)?;
+            me.target = Mlp::load(&me.shape, dir, TARGET_FILE, &me.plain)?;
+            me.optim = load_optim(dir, OPTIM_FILE, AdamConfig::new().init())?;
         } else {
             me.target = me.online.valid();
         }
@@ -307,13 +282,8 @@ impl DqnLearner {
 }
 
 impl Learner for DqnLearner {
-    fn act(
-        &mut self,
-        obs: &[f32],
-        rng: &mut Rng,
-        actions: &mut [i64],
-        _: &mut [f32],
-    ) -> Result<()> {
+    fn act(&mut self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()> {
+        let actions = out.discrete;
         let a_n = self.shape.outputs;
         let net = self.online.valid();
         let q = self.q_values(&net, obs, &self.plain.clone())?;
@@ -359,11 +329,7 @@ impl Learner for DqnLearner {
     fn save(&self, dir: &PolicyDir) -> Result<serde_json::Value> {
         dir.write_bytes(ONLINE_FILE, &self.online.valid().to_bytes()?)?;
         dir.write_bytes(TARGET_FILE, &self.target.to_bytes()?)?;
-        let optim = self
-            .optim
-            .into_bytes()
-            .map_err(|e| model_err(OPTIM_FILE, e))?;
-        dir.write_bytes(OPTIM_FILE, &optim)?;
+        save_optim(dir, OPTIM_FILE, &self.optim)?;
         Ok(to_value(&DqnState {
             updates: self.updates,
             env_steps: self.env_steps,
@@ -390,12 +356,7 @@ impl Greedy for DqnGreedy {
     fn greedy(&self, obs: &[f32], out: &mut [i64]) -> Result<()> {
         let mut input = Vec::with_capacity(obs.len());
         self.scale.apply_into(obs, &mut input);
-        let q = host(self.net.forward(
-            tensor2(input, out.len(), self.shape.inputs, &self.device),
-            self.shape.activation,
-        ))?;
-        argmax_rows(&q, self.shape.outputs, out);
-        Ok(())
+        greedy_rows(&self.net, &self.shape, input, &self.device, out)
     }
 }
 
@@ -403,11 +364,7 @@ impl Greedy for DqnGreedy {
 ///
 /// # Errors
 /// Missing files or a network of another shape.
-pub fn load_greedy(
-    file: &PolicyFile,
-    _facts: &EnvFacts,
-    dir: &PolicyDir,
-) -> Result<Box<dyn Greedy>> {
+pub fn load_greedy(file: &PolicyFile, dir: &PolicyDir) -> Result<Box<dyn Greedy>> {
     let st: DqnState = parse_section("state", &file.state)?;
     let (shape, scale) = st.shape.zip(st.scale).ok_or_else(|| {
         invalid(
@@ -416,7 +373,7 @@ pub fn load_greedy(
         )
     })?;
     let device = Device::flex();
-    let net = Mlp::from_bytes(&shape, dir.read_bytes(ONLINE_FILE)?, &device, ONLINE_FILE)?;
+    let net = Mlp::load(&shape, dir, ONLINE_FILE, &device)?;
     Ok(Box::new(DqnGreedy {
         net,
         shape,

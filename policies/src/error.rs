@@ -59,3 +59,11 @@ pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> PolicyErr
         reason: reason.into(),
     }
 }
+
+/// A [`PolicyError::Model`]: burn failed on the network file `path`.
+pub fn model_err(path: &str, e: impl std::fmt::Display) -> PolicyError {
+    PolicyError::Model {
+        path: path.into(),
+        reason: e.to_string(),
+    }
+}

@@ -57,8 +57,8 @@ impl LearnedPolicy {
         let facts = EnvFacts::probe(&file.env, &file.env_config)?;
         let greedy: Box<dyn Greedy> = match file.algo {
             Algo::Q => Box::new(qlearn::QTable::load(&pd)?),
-            Algo::Dqn => dqn::load_greedy(&file, &facts, &pd)?,
-            Algo::Ppo => ppo::load_greedy(&file, &facts, &pd)?,
+            Algo::Dqn => dqn::load_greedy(&file, &pd)?,
+            Algo::Ppo => ppo::load_greedy(&file, &pd)?,
         };
         let name = dir.file_name().map_or_else(
             || "learned".to_string(),

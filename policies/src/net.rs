@@ -9,7 +9,9 @@ use burn::tensor::activation::{relu, tanh};
 use burn::tensor::{Bytes, Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{PolicyError, Result, invalid};
+use crate::error::{Result, invalid, model_err};
+use crate::policy_dir::PolicyDir;
+use burn::optim::ModuleOptimizer;
 
 /// Hidden-layer non-linearity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -122,11 +124,16 @@ impl Mlp {
             .clone()
             .into_record()
             .into_bytes()
-            .map_err(|e| PolicyError::Model {
-                path: "<memory>".into(),
-                reason: e.to_string(),
-            })?;
+            .map_err(|e| model_err("<memory>", e))?;
         Ok(bytes.to_vec())
+    }
+
+    /// Loads the network file `name` of `dir` into a network of `shape` on `device`.
+    ///
+    /// # Errors
+    /// A missing or corrupt file, or a file of another shape.
+    pub fn load(shape: &MlpShape, dir: &PolicyDir, name: &str, device: &Device) -> Result<Self> {
+        Self::from_bytes(shape, dir.read_bytes(name)?, device, name)
     }
 
     /// Loads burnpack bytes into a network of `shape` on `device` (`what` names the file in
@@ -140,17 +147,13 @@ impl Mlp {
         device: &Device,
         what: &str,
     ) -> Result<Self> {
-        let model_err = |reason: String| PolicyError::Model {
-            path: what.to_string(),
-            reason,
-        };
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes))
-            .map_err(|e| model_err(e.to_string()))?;
+            .map_err(|e| model_err(what, e))?;
         let mut rng = mogt_mdp::seed::rng_from_seed(0);
         shape
             .init(1.0, 0, &mut rng, device)?
             .try_load_record(record)
-            .map_err(|e| model_err(e.to_string()))
+            .map_err(|e| model_err(what, e))
     }
 }
 
@@ -187,6 +190,45 @@ pub fn argmax_rows(values: &[f32], width: usize, out: &mut [i64]) {
     for (a, row) in out.iter_mut().zip(values.chunks_exact(width)) {
         *a = argmax(row) as i64;
     }
+}
+
+/// The argmax action of each row of `net` (of `shape`) on the `[rows x inputs]` input `x`,
+/// into `out` (one entry per row): the greedy actions of a Q-network or an actor.
+///
+/// # Errors
+/// burn failures.
+pub fn greedy_rows(
+    net: &Mlp,
+    shape: &MlpShape,
+    x: Vec<f32>,
+    device: &Device,
+    out: &mut [i64],
+) -> Result<()> {
+    let y = host(net.forward(
+        tensor2(x, out.len(), shape.inputs, device),
+        shape.activation,
+    ))?;
+    argmax_rows(&y, shape.outputs, out);
+    Ok(())
+}
+
+/// Writes Adam's state `optim` to the file `name` of `dir`.
+///
+/// # Errors
+/// burn's serialisation or I/O failures.
+pub fn save_optim(dir: &PolicyDir, name: &str, optim: &ModuleOptimizer) -> Result<()> {
+    let bytes = optim.into_bytes().map_err(|e| model_err(name, e))?;
+    dir.write_bytes(name, &bytes)
+}
+
+/// `fresh` (a new optimiser of the run's config) with the state saved in the file `name`.
+///
+/// # Errors
+/// A missing or corrupt file.
+pub fn load_optim(dir: &PolicyDir, name: &str, fresh: ModuleOptimizer) -> Result<ModuleOptimizer> {
+    fresh
+        .from_bytes(Bytes::from_bytes_vec(dir.read_bytes(name)?))
+        .map_err(|e| model_err(name, e))
 }
 
 #[cfg(test)]

@@ -15,14 +15,14 @@ use rand::seq::SliceRandom as _;
 use serde::{Deserialize, Serialize};
 
 use crate::env_facts::EnvFacts;
-use crate::error::{PolicyError, Result, invalid};
+use crate::error::{Result, invalid, model_err};
 use crate::gae::gae;
 use crate::learned::Greedy;
-use crate::net::{Activation, Mlp, MlpShape, argmax_rows, host, tensor2};
+use crate::net::{Activation, Mlp, MlpShape, greedy_rows, host, load_optim, save_optim, tensor2};
 use crate::normalise::RunningNorm;
-use crate::policy_dir::{PolicyDir, PolicyFile, parse_section, to_value};
+use crate::policy_dir::{PolicyDir, PolicyFile, parse_section, parse_value, to_value};
 use crate::rollout::Transitions;
-use crate::train::Learner;
+use crate::train::{ActionsOut, Learner};
 use mogt_mdp::seed::{Rng, rng_from_seed, substream};
 
 /// Default env steps of `--algo ppo`.
@@ -144,21 +144,7 @@ pub struct PpoLearner {
     state: PpoState,
 }
 
-impl std::fmt::Debug for PpoLearner {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("PpoLearner")
-            .field("cfg", &self.cfg)
-            .field("updates", &self.updates)
-            .finish_non_exhaustive()
-    }
-}
-
-fn model_err(path: &str, e: impl std::fmt::Display) -> PolicyError {
-    PolicyError::Model {
-        path: path.into(),
-        reason: e.to_string(),
-    }
-}
+crate::train::learner_debug!(PpoLearner);
 
 /// Softmax of `logits` into `probs` (numerically stable).
 fn softmax_into(logits: &[f32], probs: &mut [f32]) {
@@ -249,10 +235,7 @@ impl PpoLearner {
         if let Some((state, dir)) = resume {
             let st = parse_state(state)?;
             me.net = load_net(&st, dir, &me.device)?;
-            me.optim = me
-                .optim
-                .from_bytes(Bytes::from_bytes_vec(dir.read_bytes(OPTIM_FILE)?))
-                .map_err(|e| model_err(OPTIM_FILE, e))?;
+            me.optim = load_optim(dir, OPTIM_FILE, me.optim)?;
             me.obs_norm = st.obs_norm.clone();
             me.ret_norm = st.ret_norm.clone();
             me.updates = st.updates;
@@ -340,8 +323,7 @@ impl PpoLearner {
 }
 
 fn parse_state(v: &serde_json::Value) -> Result<PpoState> {
-    serde_path_to_error::deserialize(v.clone())
-        .map_err(|e| invalid(format!("state.{}", e.path()), e.inner().to_string()))
+    parse_value("state", v)
 }
 
 /// A network of the recorded shapes (weights to be overwritten by a loaded record).
@@ -363,13 +345,8 @@ fn load_net(st: &PpoState, dir: &PolicyDir, device: &Device) -> Result<ActorCrit
 }
 
 impl Learner for PpoLearner {
-    fn act(
-        &mut self,
-        obs: &[f32],
-        rng: &mut Rng,
-        actions: &mut [i64],
-        _: &mut [f32],
-    ) -> Result<()> {
+    fn act(&mut self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()> {
+        let actions = out.discrete;
         if let Some(n) = &mut self.obs_norm {
             n.update(obs);
         }
@@ -498,11 +475,7 @@ impl Learner for PpoLearner {
             .into_bytes()
             .map_err(|e| model_err(NET_FILE, e))?;
         dir.write_bytes(NET_FILE, &bytes)?;
-        let optim = self
-            .optim
-            .into_bytes()
-            .map_err(|e| model_err(OPTIM_FILE, e))?;
-        dir.write_bytes(OPTIM_FILE, &optim)?;
+        save_optim(dir, OPTIM_FILE, &self.optim)?;
         let mut st = self.state.clone();
         st.obs_norm = self.obs_norm.clone();
         st.ret_norm = self.ret_norm.clone();
@@ -519,8 +492,7 @@ impl Learner for PpoLearner {
 struct PpoGreedy {
     actor: Mlp,
     obs_norm: Option<RunningNorm>,
-    d: usize,
-    a_n: usize,
+    shape: MlpShape,
     device: Device,
 }
 
@@ -531,12 +503,7 @@ impl Greedy for PpoGreedy {
             Some(n) => n.apply_into(obs, &mut x),
             None => x.extend_from_slice(obs),
         }
-        let logits = host(self.actor.forward(
-            tensor2(x, out.len(), self.d, &self.device),
-            Activation::Tanh,
-        ))?;
-        argmax_rows(&logits, self.a_n, out);
-        Ok(())
+        greedy_rows(&self.actor, &self.shape, x, &self.device, out)
     }
 }
 
@@ -544,19 +511,14 @@ impl Greedy for PpoGreedy {
 ///
 /// # Errors
 /// Missing files or a network of another shape.
-pub fn load_greedy(
-    file: &PolicyFile,
-    _facts: &EnvFacts,
-    dir: &PolicyDir,
-) -> Result<Box<dyn Greedy>> {
+pub fn load_greedy(file: &PolicyFile, dir: &PolicyDir) -> Result<Box<dyn Greedy>> {
     let st = parse_state(&file.state)?;
     let device = Device::flex();
     let net = load_net(&st, dir, &device)?;
     Ok(Box::new(PpoGreedy {
         actor: net.actor,
         obs_norm: st.obs_norm,
-        d: st.actor.inputs,
-        a_n: st.actor.outputs,
+        shape: st.actor,
         device,
     }))
 }

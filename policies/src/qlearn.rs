@@ -9,7 +9,7 @@ use crate::env_facts::{EnvFacts, StateIndex};
 use crate::error::{Result, invalid};
 use crate::policy_dir::{PolicyDir, parse_section, to_value};
 use crate::rollout::Transitions;
-use crate::train::Learner;
+use crate::train::{ActionsOut, Learner};
 use mogt_mdp::seed::Rng;
 use rand::Rng as _;
 
@@ -181,13 +181,8 @@ impl QLearner {
 }
 
 impl Learner for QLearner {
-    fn act(
-        &mut self,
-        obs: &[f32],
-        rng: &mut Rng,
-        actions: &mut [i64],
-        _: &mut [f32],
-    ) -> Result<()> {
+    fn act(&mut self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()> {
+        let actions = out.discrete;
         let d = self.table.index.sizes.len();
         self.states.clear();
         for (i, a) in actions.iter_mut().enumerate() {

@@ -19,18 +19,11 @@ use crate::{dqn, ppo, qlearn};
 
 /// What every learner does during training.
 pub trait Learner {
-    /// Chooses the actions of `[N x D]` observations `obs` (exploring): `actions[i]` for a
-    /// discrete env, else `continuous[i * A..]`.
+    /// Chooses the actions of `[N x D]` observations `obs` (exploring) into `out`.
     ///
     /// # Errors
     /// burn failures.
-    fn act(
-        &mut self,
-        obs: &[f32],
-        rng: &mut Rng,
-        actions: &mut [i64],
-        continuous: &mut [f32],
-    ) -> Result<()>;
+    fn act(&mut self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()>;
     /// Learns from one vector step; `progress` is the fraction of training done. Returns the
     /// mean loss of the updates it made, if any.
     ///
@@ -50,6 +43,30 @@ pub trait Learner {
         0
     }
 }
+
+/// Where [`Learner::act`] writes the actions of one vector step.
+#[derive(Debug)]
+pub struct ActionsOut<'a> {
+    /// `discrete[i]`: env i's action for a discrete env.
+    pub discrete: &'a mut [i64],
+    /// `continuous[i * A..(i + 1) * A]`: env i's action for a Box env of width A.
+    pub continuous: &'a mut [f32],
+}
+
+/// `impl Debug` for a learner: its config and update count (its networks are not printable).
+macro_rules! learner_debug {
+    ($ty:ident) => {
+        impl std::fmt::Debug for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.debug_struct(stringify!($ty))
+                    .field("cfg", &self.cfg)
+                    .field("updates", &self.updates)
+                    .finish_non_exhaustive()
+            }
+        }
+    };
+}
+pub(crate) use learner_debug;
 
 /// Receives progress while training.
 pub trait TrainProgress {
@@ -274,7 +291,14 @@ fn run_loop(
     while file.steps_done < steps {
         let j = file.steps_done / n as u64;
         let mut rng = rng_from_seed(substream(act_seed, j));
-        learner.act(rollout.obs(), &mut rng, &mut actions, &mut continuous)?;
+        learner.act(
+            rollout.obs(),
+            &mut rng,
+            ActionsOut {
+                discrete: &mut actions,
+                continuous: &mut continuous,
+            },
+        )?;
         let progress_frac = file.steps_done as f64 / steps as f64;
         let t = rollout.step(&actions, &continuous)?;
         if let Some(l) = learner.learn(&t, progress_frac, &mut rng)? {

@@ -120,6 +120,15 @@ fn invalid_actions(space: &Space) -> Vec<OwnedAction> {
 }
 
 /// `Ok` when `ok`, else the failure of `check`.
+impl CheckReport {
+    /// Records `check` as passed when `ok`; otherwise fails it with `detail`.
+    fn pass_if(&mut self, ok: bool, check: &'static str, detail: &str) -> EnvResult<()> {
+        ensure(ok, &self.id, check, detail)?;
+        self.passed.push(check);
+        Ok(())
+    }
+}
+
 fn ensure(ok: bool, id: &str, check: &'static str, detail: &str) -> EnvResult<()> {
     if ok {
         Ok(())
@@ -133,6 +142,22 @@ fn fail(id: &str, check: &'static str, detail: impl Into<String>) -> EnvError {
         id: id.to_string(),
         check,
         detail: detail.into(),
+    }
+}
+
+/// Fails `check` unless `r` is the `NeedsReset` error (a step that must be refused).
+fn expect_needs_reset<T: std::fmt::Debug>(
+    r: EnvResult<T>,
+    id: &str,
+    check: &'static str,
+) -> EnvResult<()> {
+    match r {
+        Err(EnvError::NeedsReset) => Ok(()),
+        other => Err(fail(
+            id,
+            check,
+            format!("expected NeedsReset, got {other:?}"),
+        )),
     }
 }
 
@@ -227,28 +252,21 @@ pub fn check_dyn_env(
             "action space sample is not a type-erasable member",
         )?;
     }
-    ensure(
+    rep.pass_if(
         env.dyn_info_keys().len() <= super::env::INFO_CAPACITY,
-        id,
         "spaces",
         "more info keys than INFO_CAPACITY",
     )?;
-    rep.passed.push("spaces");
 
     // step_before_reset
     let mut obs = vec![0.0f32; d];
     let a0 = to_action(act_space.sample(&mut rng as &mut dyn RngCore))
         .ok_or_else(|| fail(id, "spaces", "action space cannot be type-erased"))?;
-    match env.step_into(a0.as_ref(), &mut obs) {
-        Err(EnvError::NeedsReset) => {}
-        other => {
-            return Err(fail(
-                id,
-                "step_before_reset",
-                format!("expected NeedsReset, got {other:?}"),
-            ));
-        }
-    }
+    expect_needs_reset(
+        env.step_into(a0.as_ref(), &mut obs),
+        id,
+        "step_before_reset",
+    )?;
     rep.passed.push("step_before_reset");
 
     // reset_obs_in_space + reset_seed_determinism
@@ -260,30 +278,24 @@ pub fn check_dyn_env(
             format!("reset obs {obs:?} not in {obs_space:?}"),
         ));
     }
-    ensure(
+    rep.pass_if(
         info1.keys() == env.dyn_info_keys(),
-        id,
         "reset_obs_in_space",
         "info schema differs from info_keys()",
     )?;
-    rep.passed.push("reset_obs_in_space");
     let first = obs.clone();
     let info2 = env.reset_into(Some(opts.seed), None, &mut obs)?;
-    ensure(
+    rep.pass_if(
         bits(&first) == bits(&obs) && info1 == info2,
-        id,
         "reset_seed_determinism",
         "reset(seed) twice gave different obs/info",
     )?;
-    rep.passed.push("reset_seed_determinism");
     env.reset_into(None, None, &mut obs)?;
-    ensure(
+    rep.pass_if(
         obs_space.contains_flat(&obs),
-        id,
         "reset_seed_none",
         "reset(None) obs not in space",
     )?;
-    rep.passed.push("reset_seed_none");
     let empty = serde_json::json!({});
     env.reset_into(Some(opts.seed), Some(&empty), &mut obs)?;
     ensure(
@@ -331,23 +343,19 @@ pub fn check_dyn_env(
         }
     }
     rep.passed.push("step_contract");
-    ensure(
+    rep.pass_if(
         r1 == r2,
-        id,
         "step_determinism",
         "same seed and actions gave different steps",
     )?;
-    rep.passed.push("step_determinism");
     let mut fresh = make()?;
     let r3 = rollout(fresh.as_mut(), opts.seed, opts.rollout_steps, opts.seed ^ 1)?;
     rep.steps += opts.rollout_steps;
-    ensure(
+    rep.pass_if(
         r1 == r3,
-        id,
         "fresh_env_determinism",
         "a fresh env with the same seed differs",
     )?;
-    rep.passed.push("fresh_env_determinism");
 
     // invalid_actions: rejected with InvalidAction, and the env is unchanged (compared with a
     // twin that never saw the bad action).
@@ -373,13 +381,11 @@ pub fn check_dyn_env(
     let s1 = env.step_into(good.as_ref(), &mut obs)?;
     let s2 = twin.step_into(good.as_ref(), &mut obs2)?;
     rep.steps += 2;
-    ensure(
+    rep.pass_if(
         s1 == s2 && bits(&obs) == bits(&obs2),
-        id,
         "invalid_actions",
         "a rejected action changed the env",
     )?;
-    rep.passed.push("invalid_actions");
 
     // needs_reset_after_end + truncation_limit
     env.reset_into(Some(opts.seed.wrapping_add(7)), None, &mut obs)?;
@@ -403,16 +409,11 @@ pub fn check_dyn_env(
                 "needs_reset() is false after the end",
             )?;
             let last = obs.clone();
-            match env.step_into(good.as_ref(), &mut obs) {
-                Err(EnvError::NeedsReset) => {}
-                other => {
-                    return Err(fail(
-                        id,
-                        "needs_reset_after_end",
-                        format!("expected NeedsReset, got {other:?}"),
-                    ));
-                }
-            }
+            expect_needs_reset(
+                env.step_into(good.as_ref(), &mut obs),
+                id,
+                "needs_reset_after_end",
+            )?;
             ensure(
                 bits(&last) == bits(&obs),
                 id,

@@ -15,6 +15,17 @@ impl crate::Error {
         }
     }
 
+    /// An `InvalidAction` unless `index` is in `0..len`; `what` names the action (`grasp type`).
+    pub fn check_index(what: &str, index: usize, len: usize) -> EnvResult<()> {
+        if index < len {
+            Ok(())
+        } else {
+            Err(Self::invalid_action(format!(
+                "{what} {index} is out of range 0..{len}"
+            )))
+        }
+    }
+
     /// Wraps `self` as the error of sub-environment `index`.
     #[must_use]
     pub fn in_env(self, index: usize) -> Self {

@@ -113,19 +113,11 @@ fn unit(u: f32, max: f32) -> f32 {
 impl GraspEnv {
     /// Builds the env.
     pub fn new(cfg: GraspConfig) -> EnvResult<Self> {
-        if cfg.max_steps == 0 {
-            return Err(EnvError::config("max_steps", "must be >= 1"));
-        }
+        cfg.rewards
+            .check_episode(&cfg.physics, cfg.max_steps, cfg.target_count)?;
         if !(cfg.max_step_deg.is_finite() && cfg.max_step_deg > 0.0) {
             return Err(EnvError::config("max_step_deg", "must be > 0"));
         }
-        if cfg.target_count == 0 || cfg.target_count as usize > cfg.physics.scene.pile.count {
-            return Err(EnvError::config(
-                "target_count",
-                "must be in 1..=pile count",
-            ));
-        }
-        cfg.rewards.validate()?;
         let grasps = load_grasps(&cfg.physics)?;
         let world = build_world(&cfg.physics)?;
         let act_space = Space::Box(BoxSpace::uniform(4, -1.0, 1.0)?);

@@ -49,16 +49,34 @@ impl Default for TickRewards {
 }
 
 impl TickRewards {
+    /// Checks the episode settings the tick-level envs share: `max_steps` >= 1, a target
+    /// count the pile can give, and finite rewards.
+    pub fn check_episode(
+        &self,
+        physics: &PhysicsEnvConfig,
+        max_steps: u32,
+        target_count: u32,
+    ) -> EnvResult<()> {
+        if max_steps == 0 {
+            return Err(EnvError::config("max_steps", "must be >= 1"));
+        }
+        if target_count == 0 || target_count as usize > physics.scene.pile.count {
+            return Err(EnvError::config(
+                "target_count",
+                "must be in 1..=pile count",
+            ));
+        }
+        self.validate()
+    }
+
     /// Checks every field is finite.
     pub fn validate(&self) -> EnvResult<()> {
-        for (f, v) in [
+        if let Some(f) = mogt_mdp::validate::first_non_finite(&[
             ("rewards.success_reward", self.success_reward),
             ("rewards.lift_penalty", self.lift_penalty),
             ("rewards.tick_penalty", self.tick_penalty),
-        ] {
-            if !v.is_finite() {
-                return Err(EnvError::config(f, "must be finite"));
-            }
+        ]) {
+            return Err(EnvError::config(f, "must be finite"));
         }
         Ok(())
     }
@@ -136,16 +154,8 @@ pub(crate) fn tick_obs(world: &GraspWorld, phase: f32) -> [f32; GRASP_OBS_LEN] {
 impl LiftEnv {
     /// Builds the env.
     pub fn new(cfg: LiftConfig) -> EnvResult<Self> {
-        if cfg.max_steps == 0 {
-            return Err(EnvError::config("max_steps", "must be >= 1"));
-        }
-        if cfg.target_count == 0 || cfg.target_count as usize > cfg.physics.scene.pile.count {
-            return Err(EnvError::config(
-                "target_count",
-                "must be in 1..=pile count",
-            ));
-        }
-        cfg.rewards.validate()?;
+        cfg.rewards
+            .check_episode(&cfg.physics, cfg.max_steps, cfg.target_count)?;
         let grasp = load_grasps(&cfg.physics)?
             .into_iter()
             .find(|g| g.name == cfg.grasp)

@@ -254,16 +254,23 @@ mod tests {
         (w, g.pre_grasp(), g.synergy(&hand).unwrap())
     }
 
-    #[test]
-    fn lifts_after_the_consecutive_yes_votes() {
+    /// A voting trial whose estimator always answers `p`; returns it, the call count, the
+    /// world and the grasp for further trials.
+    fn voting_trial(p: f32) -> (RuleTrial, Arc<AtomicU32>, GraspWorld, PreGrasp, Synergy) {
         let (mut w, pre, syn) = setup();
         let calls = Arc::new(AtomicU32::new(0));
         let est = Box::new(Fixed {
-            p: 0.9,
+            p,
             calls: calls.clone(),
         });
         let mut l = Lifter::with_estimator(&voting(2), est).unwrap();
         let t = l.run_trial(&mut w, &pre, &syn, 5).unwrap();
+        (t, calls, w, pre, syn)
+    }
+
+    #[test]
+    fn lifts_after_the_consecutive_yes_votes() {
+        let (t, calls, mut w, pre, syn) = voting_trial(0.9);
         assert!(t.grasp.decided, "{t:?}");
         assert_eq!(t.grasp.regrasps, 0);
         assert_eq!(
@@ -280,14 +287,7 @@ mod tests {
 
     #[test]
     fn regrasps_when_no_vote_then_lifts() {
-        let (mut w, pre, syn) = setup();
-        let calls = Arc::new(AtomicU32::new(0));
-        let est = Box::new(Fixed {
-            p: 0.1,
-            calls: calls.clone(),
-        });
-        let mut l = Lifter::with_estimator(&voting(2), est).unwrap();
-        let t = l.run_trial(&mut w, &pre, &syn, 5).unwrap();
+        let (t, calls, _, _, syn) = voting_trial(0.1);
         assert!(!t.grasp.decided);
         assert_eq!(t.grasp.regrasps, 2);
         // Every step of the three runs was scored: at least the synergy's path each time.

@@ -72,7 +72,8 @@ impl Default for TransferConfig {
     }
 }
 
-const INFO_KEYS: &[&str] = &[
+/// The info keys of Transfer-v0; TransferModel-v0 reports the first [`MODEL_INFO_KEYS`].
+pub(crate) const INFO_KEYS: &[&str] = &[
     "lifted",
     "kept",
     "overshoot",
@@ -88,6 +89,9 @@ const INFO_KEYS: &[&str] = &[
     "repeated_failures",
     "failed_in_a_row",
 ];
+
+/// How many of [`INFO_KEYS`] the model env shares: what the MDP itself knows.
+pub(crate) const MODEL_INFO_KEYS: usize = 6;
 
 /// Two empty lifts of one grasp type planned this close together are the same failed grasp, m.
 const SAME_SPOT: f32 = 0.01;
@@ -119,14 +123,12 @@ impl TransferEnv {
         if cfg.max_steps == 0 {
             return Err(EnvError::config("max_steps", "must be >= 1"));
         }
-        for (f, v) in [
+        if let Some(f) = mogt_mdp::validate::first_non_finite(&[
             ("goal_reward", cfg.goal_reward),
             ("overshoot_penalty", cfg.overshoot_penalty),
             ("exhausted_penalty", cfg.exhausted_penalty),
-        ] {
-            if !v.is_finite() {
-                return Err(EnvError::config(f, "must be finite"));
-            }
+        ]) {
+            return Err(EnvError::config(f, "must be finite"));
         }
         let lifter = Lifter::new(&cfg.lift_rule)?;
         let grasps = load_grasps(&cfg.physics)?;
@@ -191,14 +193,7 @@ impl EnvDynamics for TransferEnv {
     }
 
     fn validate(&self, action: &usize) -> EnvResult<()> {
-        if *action < self.grasps.len() {
-            Ok(())
-        } else {
-            Err(EnvError::invalid_action(format!(
-                "grasp type {action} is out of range 0..{}",
-                self.grasps.len()
-            )))
-        }
+        EnvError::check_index("grasp type", *action, self.grasps.len())
     }
 
     fn decode(&self, action: ActionRef<'_>) -> EnvResult<usize> {

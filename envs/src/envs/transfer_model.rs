@@ -66,14 +66,10 @@ pub struct TransferModelConfig {
 /// Default truncation limit (steps).
 pub const DEFAULT_MAX_STEPS: u32 = 100;
 
-const INFO_KEYS: &[&str] = &[
-    "lifted",
-    "kept",
-    "overshoot",
-    "lifts",
-    "transfers",
-    "success",
-];
+/// Transfer-v0's keys that the MDP knows (lifts, transfers, success ...), in the same order.
+const INFO_KEYS: &[&str] = super::transfer::INFO_KEYS
+    .split_at(super::transfer::MODEL_INFO_KEYS)
+    .0;
 
 /// Either kind of model, parsed.
 #[derive(Clone, Debug)]
@@ -87,16 +83,10 @@ pub enum LoadedModel {
 impl LoadedModel {
     /// Parses a model document; an object with `source` is pile-aware.
     pub fn from_json_str(text: &str) -> EnvResult<Self> {
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|source| EnvError::ConfigJson {
-                id: "model".into(),
-                source,
-            })?;
-        if v.get("source").is_some() {
-            Ok(Self::Pile(PileMdp::from_json_str(text)?))
-        } else {
-            Ok(Self::Plain(MogtMdp::from_json_str(text)?))
-        }
+        Ok(match mogt_mdp::ModelKind::detect(text) {
+            mogt_mdp::ModelKind::Pile => Self::Pile(PileMdp::from_json_str(text)?),
+            mogt_mdp::ModelKind::Mogt => Self::Plain(MogtMdp::from_json_str(text)?),
+        })
     }
 
     /// Loads the model a config names.
@@ -361,14 +351,7 @@ impl Env for TransferModelEnv {
 
     #[inline]
     fn check_action(&self, action: &usize) -> EnvResult<()> {
-        if *action < self.model.num_actions() {
-            Ok(())
-        } else {
-            Err(EnvError::invalid_action(format!(
-                "grasp type {action} is out of range 0..{}",
-                self.model.num_actions()
-            )))
-        }
+        EnvError::check_index("grasp type", *action, self.model.num_actions())
     }
 
     #[inline]

@@ -141,6 +141,14 @@ impl InfoMut<'_> {
     }
 }
 
+/// Splits optional info buffers at value `at` (`None` gives two `None`s).
+fn split_info(info: Option<InfoMut<'_>>, at: usize) -> (Option<InfoMut<'_>>, Option<InfoMut<'_>>) {
+    info.map_or((None, None), |i| {
+        let (a, b) = i.split_at(at);
+        (Some(a), Some(b))
+    })
+}
+
 impl<'a> BatchMut<'a> {
     /// Checks every buffer length for `n` envs, observation length `d` and `k` info keys.
     pub fn check(&self, n: usize, d: usize, k: usize) -> EnvResult<()> {
@@ -183,24 +191,12 @@ impl<'a> BatchMut<'a> {
         let (r1, r2) = self.rewards.split_at_mut(mid);
         let (t1, t2) = self.terminated.split_at_mut(mid);
         let (u1, u2) = self.truncated.split_at_mut(mid);
-        let (i1, i2) = match self.info {
-            Some(i) => {
-                let (a, b) = i.split_at(mid * k);
-                (Some(a), Some(b))
-            }
-            None => (None, None),
-        };
+        let (i1, i2) = split_info(self.info, mid * k);
         let (f1, f2) = match self.final_obs {
             Some(f) => {
                 let (a, b) = f.obs.split_at_mut(mid * d);
                 let (h1, h2) = f.has_final.split_at_mut(mid);
-                let (fi1, fi2) = match f.info {
-                    Some(i) => {
-                        let (x, y) = i.split_at(mid * k);
-                        (Some(x), Some(y))
-                    }
-                    None => (None, None),
-                };
+                let (fi1, fi2) = split_info(f.info, mid * k);
                 (
                     Some(FinalMut {
                         obs: a,

@@ -353,32 +353,26 @@ mod tests {
     #[test]
     fn spread_90_f1_f2_face_each_other() {
         let spec = HandSpec::default();
-        let q = HandConfig {
-            spread: std::f32::consts::FRAC_PI_2,
-            ..HandConfig::default()
+        let at = |spread: f32| {
+            forward_kinematics(
+                &spec,
+                &HandConfig {
+                    spread,
+                    ..HandConfig::default()
+                },
+            )
         };
-        let poses = forward_kinematics(&spec, &q);
-        assert!(close(
-            poses.proximal[0].translation,
-            Vector::new(-0.075, 0.0, 0.0)
-        ));
-        assert!(close(
-            poses.proximal[1].translation,
-            Vector::new(0.075, 0.0, 0.0)
-        ));
+        let poses = at(std::f32::consts::FRAC_PI_2);
+        let base = |f: usize| poses.proximal[f].translation;
+        assert!(close(base(0), Vector::new(-0.075, 0.0, 0.0)));
+        assert!(close(base(1), Vector::new(0.075, 0.0, 0.0)));
         assert!(close(poses.proximal[0].rotation * Vector::Y, Vector::X));
         assert!(close(poses.proximal[1].rotation * Vector::Y, -Vector::X));
         // Spread 180: F1 closes towards +y like F3.
-        let q = HandConfig {
-            spread: std::f32::consts::PI,
-            ..HandConfig::default()
-        };
-        let poses = forward_kinematics(&spec, &q);
-        assert!(close(
-            poses.proximal[0].translation,
-            Vector::new(-0.025, -0.05, 0.0)
-        ));
-        assert!(close(poses.proximal[0].rotation * Vector::Y, Vector::Y));
+        let poses = at(std::f32::consts::PI);
+        let f1 = poses.proximal[0];
+        assert!(close(f1.translation, Vector::new(-0.025, -0.05, 0.0)));
+        assert!(close(f1.rotation * Vector::Y, Vector::Y));
     }
 
     #[test]
