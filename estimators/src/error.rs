@@ -85,6 +85,35 @@ pub fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     }
 }
 
+/// Reads and parses the JSON file `path`; a missing file is a [`Error::Format`] that says how to
+/// make one (`missing`), so a wrong directory is not reported as a bare "No such file".
+///
+/// # Errors
+/// A missing or unreadable file, malformed JSON.
+pub(crate) fn read_json<T: serde::de::DeserializeOwned>(path: &Path, missing: &str) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => format_err(path, missing),
+        _ => io(path)(e),
+    })?;
+    serde_json::from_str(&text).map_err(|e| format_err(path, e.to_string()))
+}
+
+/// A [`Error::Format`] for `path` unless the `format` it declares is `expected`: a file of
+/// another version is refused rather than read wrongly. `what` names the format in the message.
+///
+/// # Errors
+/// `found` is not `expected`.
+pub(crate) fn check_format(path: &Path, what: &str, found: u32, expected: u32) -> Result<()> {
+    if found == expected {
+        Ok(())
+    } else {
+        Err(format_err(
+            path,
+            format!("{what} {found} is not {expected}"),
+        ))
+    }
+}
+
 /// Writes `bytes` to `path` through a temp file in the same directory and a rename.
 ///
 /// # Errors

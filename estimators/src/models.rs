@@ -12,7 +12,7 @@ use mogt_envs::world::Domain;
 use serde::{Deserialize, Serialize};
 
 use crate::dataset::LabelKind;
-use crate::error::{Error, Result, format_err, io, write_atomic};
+use crate::error::{Error, Result, check_format, format_err, io, read_json, write_atomic};
 use crate::metrics::Metrics;
 use crate::model::{Classifier, ClassifierConfig};
 use crate::normalise::Normaliser;
@@ -82,23 +82,11 @@ impl ModelsFile {
     /// A missing or malformed file, a missing model entry.
     pub fn load(dir: &Path) -> Result<Self> {
         let path = dir.join("models.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => format_err(
-                &path,
-                "no models.json here (train models with `mogt train`)",
-            ),
-            _ => Error::Io {
-                path: path.display().to_string(),
-                source: e,
-            },
-        })?;
-        let m: Self = serde_json::from_str(&text).map_err(|e| format_err(&path, e.to_string()))?;
-        if m.format != FORMAT_VERSION {
-            return Err(format_err(
-                &path,
-                format!("format {} is not {FORMAT_VERSION}", m.format),
-            ));
-        }
+        let m: Self = read_json(
+            &path,
+            "no models.json here (train models with `mogt train`)",
+        )?;
+        check_format(&path, "format", m.format, FORMAT_VERSION)?;
         m.normalisation.validate()?;
         for model in EstimatorModel::ALL {
             if !m.models.contains_key(model.name()) {

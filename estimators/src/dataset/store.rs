@@ -9,7 +9,7 @@ use mogt_envs::world::{Domain, FEATURE_LEN};
 use serde::{Deserialize, Serialize};
 
 use super::{Dataset, DatasetConfig, Split};
-use crate::error::{Error, Result, format_err, invalid, io, write_atomic};
+use crate::error::{Result, check_format, format_err, invalid, io, read_json, write_atomic};
 use crate::npy;
 
 /// Dataset format version written by this code.
@@ -182,24 +182,11 @@ impl Dataset {
     /// features, an empty dataset.
     pub fn load(dir: &Path) -> Result<(Self, DatasetManifest)> {
         let mpath = dir.join("manifest.json");
-        let text = std::fs::read_to_string(&mpath).map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => format_err(
-                &mpath,
-                "no dataset manifest here (build one with `mogt dataset`)",
-            ),
-            _ => Error::Io {
-                path: mpath.display().to_string(),
-                source: e,
-            },
-        })?;
-        let m: DatasetManifest =
-            serde_json::from_str(&text).map_err(|e| format_err(&mpath, e.to_string()))?;
-        if m.format != FORMAT_VERSION {
-            return Err(format_err(
-                &mpath,
-                format!("dataset format {} is not {FORMAT_VERSION}", m.format),
-            ));
-        }
+        let m: DatasetManifest = read_json(
+            &mpath,
+            "no dataset manifest here (build one with `mogt dataset`)",
+        )?;
+        check_format(&mpath, "dataset format", m.format, FORMAT_VERSION)?;
         let (features, shape) = npy::read::<f32>(&dir.join("features.npy"))?;
         if shape.len() != 2 || shape[1] != FEATURE_LEN {
             return Err(invalid(
