@@ -4,13 +4,14 @@
 mod common;
 
 use std::path::Path;
-use std::sync::Mutex;
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use mogt_envs::grasp::estimator::{EstimatorModel, NUM_ESTIMATORS, QuantityEstimator};
 use mogt_envs::world::FEATURE_LEN;
 use mogt_estimators::dataset::{DatasetConfig, from_sweep};
 use mogt_estimators::train::{Curve, FitConfig, TrainProgress};
-use mogt_estimators::{Dataset, Estimators, Split, TrainConfig, train_models};
+use mogt_estimators::{Dataset, DatasetManifest, Estimators, Split, TrainConfig, train_models};
+use tempfile::TempDir;
 
 struct Quiet(usize);
 
@@ -38,22 +39,25 @@ fn config() -> TrainConfig {
     }
 }
 
-fn dataset(dir: &Path) -> (Dataset, mogt_estimators::DatasetManifest) {
-    let sweep = dir.join("sweep");
+/// What each test here starts from: its turn to train, a temp dir and a dataset saved in it.
+fn setup() -> (MutexGuard<'static, ()>, TempDir, Dataset, DatasetManifest) {
+    let turn = ONE_TRAINING_AT_A_TIME
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner);
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let sweep = tmp.path().join("sweep");
     common::write_sweep(&sweep, 8);
     let cfg = DatasetConfig::default();
-    let (d, domain) = from_sweep(&sweep, &cfg, None).unwrap();
-    let m = d.save(&dir.join("data"), &cfg, "sweep", domain).unwrap();
-    (d, m)
+    let (d, domain) = from_sweep(&sweep, &cfg, None).expect("dataset");
+    let m = d
+        .save(&tmp.path().join("data"), &cfg, "sweep", domain)
+        .expect("save");
+    (turn, tmp, d, m)
 }
 
 #[test]
 fn separable_set_round_trip_and_determinism() {
-    let _turn = ONE_TRAINING_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let tmp = tempfile::tempdir().unwrap();
-    let (d, m) = dataset(tmp.path());
+    let (_turn, tmp, d, m) = setup();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     let fa = train_models(
         &d,
@@ -151,19 +155,9 @@ fn separable_set_round_trip_and_determinism() {
 
 #[test]
 fn bad_inputs_give_clear_errors() {
-    let _turn = ONE_TRAINING_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let tmp = tempfile::tempdir().unwrap();
-    let (d, m) = dataset(tmp.path());
+    let (_turn, tmp, d, m) = setup();
     let dir = tmp.path().join("models");
-    let quick = TrainConfig {
-        fit: FitConfig {
-            epochs: 1,
-            ..FitConfig::default()
-        },
-        ..TrainConfig::default()
-    };
+    let quick = TrainConfig::with_epochs(1);
     train_models(&d, &m, Path::new("data"), &quick, &dir, None, &mut Quiet(0)).unwrap();
     let mut e = Estimators::load(&dir).unwrap();
     let mut out = [0.0; NUM_ESTIMATORS];

@@ -9,15 +9,7 @@ use mogt_envs::api::Env;
 use mogt_envs::envs::{RegisteredEnv, TransferConfig, TransferEnv};
 use mogt_envs::registry::parse_config;
 use mogt_estimators::dataset::{DatasetConfig, from_sweep};
-use mogt_estimators::train::{Curve, FitConfig, TrainProgress};
 use mogt_estimators::{TrainConfig, install_loader, train_models};
-
-struct Quiet;
-
-impl TrainProgress for Quiet {
-    fn model(&mut self, _: mogt_envs::grasp::estimator::EstimatorModel, _: bool) {}
-    fn epoch(&mut self, _: usize, _: &Curve) {}
-}
 
 fn trained(dir: &Path) -> std::path::PathBuf {
     let sweep = dir.join("sweep");
@@ -25,15 +17,9 @@ fn trained(dir: &Path) -> std::path::PathBuf {
     let cfg = DatasetConfig::default();
     let (d, domain) = from_sweep(&sweep, &cfg, None).unwrap();
     let m = d.save(&dir.join("data"), &cfg, "sweep", domain).unwrap();
-    let tc = TrainConfig {
-        fit: FitConfig {
-            epochs: 2,
-            ..FitConfig::default()
-        },
-        ..TrainConfig::default()
-    };
     let out = dir.join("models");
-    train_models(&d, &m, &dir.join("data"), &tc, &out, None, &mut Quiet).unwrap();
+    let tc = TrainConfig::with_epochs(2);
+    train_models(&d, &m, &dir.join("data"), &tc, &out, None, &mut ()).unwrap();
     out
 }
 

@@ -54,6 +54,21 @@ impl Default for TrainConfig {
     }
 }
 
+impl TrainConfig {
+    /// The defaults but at most `epochs` epochs per model: the quick trainings of tests,
+    /// benchmarks and smoke runs, where only the files matter, not the models' quality.
+    #[must_use]
+    pub fn with_epochs(epochs: usize) -> Self {
+        Self {
+            fit: FitConfig {
+                epochs,
+                ..FitConfig::default()
+            },
+            ..Self::default()
+        }
+    }
+}
+
 /// Model rows, labels and counts of one split.
 struct SplitRows {
     x: Vec<f32>,
@@ -98,6 +113,12 @@ pub trait TrainProgress {
     fn model(&mut self, model: EstimatorModel, resumed: bool);
     /// An epoch of the current model finished.
     fn epoch(&mut self, epoch: usize, curve: &Curve);
+}
+
+/// No progress reports, for callers that only want the models.
+impl TrainProgress for () {
+    fn model(&mut self, _: EstimatorModel, _: bool) {}
+    fn epoch(&mut self, _: usize, _: &Curve) {}
 }
 
 /// Trains (or resumes) the five models on `data` into `out`, and writes `models.json`.
