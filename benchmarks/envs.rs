@@ -8,11 +8,15 @@
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented fn
 
-use std::hint::black_box;
-use std::time::Duration;
+mod common;
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use mogt_envs::api::Env;
+use std::hint::black_box;
+
+use criterion::measurement::WallTime;
+use criterion::{
+    BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
+};
+use mogt_envs::api::{Env, EnvResult};
 use mogt_envs::envs::{
     GraspConfig, GraspEnv, LiftConfig, LiftEnv, TransferConfig, TransferEnv, TransferModelConfig,
     TransferModelEnv,
@@ -25,6 +29,8 @@ use mogt_envs::{VecEnv, VecEnvConfig};
 use mogt_mdp::seed::rng_from_seed;
 use rand::RngCore;
 
+use common::{group, pool};
+
 fn quick(c: &mut Criterion) -> &mut Criterion {
     c
 }
@@ -33,30 +39,40 @@ fn model_env() -> TransferModelEnv {
     TransferModelEnv::new(TransferModelConfig::default()).expect("default model")
 }
 
-fn vec_of(n: usize, par: Parallelism) -> VecEnv<TransferModelEnv> {
+/// `n` envs of `make` stepped by `par`, reset from the same seed in every benchmark.
+fn reset_vec<E: Env>(n: usize, par: Parallelism, make: impl Fn() -> EnvResult<E>) -> VecEnv<E> {
     let cfg = VecEnvConfig {
         parallelism: par,
         ..VecEnvConfig::default()
     };
-    let mut v = VecEnv::from_fn(n, cfg, |_| Ok(model_env())).expect("vec env");
+    let mut v = VecEnv::from_fn(n, cfg, |_| make()).expect("vec env");
     v.reset(SeedSpec::Hash(1), None, None).expect("reset");
     v
 }
 
-fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("thread pool")
+fn vec_of(n: usize, par: Parallelism) -> VecEnv<TransferModelEnv> {
+    reset_vec(n, par, || Ok(model_env()))
+}
+
+/// One vector-env step benchmark: the env is built outside the timing and stepped inside the
+/// pool `p` (the group's throughput, set per batch size by the caller, counts envs).
+fn bench_vec_step<E: Env>(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    p: &rayon::ThreadPool,
+    id: BenchmarkId,
+    make: impl Fn() -> VecEnv<E>,
+    actions: &[E::Action],
+) {
+    g.bench_function(id, |b| {
+        let mut v = make();
+        p.install(|| b.iter(|| v.step(black_box(actions)).expect("step")));
+    });
 }
 
 fn transfer_model(c: &mut Criterion) {
     let c = quick(c);
-    let mut g = c.benchmark_group("transfer_model");
     // 2 s per figure: with 1 s, runs on this shared 2-core machine scattered by +-25 %.
-    g.sample_size(30)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2));
+    let mut g = group(c, "transfer_model", 30, 500, 2000);
 
     // A single env with its own reset at the end of each episode.
     g.throughput(Throughput::Elements(1));
@@ -82,14 +98,8 @@ fn transfer_model(c: &mut Criterion) {
         for n in [1usize, 2, 8, 32, 64, 128] {
             let actions: Vec<usize> = (0..n).map(|i| i % 4).collect();
             g.throughput(Throughput::Elements(n as u64));
-            g.bench_with_input(
-                BenchmarkId::new(format!("vec_auto_{threads}t"), n),
-                &n,
-                |b, &n| {
-                    let mut v = vec_of(n, Parallelism::Auto);
-                    p.install(|| b.iter(|| v.step(black_box(&actions)).expect("step")));
-                },
-            );
+            let id = BenchmarkId::new(format!("vec_auto_{threads}t"), n);
+            bench_vec_step(&mut g, &p, id, || vec_of(n, Parallelism::Auto), &actions);
         }
     }
     g.finish();
@@ -98,10 +108,7 @@ fn transfer_model(c: &mut Criterion) {
 /// Where rayon pays off for a cheap env: serial vs parallel stepping of big batches, 2 threads.
 fn break_even(c: &mut Criterion) {
     let c = quick(c);
-    let mut g = c.benchmark_group("transfer_model_break_even");
-    g.sample_size(15)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(1));
+    let mut g = group(c, "transfer_model_break_even", 15, 300, 1000);
     let p = pool(2);
     for n in [256usize, 1024, 4096, 16384] {
         let actions: Vec<usize> = (0..n).map(|i| i % 4).collect();
@@ -110,10 +117,8 @@ fn break_even(c: &mut Criterion) {
             ("serial", Parallelism::Serial),
             ("parallel", Parallelism::Parallel),
         ] {
-            g.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
-                let mut v = vec_of(n, par);
-                p.install(|| b.iter(|| v.step(black_box(&actions)).expect("step")));
-            });
+            let id = BenchmarkId::new(name, n);
+            bench_vec_step(&mut g, &p, id, || vec_of(n, par), &actions);
         }
     }
     g.finish();
@@ -123,10 +128,7 @@ fn break_even(c: &mut Criterion) {
 /// overhead over the same world calls made directly from the same state (same run).
 fn physics_envs(c: &mut Criterion) {
     let c = quick(c);
-    let mut g = c.benchmark_group("physics_envs");
-    g.sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(3));
+    let mut g = group(c, "physics_envs", 10, 500, 3000);
     g.throughput(Throughput::Elements(1));
 
     // Transfer-v0 on the default scene (30 balls, n = 10): one step = one MOGT action.
@@ -276,35 +278,18 @@ fn physics_envs(c: &mut Criterion) {
         let p = pool(threads);
         for n in [1usize, 2, 8, 32] {
             g.throughput(Throughput::Elements(n as u64));
-            g.bench_with_input(
-                BenchmarkId::new(format!("lift_v0_vec_{threads}t"), n),
-                &n,
-                |b, &n| {
-                    let mut v = VecEnv::from_fn(n, VecEnvConfig::default(), |_| {
-                        LiftEnv::new(LiftConfig::default())
-                    })
-                    .expect("vec env");
-                    v.reset(SeedSpec::Hash(1), None, None).expect("reset");
-                    let actions = vec![0usize; n];
-                    p.install(|| b.iter(|| v.step(&actions).expect("step")));
-                },
-            );
+            let id = BenchmarkId::new(format!("lift_v0_vec_{threads}t"), n);
+            let lift = || LiftEnv::new(LiftConfig::default());
+            let make = || reset_vec(n, Parallelism::Auto, lift);
+            bench_vec_step(&mut g, &p, id, make, &vec![0; n]);
         }
         for n in [2usize, 8] {
             g.throughput(Throughput::Elements(n as u64));
-            g.bench_with_input(
-                BenchmarkId::new(format!("transfer_v0_vec_{threads}t"), n),
-                &n,
-                |b, &n| {
-                    let mut v = VecEnv::from_fn(n, VecEnvConfig::default(), |_| {
-                        TransferEnv::new(tcfg.clone())
-                    })
-                    .expect("vec env");
-                    v.reset(SeedSpec::Hash(1), None, None).expect("reset");
-                    let actions: Vec<usize> = (0..n).map(|i| i % 5).collect();
-                    p.install(|| b.iter(|| v.step(&actions).expect("step")));
-                },
-            );
+            let actions: Vec<usize> = (0..n).map(|i| i % 5).collect();
+            let id = BenchmarkId::new(format!("transfer_v0_vec_{threads}t"), n);
+            let transfer = || TransferEnv::new(tcfg.clone());
+            let make = || reset_vec(n, Parallelism::Auto, transfer);
+            bench_vec_step(&mut g, &p, id, make, &actions);
         }
     }
     g.finish();

@@ -8,23 +8,18 @@
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented fn
 
+mod common;
+
 use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mogt_envs::grasp::estimator::{NUM_ESTIMATORS, QuantityEstimator};
 use mogt_envs::world::{Domain, FEATURE_LEN};
-use mogt_estimators::train::{Curve, FitConfig, TrainProgress};
 use mogt_estimators::{Dataset, DatasetConfig, Estimators, TrainConfig, train_models};
 use rand::{Rng as _, SeedableRng as _};
 
-struct Silent;
-
-impl TrainProgress for Silent {
-    fn model(&mut self, _: mogt_envs::grasp::estimator::EstimatorModel, _: bool) {}
-    fn epoch(&mut self, _: usize, _: &Curve) {}
-}
+use common::{group, pool};
 
 /// Random rows: 60 trials of 20 rows, labels 0..=4 per trial.
 fn random_dataset() -> Dataset {
@@ -57,29 +52,18 @@ fn models_dir(tmp: &std::path::Path) -> PathBuf {
     let m = d
         .save(&data, &DatasetConfig::default(), "random", Domain::Sim)
         .expect("dataset");
-    let cfg = TrainConfig {
-        fit: FitConfig {
-            epochs: 1,
-            ..FitConfig::default()
-        },
-        ..TrainConfig::default()
-    };
     let out = tmp.join("models");
-    train_models(&d, &m, &data, &cfg, &out, None, &mut Silent).expect("train");
+    let cfg = TrainConfig::with_epochs(1);
+    train_models(&d, &m, &data, &cfg, &out, None, &mut ()).expect("train");
     out
 }
 
 fn inference(c: &mut Criterion) {
     let tmp = tempfile::tempdir().expect("tempdir");
     let mut est = Estimators::load(&models_dir(tmp.path())).expect("models");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("pool");
-    let mut g = c.benchmark_group("estimators");
-    g.sample_size(30)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2));
+    // One core: the voting rule's per-tick call runs on one.
+    let pool = pool(1);
+    let mut g = group(c, "estimators", 30, 500, 2000);
     for batch in [1usize, 64] {
         let feats: Vec<f32> = (0..batch * FEATURE_LEN)
             .map(|i| (i % 7) as f32 * 0.1)
@@ -130,14 +114,8 @@ fn voting_trial(c: &mut Criterion) {
             Lifter::with_estimator(&voting, est).expect("rule"),
         ),
     ];
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("pool");
-    let mut g = c.benchmark_group("grasp_trial");
-    g.sample_size(20)
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(6));
+    let pool = pool(1);
+    let mut g = group(c, "grasp_trial", 20, 1000, 6000);
     for (name, lifter) in &mut rules {
         let mut seed = 0u64;
         g.bench_function(*name, |b| {
