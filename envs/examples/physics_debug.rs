@@ -4,6 +4,28 @@ mod common;
 use mogt_envs::grasp::PreGrasp;
 use mogt_envs::world::{GraspWorld, SceneConfig};
 
+/// Writes a `size` PNG of the hand from a camera beside and above it, looking at height `look_z`.
+fn snapshot(w: &GraspWorld, path: &str, size: (usize, usize), look_z: f32) -> anyhow::Result<()> {
+    let hp = w.hand_pose().translation;
+    let img = w.render_rgb_from(
+        size.0,
+        size.1,
+        [hp.x + 0.07, hp.y - 0.1, 0.12],
+        [hp.x, hp.y, look_z],
+    )?;
+    mogt_envs::world::render::write_png_image(std::path::Path::new(path), &img, size.0, size.1)?;
+    Ok(())
+}
+
+/// The heights of the objects whose centre is above `z`.
+fn heights_above(w: &GraspWorld, z: f32) -> Vec<f32> {
+    w.object_positions()
+        .iter()
+        .map(|p| p[2])
+        .filter(|h| *h > z)
+        .collect()
+}
+
 fn main() -> anyhow::Result<()> {
     let a: Vec<f64> = std::env::args()
         .skip(1)
@@ -68,54 +90,20 @@ fn main() -> anyhow::Result<()> {
             }
         }
         if t % 4 == 0 {
-            let hp = w.hand_pose().translation;
-            let img = w.render_rgb_from(
-                320,
-                240,
-                [hp.x + 0.07, hp.y - 0.1, 0.12],
-                [hp.x, hp.y, 0.03],
-            )?;
-            mogt_envs::world::render::write_png_image(
-                std::path::Path::new(&format!("/tmp/dbg_t{t}.png")),
-                &img,
-                320,
-                240,
-            )?;
+            snapshot(&w, &format!("/tmp/dbg_t{t}.png"), (320, 240), 0.03)?;
             println!("   palm z {:.3}", w.hand_pose().translation.z);
         }
         if r.stalled {
             break;
         }
     }
-    let hp = w.hand_pose().translation;
-    let img = w.render_rgb_from(
-        480,
-        360,
-        [hp.x + 0.07, hp.y - 0.1, 0.12],
-        [hp.x, hp.y, 0.04],
-    )?;
-    mogt_envs::world::render::write_png_image(
-        std::path::Path::new("/tmp/dbg_closed.png"),
-        &img,
-        480,
-        360,
-    )?;
-    let up: Vec<f32> = w
-        .object_positions()
-        .iter()
-        .map(|p| p[2])
-        .filter(|z| *z > 0.025)
-        .collect();
+    snapshot(&w, "/tmp/dbg_closed.png", (480, 360), 0.04)?;
+    let up = heights_above(&w, 0.025);
     println!("after close: objects off the floor: {up:?}");
     let l = w.lift()?;
     w.write_png(std::path::Path::new("/tmp/dbg_lifted.png"), 480, 360)?;
     println!("lift {l:?} hand {:?}", w.hand_pose().translation);
-    let hz: Vec<f32> = w
-        .object_positions()
-        .iter()
-        .map(|p| p[2])
-        .filter(|z| *z > 0.05)
-        .collect();
+    let hz = heights_above(&w, 0.05);
     println!("objects above 5cm: {hz:?}");
     Ok(())
 }

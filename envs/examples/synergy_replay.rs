@@ -18,15 +18,18 @@ use mogt_envs::grasp::{
 };
 use mogt_envs::world::{GraspWorld, HandConfig, HandSpec, SceneConfig};
 
-/// Deterministic coupled flex of all fingers until `stall` steps without progress.
-struct Flex {
-    step: f64,
+/// Ticks commanded and ticks in a row without progress: the end condition of both hand-written
+/// routines below.
+#[derive(Default)]
+struct Stalls {
     steps: usize,
     stalled: usize,
 }
 
-impl GraspRoutine for Flex {
-    fn next_step(&mut self, _m: &HandConfig<f64>, progressed: [bool; 3]) -> RoutineStep {
+impl Stalls {
+    /// Takes in the progress of the last tick (there is none before the first command) and
+    /// returns how many ticks in a row made none.
+    fn observe(&mut self, progressed: [bool; 3]) -> usize {
         if self.steps > 0 {
             self.stalled = if progressed.iter().any(|&p| p) {
                 0
@@ -34,14 +37,26 @@ impl GraspRoutine for Flex {
                 self.stalled + 1
             };
         }
-        if self.stalled >= 3 || self.steps >= 60 {
+        self.stalled
+    }
+}
+
+/// Deterministic coupled flex of all fingers until `stall` steps without progress.
+struct Flex {
+    step: f64,
+    ticks: Stalls,
+}
+
+impl GraspRoutine for Flex {
+    fn next_step(&mut self, _m: &HandConfig<f64>, progressed: [bool; 3]) -> RoutineStep {
+        if self.ticks.observe(progressed) >= 3 || self.ticks.steps >= 60 {
             return RoutineStep::Done;
         }
-        self.steps += 1;
+        self.ticks.steps += 1;
         RoutineStep::Flex([self.step; 3])
     }
     fn steps(&self) -> usize {
-        self.steps
+        self.ticks.steps
     }
 }
 
@@ -49,27 +64,19 @@ impl GraspRoutine for Flex {
 /// ticks without closing counted from the first tick (so an opening path ended it early).
 struct Old {
     syn: Synergy,
-    steps: usize,
-    stalled: usize,
+    ticks: Stalls,
 }
 
 impl GraspRoutine for Old {
     fn next_step(&mut self, _m: &HandConfig<f64>, progressed: [bool; 3]) -> RoutineStep {
-        if self.steps > 0 {
-            self.stalled = if progressed.iter().any(|&p| p) {
-                0
-            } else {
-                self.stalled + 1
-            };
-        }
-        if self.stalled >= 3 || self.steps >= self.syn.waypoints() + 3 {
+        if self.ticks.observe(progressed) >= 3 || self.ticks.steps >= self.syn.waypoints() + 3 {
             return RoutineStep::Done;
         }
-        self.steps += 1;
-        RoutineStep::Command(self.syn.waypoint(self.steps))
+        self.ticks.steps += 1;
+        RoutineStep::Command(self.syn.waypoint(self.ticks.steps))
     }
     fn steps(&self) -> usize {
-        self.steps
+        self.ticks.steps
     }
 }
 
@@ -154,8 +161,7 @@ fn main() -> anyhow::Result<()> {
                                         w.approach(&pre, None)?;
                                         let mut f = Flex {
                                             step: 3.5f64.to_radians(),
-                                            steps: 0,
-                                            stalled: 0,
+                                            ticks: Stalls::default(),
                                         };
                                         let mut o = Old {
                                             syn: match &syn {
@@ -167,8 +173,7 @@ fn main() -> anyhow::Result<()> {
                                                     &HandSpec::default(),
                                                 )?,
                                             },
-                                            steps: 0,
-                                            stalled: 0,
+                                            ticks: Stalls::default(),
                                         };
                                         let r: &mut dyn GraspRoutine = match var {
                                             Variant::Old => &mut o,
