@@ -68,14 +68,19 @@ fn snapshot(b: &VecBuffers) -> Vec<u64> {
     v
 }
 
-/// The same rollout with N independent envs stepped one after another by hand.
-fn sequential(
+/// One rollout of the property below: N envs, their autoreset mode, the root seed, the episode
+/// limit and every step's actions.
+struct Rollout {
     n: usize,
     mode: AutoresetMode,
     root: u64,
     max_steps: u32,
-    actions: &[Vec<usize>],
-) -> Vec<Vec<u64>> {
+    actions: Vec<Vec<usize>>,
+}
+
+/// The same rollout with N independent envs stepped one after another by hand.
+fn sequential(r: &Rollout) -> Vec<Vec<u64>> {
+    let (n, mode, root, max_steps) = (r.n, r.mode, r.root, r.max_steps);
     let mut envs: Vec<TransferModelEnv> = (0..n)
         .map(|_| TransferModelEnv::new(cfg(max_steps)).unwrap())
         .collect();
@@ -103,7 +108,7 @@ fn sequential(
     }
     let mut out = vec![snapshot(&bufs)];
     let mut pending = vec![false; n];
-    for step in actions {
+    for step in &r.actions {
         for (i, e) in envs.iter_mut().enumerate() {
             bufs.has_final[i] = false;
             match mode {
@@ -169,18 +174,13 @@ fn sequential(
     out
 }
 
-fn vectorised(
-    n: usize,
-    mode: AutoresetMode,
-    par: Parallelism,
-    root: u64,
-    max_steps: u32,
-    actions: &[Vec<usize>],
-) -> Vec<Vec<u64>> {
-    let mut v = vec_env(n, mode, par, max_steps);
-    v.reset(SeedSpec::Hash(root), None, None).unwrap();
+/// The rollout in one vector env stepping its envs by `par`.
+fn vectorised(r: &Rollout, par: Parallelism) -> Vec<Vec<u64>> {
+    let (n, mode) = (r.n, r.mode);
+    let mut v = vec_env(n, mode, par, r.max_steps);
+    v.reset(SeedSpec::Hash(r.root), None, None).unwrap();
     let mut out = vec![snapshot(v.buffers())];
-    for step in actions {
+    for step in &r.actions {
         v.step(step).unwrap();
         out.push(snapshot(v.buffers()));
         if mode == AutoresetMode::Disabled {
@@ -211,12 +211,13 @@ proptest! {
         raw in proptest::collection::vec(proptest::collection::vec(0usize..4, 12), 1..30),
     ) {
         let actions: Vec<Vec<usize>> = raw.iter().map(|r| r[..n].to_vec()).collect();
-        let want = sequential(n, mode, root, max_steps, &actions);
-        let serial = vectorised(n, mode, Parallelism::Serial, root, max_steps, &actions);
+        let rollout = Rollout { n, mode, root, max_steps, actions };
+        let want = sequential(&rollout);
+        let serial = vectorised(&rollout, Parallelism::Serial);
         prop_assert_eq!(&serial, &want);
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            let par = pool.install(|| vectorised(n, mode, Parallelism::Parallel, root, max_steps, &actions));
+            let par = pool.install(|| vectorised(&rollout, Parallelism::Parallel));
             prop_assert_eq!(&par, &want, "threads = {}", threads);
         }
     }

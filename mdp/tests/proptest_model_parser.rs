@@ -35,43 +35,32 @@ fn pmf() -> impl Strategy<Value = String> {
     ]
 }
 
+/// The keys an action object may hold, as a regex strategy (one alternative each).
+const ACTION_KEYS: &str = "name|probs|cost|by_source|drop_probability|nmae";
+
 fn action() -> impl Strategy<Value = String> {
-    let key = prop_oneof![
-        Just("name"),
-        Just("probs"),
-        Just("cost"),
-        Just("by_source"),
-        Just("drop_probability"),
-        Just("nmae"),
-    ];
     let value = prop_oneof![scalar(), pmf()];
-    prop::collection::vec((key, value), 0..5).prop_map(|kv| {
+    prop::collection::vec((ACTION_KEYS, value), 0..5).prop_map(|kv| {
         let body: Vec<String> = kv.iter().map(|(k, v)| format!("\"{k}\": {v}")).collect();
         format!("{{{}}}", body.join(", "))
     })
 }
 
+/// The model document's keys, and one it must reject, as a regex strategy.
+const DOCUMENT_KEYS: &str = concat!(
+    "n|actions|semantics|overshoot_reward|discount|goal_reward|overshoot_penalty|source|",
+    "policy|extra"
+);
+
 /// A document with the schema's keys (and some wrong ones) and values of every kind.
 fn document() -> impl Strategy<Value = String> {
-    let key = prop_oneof![
-        Just("n"),
-        Just("actions"),
-        Just("semantics"),
-        Just("overshoot_reward"),
-        Just("discount"),
-        Just("goal_reward"),
-        Just("overshoot_penalty"),
-        Just("source"),
-        Just("policy"),
-        Just("extra"),
-    ];
     let value = prop_oneof![
         3 => scalar(),
         1 => pmf(),
         3 => prop::collection::vec(action(), 0..4).prop_map(|a| format!("[{}]", a.join(", "))),
         1 => prop::collection::vec(scalar(), 0..4).prop_map(|v| format!("[{}]", v.join(", "))),
     ];
-    prop::collection::vec((key, value), 0..8).prop_map(|kv| {
+    prop::collection::vec((DOCUMENT_KEYS, value), 0..8).prop_map(|kv| {
         let body: Vec<String> = kv.iter().map(|(k, v)| format!("\"{k}\": {v}")).collect();
         format!("{{{}}}", body.join(", "))
     })
