@@ -5,11 +5,11 @@ use mogt_envs::api::{DynEnv, Info, RgbImage};
 use mogt_envs::registry;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::actions::HeldAction;
 use crate::errors::{env_err, invalid_config};
-use crate::spaces::{ActionKind, describe};
+use crate::spaces::{ActionKind, describe_pair, metadata_dict};
 
 /// Parses optional JSON text (config or options) coming from Python.
 pub fn parse_json(text: Option<&str>, what: &str) -> PyResult<serde_json::Value> {
@@ -85,22 +85,13 @@ impl PyEnv {
     /// `(observation space, action space)` descriptions.
     fn spaces<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let env = self.env();
-        let o = describe(py, env.dyn_observation_space())?;
-        let a = describe(py, env.dyn_action_space())?;
-        PyTuple::new(py, [o, a])
+        describe_pair(py, env.dyn_observation_space(), env.dyn_action_space())
     }
 
     /// `{"id", "render_modes", "max_episode_steps", "step_cost_ns", "info_keys"}`.
     fn metadata<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let env = self.env();
-        let m = env.dyn_metadata();
-        let d = PyDict::new(py);
-        d.set_item("id", m.id)?;
-        d.set_item("render_modes", PyList::new(py, m.render_modes)?)?;
-        d.set_item("max_episode_steps", m.max_episode_steps)?;
-        d.set_item("step_cost_ns", m.step_cost_ns)?;
-        d.set_item("info_keys", PyList::new(py, env.dyn_info_keys())?)?;
-        Ok(d)
+        metadata_dict(py, &env.dyn_metadata(), env.dyn_info_keys())
     }
 
     /// The full config (defaults filled in) as JSON text.
@@ -193,4 +184,13 @@ pub fn default_config_json(env_id: &str) -> PyResult<String> {
 pub fn test_config_json(env_id: &str) -> PyResult<String> {
     let spec = registry::spec(env_id).map_err(env_err)?;
     Ok((spec.test_config)().to_string())
+}
+
+/// Adds the env class and the registry's functions to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyEnv>()?;
+    m.add_function(wrap_pyfunction!(env_ids, m)?)?;
+    m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(test_config_json, m)?)?;
+    Ok(())
 }

@@ -32,19 +32,12 @@ fn _mogt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     mogt_estimators::install_loader();
     errors::register(m)?;
     fork::register(m)?;
-    m.add_class::<env::PyEnv>()?;
+    env::register(m)?;
     m.add_class::<vec::PyVecEnv>()?;
-    m.add_function(wrap_pyfunction!(env::env_ids, m)?)?;
-    m.add_function(wrap_pyfunction!(env::default_config_json, m)?)?;
-    m.add_function(wrap_pyfunction!(env::test_config_json, m)?)?;
-    m.add_function(wrap_pyfunction!(mdp::mdp_solve, m)?)?;
-    m.add_function(wrap_pyfunction!(mdp::mdp_default_solver, m)?)?;
+    mdp::register(m)?;
     m.add_function(wrap_pyfunction!(evaluate::mdp_evaluate, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::sweep_config_json, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::sweep_run, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::sweep_merge, m)?)?;
-    m.add_function(wrap_pyfunction!(resolve::default_model_json, m)?)?;
-    m.add_function(wrap_pyfunction!(resolve::action_names, m)?)?;
+    sweep::register(m)?;
+    resolve::register(m)?;
     m.add_function(wrap_pyfunction!(bench::bench_rust_vec_step, m)?)?;
     Ok(())
 }

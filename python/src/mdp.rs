@@ -27,3 +27,10 @@ pub fn mdp_solve(py: Python<'_>, model_json: &str, solver: Option<&str>) -> PyRe
 pub fn mdp_default_solver() -> &'static str {
     DEFAULT_SOLVER.as_str()
 }
+
+/// Adds the solver's functions to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(mdp_solve, m)?)?;
+    m.add_function(wrap_pyfunction!(mdp_default_solver, m)?)?;
+    Ok(())
+}

@@ -49,3 +49,10 @@ pub fn action_names(env_id: &str, config_json: Option<&str>) -> PyResult<Option<
     mogt_envs::registry::spec(env_id).map_err(env_err)?;
     Ok(None)
 }
+
+/// Adds the model and action-name look-ups to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(default_model_json, m)?)?;
+    m.add_function(wrap_pyfunction!(action_names, m)?)?;
+    Ok(())
+}

@@ -1,9 +1,34 @@
 //! Rust spaces as plain Python dicts (`{"kind": "box", "low": ..., ...}`); the Python package
 //! turns them into Gymnasium spaces.
-use mogt_envs::api::Space;
+use mogt_envs::api::{EnvMetadata, Space};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
+
+/// `(observation space, action space)` descriptions, as both env classes' `spaces()` return them.
+pub fn describe_pair<'py>(
+    py: Python<'py>,
+    observation: &Space,
+    action: &Space,
+) -> PyResult<Bound<'py, PyTuple>> {
+    PyTuple::new(py, [describe(py, observation)?, describe(py, action)?])
+}
+
+/// `{"id", "render_modes", "max_episode_steps", "step_cost_ns", "info_keys"}`: the metadata
+/// both env classes return (the vector env adds its own keys).
+pub fn metadata_dict<'py>(
+    py: Python<'py>,
+    m: &EnvMetadata,
+    info_keys: &[&str],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("id", m.id)?;
+    d.set_item("render_modes", PyList::new(py, m.render_modes)?)?;
+    d.set_item("max_episode_steps", m.max_episode_steps)?;
+    d.set_item("step_cost_ns", m.step_cost_ns)?;
+    d.set_item("info_keys", PyList::new(py, info_keys)?)?;
+    Ok(d)
+}
 
 /// The description of `space` (`kind` = `box` | `discrete` | `multi_discrete` | `dict`).
 pub fn describe<'py>(py: Python<'py>, space: &Space) -> PyResult<Bound<'py, PyDict>> {

@@ -113,3 +113,11 @@ pub fn sweep_merge(py: Python<'_>, inputs: Vec<PathBuf>, out_dir: PathBuf) -> Py
     py.detach(|| merge_shards(&inputs, &out_dir))
         .map_err(agents_err)
 }
+
+/// Adds the sweep functions to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(sweep_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_merge, m)?)?;
+    Ok(())
+}

@@ -27,7 +27,7 @@ use crate::actions::HeldBatch;
 use crate::env::{DETACH_THRESHOLD_NS, image_array, parse_json};
 use crate::errors::{MogtError, env_err, invalid_config};
 use crate::fork::in_forked_child;
-use crate::spaces::{ActionKind, describe};
+use crate::spaces::{ActionKind, describe_pair, metadata_dict};
 
 /// Parses the autoreset mode name used by the Python package.
 fn parse_mode(mode: &str) -> PyResult<AutoresetMode> {
@@ -217,22 +217,18 @@ impl PyVecEnv {
     /// `(observation space, action space)` descriptions of one env.
     fn spaces<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let env = self.env();
-        let o = describe(py, env.single_observation_space())?;
-        let a = describe(py, env.single_action_space())?;
-        PyTuple::new(py, [o, a])
+        describe_pair(
+            py,
+            env.single_observation_space(),
+            env.single_action_space(),
+        )
     }
 
-    /// `{"id", "render_modes", "max_episode_steps", "step_cost_ns", "info_keys", "detach"}`.
+    /// `{"id", "render_modes", "max_episode_steps", "step_cost_ns", "info_keys", "releases_gil"}`.
     fn metadata<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let detach = self.detach;
         let env = self.env();
-        let m = env.metadata();
-        let d = PyDict::new(py);
-        d.set_item("id", m.id)?;
-        d.set_item("render_modes", PyList::new(py, m.render_modes)?)?;
-        d.set_item("max_episode_steps", m.max_episode_steps)?;
-        d.set_item("step_cost_ns", m.step_cost_ns)?;
-        d.set_item("info_keys", PyList::new(py, env.info_keys())?)?;
+        let d = metadata_dict(py, &env.metadata(), env.info_keys())?;
         d.set_item("releases_gil", detach)?;
         Ok(d)
     }
