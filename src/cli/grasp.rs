@@ -57,11 +57,9 @@ pub struct TrialJson {
     pub peak_taxel_force: f32,
 }
 
-/// The JSON printed by `mogt grasp`.
+/// The trial set-up both reports of `mogt grasp` start with (its flags, as given).
 #[derive(Debug, Serialize)]
-pub struct GraspReport {
-    /// Pre-grasp used [spread, f12, f3], degrees.
-    pub pregrasp_deg: [f32; 3],
+pub struct TrialSetup {
     /// Objects in the pile.
     pub objects: usize,
     /// Number of trials.
@@ -70,6 +68,29 @@ pub struct GraspReport {
     pub seed: u64,
     /// Domain name.
     pub domain: String,
+}
+
+impl TrialSetup {
+    /// The set-up `args` asks for.
+    #[must_use]
+    pub fn of(args: &GraspArgs) -> Self {
+        Self {
+            objects: args.objects,
+            trials: args.trials,
+            seed: args.seed,
+            domain: args.domain.clone(),
+        }
+    }
+}
+
+/// The JSON printed by `mogt grasp`.
+#[derive(Debug, Serialize)]
+pub struct GraspReport {
+    /// Pre-grasp used [spread, f12, f3], degrees.
+    pub pregrasp_deg: [f32; 3],
+    /// Pile, trials, seed and domain.
+    #[serde(flatten)]
+    pub setup: TrialSetup,
     /// Per-trial outcomes.
     pub results: Vec<TrialJson>,
     /// histogram[i] = number of trials that lifted i objects (i = 0..=max lifted).
@@ -117,10 +138,7 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
     let (histogram, mean_lifted) = histogram(results.iter().map(|r| r.lifted));
     Ok(GraspReport {
         pregrasp_deg: [args.spread, args.f12, args.f3],
-        objects: args.objects,
-        trials: args.trials,
-        seed: args.seed,
-        domain: args.domain.clone(),
+        setup: TrialSetup::of(args),
         results,
         histogram,
         mean_lifted,

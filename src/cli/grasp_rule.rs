@@ -13,7 +13,7 @@ use mogt_envs::grasp::voting::{TargetName, VoteTarget};
 use mogt_envs::grasp::{GraspRole, GraspTypes};
 use serde::Serialize;
 
-use super::grasp::{GraspArgs, histogram, world_of};
+use super::grasp::{GraspArgs, TrialSetup, histogram, world_of};
 
 /// The lift-rule flags of `mogt grasp`.
 #[derive(Debug, clap::Args)]
@@ -76,14 +76,9 @@ pub struct RuleReport {
     pub lift: LiftRule,
     /// The count the share is measured for (the vote target; `null` for at_least_2).
     pub target_count: Option<u32>,
-    /// Objects in the pile.
-    pub objects: usize,
-    /// Number of trials.
-    pub trials: u64,
-    /// Root seed.
-    pub seed: u64,
-    /// Domain name.
-    pub domain: String,
+    /// Pile, trials, seed and domain.
+    #[serde(flatten)]
+    pub setup: TrialSetup,
     /// Share of lifts holding exactly `target_count` (or >= 2 for at_least_2).
     pub target_share: f64,
     /// Wilson 95 % interval of `target_share`.
@@ -193,10 +188,7 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
         grasp_type: g.name.clone(),
         lift,
         target_count,
-        objects: args.objects,
-        trials: args.trials,
-        seed: args.seed,
-        domain: args.domain.clone(),
+        setup: TrialSetup::of(args),
         target_share: hits as f64 / n as f64,
         target_share_ci95: mogt_estimators::metrics::wilson(hits, n),
         mean_regrasps: mean(&|x| f64::from(x.regrasps)),

@@ -9,6 +9,7 @@ macro_rules! emitln {
     };
 }
 
+pub mod common_args;
 pub mod compare;
 pub mod dataset;
 pub mod evaluate;

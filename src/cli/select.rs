@@ -3,10 +3,11 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context as _;
 use clap::Args;
 use mogt_agents::select::SelectConfig;
 use mogt_agents::sweep::SweepData;
+
+use super::common_args::ThreadsArg;
 
 /// Arguments of `mogt select`.
 #[derive(Debug, Args)]
@@ -22,9 +23,9 @@ pub struct SelectArgs {
     /// SFR trials per re-evaluated pre-grasp (overrides the config's `eval_trials`; paper: 100).
     #[arg(long)]
     pub eval_trials: Option<u32>,
-    /// Worker threads (default: all cores). Does not change the results.
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// The worker pool the re-evaluations run in.
+    #[command(flatten)]
+    pub threads: ThreadsArg,
 }
 
 /// Runs `mogt select`.
@@ -50,15 +51,9 @@ pub fn run(args: &SelectArgs) -> anyhow::Result<()> {
     }
     cfg.validate_for_pile(data.manifest.config.scene.pile.count)?;
     crate::output::check_select_outputs(&args.out)?;
-    let go = || crate::pipeline::select_and_write(&data, &cfg, &args.out, cfg.model_n);
-    let types = match args.threads {
-        Some(t) => rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build()
-            .context("thread pool")?
-            .install(go)?,
-        None => go()?,
-    };
+    let types = args
+        .threads
+        .install(|| crate::pipeline::select_and_write(&data, &cfg, &args.out, cfg.model_n))??;
     let summary: Vec<serde_json::Value> = types
         .grasps
         .iter()

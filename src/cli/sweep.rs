@@ -9,6 +9,8 @@ use clap::{Args, Subcommand, ValueEnum};
 use mogt_agents::sweep::{RunOptions, Shard, SweepConfig, WorldRunner, merge_shards, run_sweep};
 use mogt_envs::grasp::PreGraspGrid;
 
+use super::common_args::ThreadsArg;
+
 /// Which pre-grasp grid to sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum GridName {
@@ -28,15 +30,9 @@ pub struct SweepArgs {
     /// Pre-grasp grid.
     #[arg(long, value_enum, default_value = "paper")]
     pub grid: GridName,
-    /// SFR trials per pre-grasp [default: 10, or the --config file's].
-    #[arg(long)]
-    pub trials: Option<u32>,
-    /// Objects in the pile [default: 30, or the --config file's].
-    #[arg(long)]
-    pub objects: Option<usize>,
-    /// Root seed [default: 0, or the --config file's].
-    #[arg(long)]
-    pub seed: Option<u64>,
+    /// `--trials`, `--objects` and `--seed`, over the defaults or the --config file.
+    #[command(flatten)]
+    pub overrides: SweepOverrides,
     /// Run only shard I of N (`I/N`); merge the shards with `mogt sweep merge`.
     #[arg(long)]
     pub shard: Option<String>,
@@ -47,9 +43,9 @@ pub struct SweepArgs {
     /// --grid); --trials, --objects and --seed override it when given.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Worker threads (default: all cores). Does not change the records.
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// The worker pool the trials run in.
+    #[command(flatten)]
+    pub threads: ThreadsArg,
     /// Do not write per-step sensor traces.
     #[arg(long)]
     pub no_traces: bool,
@@ -63,6 +59,35 @@ pub struct SweepArgs {
     /// as this configuration's (it is still checked against the work list and checksums).
     #[arg(long)]
     pub force: bool,
+}
+
+/// The flags that override single fields of the sweep configuration when given.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct SweepOverrides {
+    /// SFR trials per pre-grasp [default: 10, or the --config file's].
+    #[arg(long)]
+    pub trials: Option<u32>,
+    /// Objects in the pile [default: 30, or the --config file's].
+    #[arg(long)]
+    pub objects: Option<usize>,
+    /// Root seed [default: 0, or the --config file's].
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+impl SweepOverrides {
+    /// Sets the fields of `c` that were given on the command line.
+    pub fn apply(self, c: &mut SweepConfig) {
+        if let Some(t) = self.trials {
+            c.trials = t;
+        }
+        if let Some(n) = self.objects {
+            c.scene.pile.count = n;
+        }
+        if let Some(seed) = self.seed {
+            c.seed = seed;
+        }
+    }
 }
 
 /// Subcommands of `mogt sweep`.
@@ -106,15 +131,7 @@ pub fn config_of(args: &SweepArgs) -> anyhow::Result<SweepConfig> {
             ..SweepConfig::default()
         },
     };
-    if let Some(t) = args.trials {
-        c.trials = t;
-    }
-    if let Some(n) = args.objects {
-        c.scene.pile.count = n;
-    }
-    if let Some(seed) = args.seed {
-        c.seed = seed;
-    }
+    args.overrides.apply(&mut c);
     if args.no_traces {
         c.traces = false;
     }
@@ -162,19 +179,14 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     };
     let start = Instant::now();
     let cpu0 = cpu_seconds();
-    let result = match args.threads {
-        Some(t) => rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build()
-            .context("thread pool")?
-            .install(|| run_sweep(&args.out, &config, shard, &runner, &opts)),
-        None => run_sweep(&args.out, &config, shard, &runner, &opts),
-    };
+    let result = args
+        .threads
+        .install(|| run_sweep(&args.out, &config, shard, &runner, &opts))?;
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     let cpu = cpu_seconds().zip(cpu0).map(|(a, b)| a - b);
     let summary = result?;
-    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
+    let threads = args.threads.count();
     let new = summary.done.saturating_sub(summary.resumed);
     emitln!(
         "{}",
