@@ -57,6 +57,26 @@ pub trait GraspRoutine {
     fn steps(&self) -> usize;
 }
 
+/// Runs `routine` against a world stand-in that reports `progress(k)` after command `k`, and
+/// returns its commands up to `Done` (a unit-test harness for the routines).
+#[cfg(test)]
+pub(crate) fn drive_stub(
+    routine: &mut dyn GraspRoutine,
+    progress: impl Fn(usize) -> [bool; 3],
+) -> Vec<RoutineStep> {
+    let q = HandConfig::<f64>::default();
+    let mut out = Vec::new();
+    let mut p = [true; 3];
+    loop {
+        match routine.next_step(&q, p) {
+            RoutineStep::Done => return out,
+            step => out.push(step),
+        }
+        p = progress(out.len());
+        assert!(out.len() < 1_000_000, "never ends");
+    }
+}
+
 /// Result type of the grasp module: the crate's one error enum.
 pub use crate::error::Result;
 use crate::world::{HandConfig, HandSpec};

@@ -156,16 +156,16 @@ mod tests {
     use super::*;
     use crate::grasp::PreGrasp;
 
-    /// Runs the routine against a world stand-in that reports `progress(k)` after command `k`.
+    #[allow(clippy::panic)]
+    /// The flex increments the routine commands against [`crate::grasp::drive_stub`].
     fn drive(sfr: &mut Sfr, progress: impl Fn(usize) -> [bool; 3]) -> Vec<[f64; 3]> {
-        let q = HandConfig::<f64>::default();
-        let mut out = Vec::new();
-        let mut p = [true; 3];
-        while let RoutineStep::Flex(d) = sfr.next_step(&q, p) {
-            out.push(d);
-            p = progress(out.len());
-        }
-        out
+        crate::grasp::drive_stub(sfr, progress)
+            .into_iter()
+            .map(|s| match s {
+                RoutineStep::Flex(d) => d,
+                other => panic!("the SFR flexes, got {other:?}"),
+            })
+            .collect()
     }
 
     #[test]

@@ -225,21 +225,30 @@ mod tests {
     use super::*;
     use crate::grasp::PreGrasp;
 
-    /// Runs the routine against a world stand-in that reports `progress(k)` after command `k`.
+    #[allow(clippy::panic)]
+    /// The joint targets the synergy commands against [`crate::grasp::drive_stub`].
     fn drive(s: &mut Synergy, progress: impl Fn(usize) -> [bool; 3]) -> Vec<HandConfig<f64>> {
-        let q = HandConfig::<f64>::default();
-        let mut out = Vec::new();
-        let mut p = [true; 3];
-        while let RoutineStep::Command(t) = s.next_step(&q, p) {
-            out.push(t);
-            p = progress(out.len());
-            assert!(out.len() < 10_000, "never ends");
-        }
-        out
+        crate::grasp::drive_stub(s, progress)
+            .into_iter()
+            .map(|s| match s {
+                RoutineStep::Command(t) => t,
+                other => panic!("the synergy commands joints, got {other:?}"),
+            })
+            .collect()
     }
 
     fn close(a: &HandConfig<f64>, b: &HandConfig<f64>) -> bool {
         a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
+    /// The joints of pre-grasp (0, f12, f3) degrees.
+    fn joints(f12: f64, f3: f64) -> HandConfig<f64> {
+        PreGrasp::from_degrees(0.0, f12, f3).joints()
+    }
+
+    /// The synergy from `pre` to `end` on the default hand.
+    fn synergy(cfg: SynergyConfig, pre: &HandConfig<f64>, end: &HandConfig<f64>) -> Synergy {
+        Synergy::new(cfg, pre, end, &HandSpec::default()).unwrap()
     }
 
     #[test]
@@ -250,7 +259,7 @@ mod tests {
         end[3] += 14f64.to_radians();
         end[5] -= 7f64.to_radians();
         let cfg = SynergyConfig::default();
-        let mut s = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
+        let mut s = synergy(cfg, &pre, &end);
         assert_eq!(s.waypoints(), 10);
         // Fingers stop closing at once: the path still runs whole, then the minimum hold.
         let cmds = drive(&mut s, |_| [false; 3]);
@@ -268,13 +277,13 @@ mod tests {
 
     #[test]
     fn keeps_pushing_while_a_finger_still_closes() {
-        let pre = PreGrasp::from_degrees(0.0, 40.0, 40.0).joints();
-        let end = PreGrasp::from_degrees(0.0, 60.0, 60.0).joints();
+        let pre = joints(40.0, 40.0);
+        let end = joints(60.0, 60.0);
         let cfg = SynergyConfig {
             squeeze_deg: 20.0,
             ..SynergyConfig::default()
         };
-        let mut s = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
+        let mut s = synergy(cfg, &pre, &end);
         let w = s.waypoints();
         // F3 keeps closing until command w + 25, then nothing moves.
         let cmds = drive(&mut s, |k| [false, false, k <= w + 25]);
@@ -287,27 +296,26 @@ mod tests {
         assert!(target[DISTAL] <= 48f64.to_radians() + 1e-12);
         assert!(cmds[w..].iter().all(|c| close(c, target)));
         // A finger that never stops: the hold is capped.
-        let mut s = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
+        let mut s = synergy(cfg, &pre, &end);
         assert_eq!(drive(&mut s, |_| [true; 3]).len(), w + cfg.max_hold_steps);
     }
 
     #[test]
     fn closing_only_never_aims_below_the_pre_grasp() {
-        let pre = PreGrasp::from_degrees(0.0, 70.0, 60.0).joints();
-        let end = PreGrasp::from_degrees(0.0, 60.0, 80.0).joints();
+        let pre = joints(70.0, 60.0);
+        let end = joints(60.0, 80.0);
         let cfg = SynergyConfig {
             closing_only: true,
             ..SynergyConfig::default()
         };
-        let s = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
+        let s = synergy(cfg, &pre, &end);
         assert!((s.goal()[1] - pre[1]).abs() < 1e-12);
         assert!((s.goal()[3] - end[3]).abs() < 1e-12);
         for k in 1..=s.waypoints() {
             let q = s.waypoint(k);
             assert!(q[1] >= pre[1] - 1e-12 && q[4] >= pre[4] - 1e-12);
         }
-        let plain =
-            Synergy::new(SynergyConfig::default(), &pre, &end, &HandSpec::default()).unwrap();
+        let plain = synergy(SynergyConfig::default(), &pre, &end);
         assert!(close(plain.goal(), plain.end()));
     }
 
@@ -346,8 +354,8 @@ mod tests {
 
     #[test]
     fn clamps_to_the_hand_spec_limits_not_the_barrett_defaults() {
-        let pre = PreGrasp::from_degrees(0.0, 40.0, 40.0).joints();
-        let end = PreGrasp::from_degrees(0.0, 120.0, 120.0).joints();
+        let pre = joints(40.0, 40.0);
+        let end = joints(120.0, 120.0);
         let narrow = HandSpec {
             proximal_max_deg: 90.0,
             ..HandSpec::default()
@@ -355,10 +363,10 @@ mod tests {
         let cfg = SynergyConfig::default();
         let s = Synergy::new(cfg, &pre, &end, &narrow).unwrap();
         assert_eq!(s.end()[PROXIMAL], 90f64.to_radians());
-        let wide = Synergy::new(cfg, &pre, &end, &HandSpec::default()).unwrap();
+        let wide = synergy(cfg, &pre, &end);
         assert_eq!(wide.end()[PROXIMAL], 120f64.to_radians());
         // The default spec clamps at exactly the f64 radians of its degrees.
-        let past = PreGrasp::from_degrees(0.0, 150.0, 150.0).joints();
+        let past = joints(150.0, 150.0);
         let c = clamp_to_limits(past, &HandSpec::default());
         assert_eq!(c[PROXIMAL], 140f64.to_radians());
     }
