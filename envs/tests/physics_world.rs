@@ -17,6 +17,13 @@ fn small(count: usize) -> SceneConfig {
     c
 }
 
+/// A world over `small(count)` with `tweak` applied to the scene.
+fn world_with(count: usize, seed: u64, tweak: impl FnOnce(&mut SceneConfig)) -> GraspWorld {
+    let mut cfg = small(count);
+    tweak(&mut cfg);
+    GraspWorld::new(cfg, seed).expect("world")
+}
+
 fn best_pregrasp() -> PreGrasp {
     PreGrasp::from_degrees(0.0, 55.0, 75.0)
 }
@@ -49,10 +56,10 @@ fn piles_settle_inside_the_source_bin() {
 
 #[test]
 fn closed_hand_lifts_a_single_sphere() {
-    let mut cfg = small(1);
-    cfg.motion.wall_margin = 0.0;
-    cfg.pile.cache_size = 10;
-    let mut w = GraspWorld::new(cfg, 5).expect("world");
+    let mut w = world_with(1, 5, |c| {
+        c.motion.wall_margin = 0.0;
+        c.pile.cache_size = 10;
+    });
     let mut lifted = 0;
     for t in 0..10u64 {
         w.reset(t).expect("reset");
@@ -110,10 +117,10 @@ fn taxels_zero_without_contact_and_positive_under_contact() {
 #[test]
 fn counts_sum_to_n_over_1000_seeded_trials() {
     // Cheap trial: 6 objects, short close, but real physics every step.
-    let mut cfg = small(6);
-    cfg.motion.hold_time = 0.1;
-    cfg.motion.release_time = 0.2;
-    let mut w = GraspWorld::new(cfg, 77).expect("world");
+    let mut w = world_with(6, 77, |c| {
+        c.motion.hold_time = 0.1;
+        c.motion.release_time = 0.2;
+    });
     let pgs = [
         PreGrasp::from_degrees(0.0, 55.0, 75.0),
         PreGrasp::from_degrees(60.0, 20.0, 20.0),

@@ -39,6 +39,9 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// Writing an output file failed (mogt-mdp's atomic writer, naming the path).
+    #[error(transparent)]
+    Output(#[from] mogt_mdp::MdpError),
     /// The sweep reader failed.
     #[error(transparent)]
     Sweep(#[from] mogt_agents::Error),
@@ -95,7 +98,10 @@ pub(crate) fn read_json<T: serde::de::DeserializeOwned>(path: &Path, missing: &s
         std::io::ErrorKind::NotFound => format_err(path, missing),
         _ => io(path)(e),
     })?;
-    serde_json::from_str(&text).map_err(|e| format_err(path, e.to_string()))
+    let what = path
+        .file_name()
+        .map_or_else(|| "JSON".to_string(), |f| f.to_string_lossy().into_owned());
+    mogt_mdp::json::from_json(&text, &what).map_err(|e| format_err(path, e.to_string()))
 }
 
 /// A [`Error::Format`] for `path` unless the `format` it declares is `expected`: a file of
@@ -114,21 +120,11 @@ pub(crate) fn check_format(path: &Path, what: &str, found: u32, expected: u32) -
     }
 }
 
-/// Writes `bytes` to `path` through a temp file in the same directory and a rename.
+/// Writes `bytes` to `path` with the project's one atomic, durable writer
+/// (`mogt_mdp::io::write_atomic`: temp file, fsync, rename; symlinks refused).
 ///
 /// # Errors
 /// I/O errors naming the file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    use std::io::Write as _;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io(dir))?;
-    tmp.write_all(bytes).map_err(io(path))?;
-    tmp.persist(path).map_err(|e| Error::Io {
-        path: path.display().to_string(),
-        source: e.error,
-    })?;
-    Ok(())
+    Ok(mogt_mdp::io::write_atomic(path, bytes)?)
 }

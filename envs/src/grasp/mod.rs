@@ -58,22 +58,44 @@ pub trait GraspRoutine {
 }
 
 /// Runs `routine` against a world stand-in that reports `progress(k)` after command `k`, and
-/// returns its commands up to `Done` (a unit-test harness for the routines).
+/// returns its commands up to `Done`, each taken out by `pick` (a unit-test harness).
 #[cfg(test)]
-pub(crate) fn drive_stub(
+#[allow(clippy::panic)]
+pub(crate) fn drive_stub<T>(
     routine: &mut dyn GraspRoutine,
     progress: impl Fn(usize) -> [bool; 3],
-) -> Vec<RoutineStep> {
+    pick: fn(RoutineStep) -> Option<T>,
+) -> Vec<T> {
     let q = HandConfig::<f64>::default();
     let mut out = Vec::new();
     let mut p = [true; 3];
     loop {
         match routine.next_step(&q, p) {
             RoutineStep::Done => return out,
-            step => out.push(step),
+            step => out.push(pick(step).unwrap_or_else(|| panic!("unexpected kind of step"))),
         }
         p = progress(out.len());
         assert!(out.len() < 1_000_000, "never ends");
+    }
+}
+
+impl RoutineStep {
+    /// The joint targets of a `Command` step.
+    #[must_use]
+    pub fn command(self) -> Option<HandConfig<f64>> {
+        match self {
+            Self::Command(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// The proximal increments of a `Flex` step.
+    #[must_use]
+    pub fn flex(self) -> Option<[f64; 3]> {
+        match self {
+            Self::Flex(d) => Some(d),
+            _ => None,
+        }
     }
 }
 

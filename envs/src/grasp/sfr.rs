@@ -156,16 +156,9 @@ mod tests {
     use super::*;
     use crate::grasp::PreGrasp;
 
-    #[allow(clippy::panic)]
-    /// The flex increments the routine commands against [`crate::grasp::drive_stub`].
+    /// The flex increments the routine commands against a world stand-in.
     fn drive(sfr: &mut Sfr, progress: impl Fn(usize) -> [bool; 3]) -> Vec<[f64; 3]> {
-        crate::grasp::drive_stub(sfr, progress)
-            .into_iter()
-            .map(|s| match s {
-                RoutineStep::Flex(d) => d,
-                other => panic!("the SFR flexes, got {other:?}"),
-            })
-            .collect()
+        crate::grasp::drive_stub(sfr, progress, RoutineStep::flex)
     }
 
     #[test]

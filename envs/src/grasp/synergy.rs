@@ -225,16 +225,9 @@ mod tests {
     use super::*;
     use crate::grasp::PreGrasp;
 
-    #[allow(clippy::panic)]
-    /// The joint targets the synergy commands against [`crate::grasp::drive_stub`].
+    /// The joint targets the synergy commands against a world stand-in.
     fn drive(s: &mut Synergy, progress: impl Fn(usize) -> [bool; 3]) -> Vec<HandConfig<f64>> {
-        crate::grasp::drive_stub(s, progress)
-            .into_iter()
-            .map(|s| match s {
-                RoutineStep::Command(t) => t,
-                other => panic!("the synergy commands joints, got {other:?}"),
-            })
-            .collect()
+        crate::grasp::drive_stub(s, progress, RoutineStep::command)
     }
 
     fn close(a: &HandConfig<f64>, b: &HandConfig<f64>) -> bool {
@@ -244,6 +237,14 @@ mod tests {
     /// The joints of pre-grasp (0, f12, f3) degrees.
     fn joints(f12: f64, f3: f64) -> HandConfig<f64> {
         PreGrasp::from_degrees(0.0, f12, f3).joints()
+    }
+
+    /// The default hand with its proximal joints limited to `deg`.
+    fn hand_with_proximal_max(deg: f64) -> HandSpec {
+        HandSpec {
+            proximal_max_deg: deg,
+            ..HandSpec::default()
+        }
     }
 
     /// The synergy from `pre` to `end` on the default hand.
@@ -356,10 +357,7 @@ mod tests {
     fn clamps_to_the_hand_spec_limits_not_the_barrett_defaults() {
         let pre = joints(40.0, 40.0);
         let end = joints(120.0, 120.0);
-        let narrow = HandSpec {
-            proximal_max_deg: 90.0,
-            ..HandSpec::default()
-        };
+        let narrow = hand_with_proximal_max(90.0);
         let cfg = SynergyConfig::default();
         let s = Synergy::new(cfg, &pre, &end, &narrow).unwrap();
         assert_eq!(s.end()[PROXIMAL], 90f64.to_radians());
