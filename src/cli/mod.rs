@@ -14,6 +14,7 @@ pub mod dataset;
 pub mod evaluate;
 pub mod grasp;
 pub mod grasp_rule;
+pub mod reproduce;
 pub mod run;
 pub mod select;
 pub mod solve;
@@ -40,6 +41,8 @@ pub struct Cli {
 pub enum Command {
     /// The main job: solve the configured model and compare the policies (report + charts).
     Run(run::RunArgs),
+    /// The paper's Tables I-III end to end: sweep -> ... -> physics evaluation (report.md).
+    Reproduce(reproduce::ReproduceArgs),
     /// Solve a MOGT model (MODEL.json) and print or write SOLUTION.json.
     Solve(solve::SolveArgs),
     /// Evaluate a policy on a MOGT model: exact statistics and a Monte Carlo check (JSON).
@@ -66,6 +69,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     mogt_estimators::install_loader();
     match cli.command {
         Command::Run(args) => run::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
         Command::Solve(args) => solve::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Sweep(args) => sweep::run(&args),

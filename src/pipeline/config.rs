@@ -145,7 +145,7 @@ where
 }
 
 /// Writes `patch` over `base`: objects merge key by key (recursively), anything else replaces.
-fn overlay(base: &mut serde_json::Value, patch: serde_json::Value) {
+pub(crate) fn overlay(base: &mut serde_json::Value, patch: serde_json::Value) {
     match (base, patch) {
         (serde_json::Value::Object(b), serde_json::Value::Object(p)) => {
             for (k, v) in p {

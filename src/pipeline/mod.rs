@@ -6,6 +6,7 @@
 mod config;
 mod grasp_stage;
 mod mdp_stage;
+pub mod reproduce;
 pub mod select_plots;
 
 pub use config::{DEFAULT_CONFIG, GraspStage, MdpStage, PAPER_MODEL, RunConfig, paper_model_spec};

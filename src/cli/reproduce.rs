@@ -1,0 +1,100 @@
+//! `mogt reproduce [--scale quick|paper] [--domain sim|real|both] [--out DIR] [--seed S]`: the
+//! paper's Tables I-III end to end ([`crate::pipeline::reproduce`], docs/reproduce.md). This
+//! module only parses arguments and prints what the library returns.
+
+use crate::pipeline::reproduce::{self, ReproduceConfig, Scale};
+use mogt_envs::world::Domain;
+use std::path::PathBuf;
+
+/// Which domains to reproduce.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DomainArg {
+    /// Simulation only.
+    Sim,
+    /// The Real domain only (grasp types are still selected in sim).
+    Real,
+    /// Both.
+    Both,
+}
+
+/// The scales on the command line (`test` is hidden: a tiny run for the tests).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ScaleArg {
+    /// At most 10 minutes on 2 cores.
+    Quick,
+    /// The paper's counts.
+    Paper,
+    /// Seconds; not a measurement.
+    #[value(hide = true)]
+    Test,
+}
+
+/// Arguments of `mogt reproduce`.
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// How much to run.
+    #[arg(long, value_enum, default_value = "quick")]
+    pub scale: ScaleArg,
+    /// Domains of Tables II-III.
+    #[arg(long, value_enum, default_value = "both")]
+    pub domain: DomainArg,
+    /// Output directory (stages cached under it; rerun to resume).
+    #[arg(long, default_value = "runs/reproduce")]
+    pub out: PathBuf,
+    /// Root seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Physics episodes per MDP-MOGT / naive cell (overrides the scale's).
+    #[arg(long)]
+    pub episodes: Option<u32>,
+    /// A JSON file laid over the scale's configuration (unknown fields rejected).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Worker threads (0: all cores). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+/// Runs `mogt reproduce`.
+///
+/// # Errors
+/// An invalid configuration or any stage's failure.
+pub fn run(args: &ReproduceArgs) -> anyhow::Result<()> {
+    let scale = match args.scale {
+        ScaleArg::Quick => Scale::Quick,
+        ScaleArg::Paper => Scale::Paper,
+        ScaleArg::Test => Scale::Test,
+    };
+    let domains = match args.domain {
+        DomainArg::Sim => vec![Domain::Sim],
+        DomainArg::Real => vec![Domain::Real],
+        DomainArg::Both => vec![Domain::Sim, Domain::Real],
+    };
+    let mut cfg = ReproduceConfig::of(scale, args.seed, domains);
+    if let Some(p) = &args.config {
+        let text = std::fs::read_to_string(p)?;
+        cfg = cfg.with_override(serde_json::from_str(&text)?)?;
+    }
+    if let Some(e) = args.episodes {
+        cfg.evaluation.episodes = e;
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build()?;
+    let t0 = std::time::Instant::now();
+    let outcome = pool.install(|| reproduce::reproduce(&cfg, &args.out))?;
+    crate::cli::emit(format_args!(
+        "{}",
+        reproduce::tables::markdown(&outcome.report)
+    ))?;
+    emitln!("\nstages (seconds; cached ones as when computed):");
+    for (name, status, secs) in &outcome.stages {
+        emitln!("  {name:<12} {status:?} {secs:.1}");
+    }
+    emitln!(
+        "total {:.1} s; wrote {}/{{report.md, report.json, figures/}}",
+        t0.elapsed().as_secs_f64(),
+        args.out.display()
+    );
+    Ok(())
+}

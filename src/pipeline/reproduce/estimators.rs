@@ -1,0 +1,134 @@
+//! The dataset, train and fine-tune stages of `mogt reproduce`, on the estimator crate's
+//! library calls: the sim dataset from the sweep's best pre-grasps, the Real sweep (three
+//! pre-grasps around the BEPG's, Real domain) and its dataset, the five sim models, and the Real
+//! models fine-tuned from them (docs/estimators.md).
+
+use super::grasps::{sweep, top_pregrasps};
+use super::progress::bar;
+use super::scale::ReproduceConfig;
+use crate::error::{Error, Result};
+use mogt_agents::sweep::{SweepConfig, SweepData};
+use mogt_envs::grasp::estimator::EstimatorModel;
+use mogt_envs::grasp::{AngleRange, GraspRole, GraspTypes, PreGraspGrid};
+use mogt_envs::world::Domain;
+use mogt_estimators::dataset::{DatasetConfig, from_sweep};
+use mogt_estimators::train::{Curve, TrainProgress};
+use mogt_estimators::{Dataset, ModelsFile, TrainConfig, train_models};
+use std::path::Path;
+
+/// An estimator-crate error as the facade's.
+pub(crate) fn est(e: mogt_estimators::Error) -> Error {
+    Error::Invalid {
+        field: "estimators".into(),
+        reason: e.to_string(),
+    }
+}
+
+/// The Real sweep: the BEPG's spread and F1/F2, three F3 values `step` apart around the BEPG's
+/// (inside the grid's 0..=132 deg), `trials` each, Real domain.
+///
+/// # Errors
+/// No BEPG among `types`.
+pub fn real_sweep_config(cfg: &ReproduceConfig, types: &GraspTypes) -> Result<SweepConfig> {
+    let bepg = types
+        .grasps
+        .iter()
+        .find(|g| g.role == GraspRole::Bepg)
+        .ok_or_else(|| Error::Invalid {
+            field: "select".into(),
+            reason: "the selection has no BEPG".into(),
+        })?;
+    let p = bepg.pre_grasp;
+    let step = cfg.dataset.real_f3_step_deg;
+    let start = (p.f3_deg - step).clamp(0.0, (132.0 - 2.0 * step).max(0.0));
+    let mut c = cfg.sweep.clone();
+    c.grid = PreGraspGrid {
+        spread: AngleRange::new(p.spread_deg, p.spread_deg, 1.0),
+        f12: AngleRange::new(p.f12_deg, p.f12_deg, 1.0),
+        f3: AngleRange::new(start, start + 2.0 * step + 1e-6, step),
+    };
+    c.trials = cfg.dataset.real_trials;
+    c.seed = cfg.seed.wrapping_add(101);
+    c.scene.domain = Domain::Real;
+    Ok(c)
+}
+
+/// The dataset stage: `dir/sim` (top pre-grasps of the sim sweep) and, when Real is
+/// reproduced, `dir/real_sweep` + `dir/real`.
+///
+/// # Errors
+/// Sweep, dataset or I/O failures.
+pub fn datasets(
+    cfg: &ReproduceConfig,
+    sweep_dir: &Path,
+    types: &GraspTypes,
+    dir: &Path,
+) -> Result<()> {
+    let data = SweepData::load(sweep_dir)?;
+    let dcfg = DatasetConfig {
+        seed: cfg.seed,
+        pregrasps: top_pregrasps(&data, cfg.dataset.top_pregrasps),
+        ..DatasetConfig::default()
+    };
+    let (d, domain) = from_sweep(sweep_dir, &dcfg, Some(Domain::Sim)).map_err(est)?;
+    d.save(&dir.join("sim"), &dcfg, &sweep_dir.display().to_string(), domain)
+        .map_err(est)?;
+    if cfg.has(Domain::Real) {
+        let rs = real_sweep_config(cfg, types)?;
+        let rdir = dir.join("real_sweep");
+        sweep(&rs, &rdir, "dataset: real sweep")?;
+        let rcfg = DatasetConfig {
+            seed: cfg.seed.wrapping_add(1),
+            ..DatasetConfig::default()
+        };
+        let (d, domain) = from_sweep(&rdir, &rcfg, Some(Domain::Real)).map_err(est)?;
+        d.save(&dir.join("real"), &rcfg, &rdir.display().to_string(), domain)
+            .map_err(est)?;
+    }
+    Ok(())
+}
+
+struct Bar(indicatif::ProgressBar);
+
+impl TrainProgress for Bar {
+    fn model(&mut self, model: EstimatorModel, resumed: bool) {
+        self.0.set_position(0);
+        self.0.set_message(format!(
+            "{}{}",
+            model.name(),
+            if resumed { " (resumed)" } else { "" }
+        ));
+    }
+    fn epoch(&mut self, epoch: usize, _curve: &Curve) {
+        self.0.set_position(epoch as u64 + 1);
+    }
+}
+
+/// Trains (or resumes, model by model) the five models on the dataset in `data_dir` into
+/// `out` (from `base`'s weights when fine-tuning), with their learning-curve charts.
+///
+/// # Errors
+/// Training, chart or I/O failures.
+pub fn train(
+    data_dir: &Path,
+    tcfg: &TrainConfig,
+    out: &Path,
+    base: Option<&Path>,
+    label: &str,
+) -> Result<ModelsFile> {
+    let (data, manifest): (Dataset, _) = Dataset::load(data_dir).map_err(est)?;
+    let pb = bar(label, tcfg.fit.epochs as u64, "epochs");
+    let file = train_models(
+        &data,
+        &manifest,
+        data_dir,
+        tcfg,
+        out,
+        base,
+        &mut Bar(pb.clone()),
+    )
+    .map_err(est)?;
+    pb.finish_and_clear();
+    crate::cli::train_plots::write_all(&file, out)?;
+    Ok(file)
+}

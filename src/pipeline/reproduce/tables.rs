@@ -1,0 +1,258 @@
+//! `report.md` of `mogt reproduce`: Tables I, II and III, each cell ours [95 % CI] beside the
+//! paper's value, the reductions against single-object picking, and the acceptance checks.
+
+use super::report::{Check, ReproduceReport, Table1Entry, Table3Row};
+use super::scale::Scale;
+use mogt_envs::grasp::{GraspRole, GraspTypes};
+use mogt_mdp::Estimate;
+use std::fmt::Write as _;
+
+fn ci(e: &Estimate, digits: usize) -> String {
+    format!(
+        "{:.d$} [{:.d$}, {:.d$}]",
+        e.mean,
+        e.ci_low,
+        e.ci_high,
+        d = digits
+    )
+}
+
+fn pct_ci(p: f64, c: [f64; 2]) -> String {
+    format!("{:.0} % [{:.0}, {:.0}]", 100.0 * p, 100.0 * c[0], 100.0 * c[1])
+}
+
+fn table1(s: &mut String, name: &str, t: &std::collections::BTreeMap<String, Table1Entry>) {
+    let _ = writeln!(s, "\n### Table I ({name}): BEPG vs MCPG, SFR, depth aim (oracle aim beside)\n");
+    let _ = writeln!(s, "| spheres | BEPG ours [95 % CI] | BEPG oracle | BEPG paper | MCPG ours [95 % CI] | MCPG oracle | MCPG paper |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let (b, m) = (t.get("BEPG"), t.get("MCPG"));
+    let len = [b, m]
+        .iter()
+        .flatten()
+        .map(|e| e.probs.len().max(e.paper_probs.len()))
+        .max()
+        .unwrap_or(0);
+    let cell = |e: Option<&Table1Entry>, k: usize| match e {
+        Some(e) => {
+            let ours = e.probs.get(k).map_or("0 %".into(), |&p| {
+                pct_ci(p, e.probs_ci.get(k).copied().unwrap_or([p, p]))
+            });
+            let oracle = e.oracle.as_ref().map_or("-".into(), |o| {
+                format!("{:.0} %", 100.0 * o.probs.get(k).copied().unwrap_or(0.0))
+            });
+            let paper = format!("{:.0} %", 100.0 * e.paper_probs.get(k).copied().unwrap_or(0.0));
+            format!("{ours} | {oracle} | {paper}")
+        }
+        None => "- | - | -".into(),
+    };
+    for k in 0..len {
+        let _ = writeln!(s, "| {k} | {} | {} |", cell(b, k), cell(m, k));
+    }
+    let mean = |e: Option<&Table1Entry>, paper: f64| match e {
+        Some(e) => format!(
+            "{:.2} [{:.2}, {:.2}] | {} | {paper:.2}",
+            e.mean,
+            e.mean_ci[0],
+            e.mean_ci[1],
+            e.oracle.as_ref().map_or("-".into(), |o| format!("{:.2}", o.mean))
+        ),
+        None => "- | - | -".into(),
+    };
+    let _ = writeln!(s, "| mean | {} | {} |", mean(b, 2.54), mean(m, 0.30));
+    let trials = |e: Option<&Table1Entry>| e.map_or(0, |e| e.trials);
+    let _ = writeln!(s, "| trials | {} | | 10 | {} | | 10 |", trials(b), trials(m));
+}
+
+fn table3_row(s: &mut String, r: &Table3Row) {
+    let paper = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.1}"));
+    let time = r
+        .robot_time_s
+        .as_ref()
+        .map_or("-".into(), |t| format!("{:.1}", t.mean));
+    let _ = writeln!(
+        s,
+        "| {} | {} | {} | {} | {} ({:.2}) | {} | {} ({:.2}) | {} | {} ({:.1} %) | {} |",
+        r.approach,
+        r.routine,
+        r.domain,
+        r.episodes,
+        ci(&r.lifts, 2),
+        r.model_expected_lifts,
+        paper(r.paper_lifts),
+        ci(&r.transfers, 2),
+        r.model_expected_transfers,
+        paper(r.paper_transfers),
+        pct_ci(r.success.mean, [r.success.ci_low, r.success.ci_high]),
+        100.0 * r.model_expected_success,
+        time
+    );
+}
+
+/// The whole Markdown report.
+#[must_use]
+pub fn markdown(r: &ReproduceReport) -> String {
+    let mut s = String::from("# mogt reproduce: Tables I-III beside the paper\n\n");
+    let _ = writeln!(
+        s,
+        "Scale `{:?}`, seed {}, target {}, domains {}. Every figure is measured by this run \
+         (stage outputs under this directory; docs/reproduce.md).",
+        r.scale,
+        r.seed,
+        r.target,
+        r.domains.join(", ")
+    );
+    if r.scale != Scale::Paper {
+        let eps = r.table3.iter().map(|x| x.episodes).max().unwrap_or(0);
+        let _ = writeln!(
+            s,
+            "\n**Not the paper scale**: at most {eps} physics episodes per Table III cell (the issue \
+             asks >= 200, `--scale paper` runs 1,000), fewer trials per grasp type and a smaller \
+             sweep. Intervals are correspondingly wide."
+        );
+    }
+    for (d, t) in &r.table1_by_domain {
+        table1(&mut s, d, t);
+    }
+    let _ = writeln!(s, "\n### Table II: estimator precision / recall / RMSE on the test split (paper beside)\n");
+    let _ = writeln!(s, "| domain | model | precision ours [95 % CI] | paper | recall | RMSE ours | RMSE paper | test rows |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    for (d, models) in &r.table2 {
+        let label = if d == "real" { "real (fine-tuned)" } else { d.as_str() };
+        for (m, e) in models {
+            let rmse = |x: Option<f64>| x.map_or("NA".into(), |v| format!("{v:.2}"));
+            let _ = writeln!(
+                s,
+                "| {label} | {m} | {} | {:.2} % | {:.2} | {} | {} | {} |",
+                pct_ci(e.precision, e.precision_ci),
+                100.0 * e.paper_precision,
+                e.recall,
+                rmse(e.rmse),
+                rmse(e.paper_rmse),
+                e.samples
+            );
+        }
+    }
+    let _ = writeln!(s, "\n### Table III: Algorithm 1 in physics, target {} (model expectation in parentheses)\n", r.target);
+    let _ = writeln!(s, "| approach | routine | domain | episodes | lifts ours [95 % CI] (model) | lifts paper | transfers ours [95 % CI] (model) | transfers paper | success [95 % CI] (model) | robot time / episode, s |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    for row in &r.table3 {
+        table3_row(&mut s, row);
+    }
+    let _ = writeln!(s, "\n### MDP-MOGT against single-object picking (ideal 10 / 10)\n");
+    let _ = writeln!(s, "| routine | domain | lifts reduction | transfers reduction | paper (models, real) |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for x in &r.reductions {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.0} % | {:.0} % | {:.0} % / {:.0} % |",
+            x.routine, x.domain, x.lifts_pct, x.transfers_pct, x.paper_lifts_pct, x.paper_transfers_pct
+        );
+    }
+    let _ = writeln!(s, "\n### Checks (the issue's acceptance list, on this run)\n");
+    for c in &r.checks {
+        let mark = if c.passed { "yes" } else { "**no**" };
+        let _ = writeln!(s, "- {mark}: {} ({})", c.name, c.detail);
+    }
+    s
+}
+
+fn row<'a>(r: &'a ReproduceReport, a: &str, routine: &str, d: &str) -> Option<&'a Table3Row> {
+    r.table3
+        .iter()
+        .find(|x| x.approach == a && x.routine == routine && x.domain == d)
+}
+
+/// The acceptance checks that this run's figures can decide.
+#[must_use]
+pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
+    let mut out = Vec::new();
+    let mut push = |name: String, passed: bool, detail: String| {
+        out.push(Check { name, passed, detail });
+    };
+    let bepg = types.grasps.iter().find(|g| g.role == GraspRole::Bepg);
+    if let Some(b) = bepg {
+        let best = types
+            .grasps
+            .iter()
+            .all(|g| g.sfr_outcome.mean <= b.sfr_outcome.mean + 1e-12);
+        push(
+            "BEPG is the selected grasp with the highest mean count (selection's SFR trials)".into(),
+            best,
+            format!("BEPG {:.2}", b.sfr_outcome.mean),
+        );
+    }
+    for (key, outcomes) in &r.transitions {
+        for o in outcomes {
+            let Some(k) = o.name.strip_prefix("cppg").and_then(|k| k.parse::<usize>().ok()) else {
+                continue;
+            };
+            let mode = (0..o.counts.len()).max_by_key(|&i| (o.counts[i], std::cmp::Reverse(i)));
+            push(
+                format!("{}'s most likely outcome is {k} ({key})", o.name),
+                mode == Some(k),
+                format!("counts {:?}", o.counts),
+            );
+        }
+    }
+    for d in &r.domains {
+        for routine in super::ROUTINES {
+            if let (Some(m), Some(n)) = (row(r, "mdp", routine, d), row(r, "naive", routine, d)) {
+                push(
+                    format!("MDP-MOGT lifts and transfers <= naive ({routine}, {d})"),
+                    m.lifts.mean <= n.lifts.mean && m.transfers.mean <= n.transfers.mean,
+                    format!(
+                        "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}",
+                        m.lifts.mean, n.lifts.mean, m.transfers.mean, n.transfers.mean
+                    ),
+                );
+            }
+        }
+        for a in ["mdp", "naive"] {
+            if let (Some(m), Some(s)) = (row(r, a, "models", d), row(r, a, "sfr", d)) {
+                push(
+                    format!("{a}: estimator routine's lifts and transfers <= SFR's ({d})"),
+                    m.lifts.mean <= s.lifts.mean && m.transfers.mean <= s.transfers.mean,
+                    format!(
+                        "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}",
+                        m.lifts.mean, s.lifts.mean, m.transfers.mean, s.transfers.mean
+                    ),
+                );
+            }
+        }
+    }
+    for x in r.table3.iter().filter(|x| x.episodes > 0) {
+        let inside = |e: &Estimate, v: f64| e.ci_low <= v && v <= e.ci_high;
+        let ok = inside(&x.lifts, x.model_expected_lifts)
+            && inside(&x.transfers, x.model_expected_transfers);
+        push(
+            format!("model expectation inside the physics CIs ({} {} {})", x.approach, x.routine, x.domain),
+            ok,
+            format!(
+                "gap lifts {:+.2}, transfers {:+.2} (physics - model); the model counts a lift's \
+                 objects as transferred, physics drops some in the carry and the pile thins",
+                x.lifts.mean - x.model_expected_lifts,
+                x.transfers.mean - x.model_expected_transfers
+            ),
+        );
+        if x.approach != "single_measured" {
+            push(
+                format!("exactly the target in >= 99 % ({} {} {})", x.approach, x.routine, x.domain),
+                x.success.mean >= 0.99,
+                format!("{:.1} % of {}", 100.0 * x.success.mean, x.episodes),
+            );
+        }
+    }
+    if let Some(b) = r.table1.get("BEPG") {
+        push(
+            "BEPG with the depth aim averages >= 2.0 spheres (paper 2.54)".into(),
+            b.mean >= 2.0,
+            format!(
+                "{:.2} over {} trials; oracle {}",
+                b.mean,
+                b.trials,
+                b.oracle.as_ref().map_or("-".into(), |o| format!("{:.2}", o.mean))
+            ),
+        );
+    }
+    out
+}

@@ -1,0 +1,178 @@
+//! The transitions stage of `mogt reproduce` (paper section IV, "Data collection for
+//! MDP-MOGT"): per domain, every MDP grasp type (BEPG, CPPG-1..3) run `trials` times under each
+//! routine as `mogt/Transfer-v0` runs it - `sfr`: pre-grasp + synergy, lifted when the routine
+//! ends; `models`: the same with the voting lift rule on the domain's estimators - and Table I's
+//! BEPG and MCPG by SFR under the depth aim and the oracle aim. Trial `t` runs on settled pile
+//! `t`; results do not depend on the thread count.
+
+use crate::error::Result;
+use mogt_envs::envs::{LiftRule, Lifter};
+use mogt_envs::grasp::transitions::{MeasuredOutcome, Routine, measure_transitions, outcome_of};
+use mogt_envs::grasp::{GraspRole, GraspTypes};
+use mogt_envs::world::{AimMode, GraspWorld, SceneConfig};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// What the stage measured in one domain (`DIR/transitions/<domain>.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DomainTransitions {
+    /// `sim` or `real`.
+    pub domain: String,
+    /// The MDP grasp types under routine `sfr`, in `mdp_grasps.json` order.
+    pub sfr: Vec<MeasuredOutcome>,
+    /// The MDP grasp types under routine `models` (voting), same order.
+    pub models: Vec<MeasuredOutcome>,
+    /// BEPG and MCPG by SFR with the depth aim (Table I).
+    pub table1_depth: Vec<MeasuredOutcome>,
+    /// BEPG and MCPG by SFR with the oracle aim (Table I's reference).
+    pub table1_oracle: Vec<MeasuredOutcome>,
+}
+
+/// The grasp types the MDP acts with, in the paper's order: BEPG, then CPPG-k by k.
+///
+/// # Errors
+/// Never in practice; a selection without a BEPG or a CPPG gives a shorter set, which the model
+/// stage rejects if empty.
+#[must_use]
+pub fn mdp_types(types: &GraspTypes) -> GraspTypes {
+    let mut out = types.clone();
+    let rank = |r: &GraspRole| match r {
+        GraspRole::Bepg => Some(0),
+        GraspRole::Cppg { target } => Some(*target),
+        GraspRole::Mcpg => None,
+    };
+    out.grasps.retain(|g| rank(&g.role).is_some());
+    out.grasps.sort_by_key(|g| rank(&g.role));
+    out
+}
+
+/// The BEPG and MCPG of a selection (Table I).
+#[must_use]
+pub fn table1_types(types: &GraspTypes) -> GraspTypes {
+    let mut out = types.clone();
+    out.grasps
+        .retain(|g| matches!(g.role, GraspRole::Bepg | GraspRole::Mcpg));
+    out.grasps.sort_by_key(|g| g.role != GraspRole::Bepg);
+    out
+}
+
+/// `scene` with its pile cache holding one settled pile per trial, aiming by `aim`.
+#[must_use]
+pub fn trial_scene(scene: &SceneConfig, aim: AimMode, trials: u32) -> SceneConfig {
+    let mut s = scene.clone();
+    s.motion.aim = aim;
+    s.pile.cache_size = s.pile.cache_size.max(trials as usize);
+    s
+}
+
+/// Runs every type of `types` `trials` times under `rule` (one [`Lifter`] per worker: the
+/// voting rule's estimators are loaded per worker) on worlds of `scene` (world seed `seed`).
+///
+/// # Errors
+/// A bad rule or models directory, or a failed trial.
+pub fn measure_rule(
+    scene: &SceneConfig,
+    types: &GraspTypes,
+    rule: &LiftRule,
+    trials: u32,
+    seed: u64,
+) -> Result<Vec<MeasuredOutcome>> {
+    // Checked (and the models loaded) once up front, so a bad directory fails before any trial.
+    Lifter::new(rule)?;
+    let mut out = Vec::with_capacity(types.grasps.len());
+    for g in &types.grasps {
+        let pre = g.pre_grasp();
+        let synergy = g.synergy(&scene.hand)?;
+        let held: Vec<usize> = (0..trials)
+            .into_par_iter()
+            .map_init(
+                || (GraspWorld::new(scene.clone(), seed), Lifter::new(rule)),
+                |(w, l), t| -> Result<usize> {
+                    let w = w.as_mut().map_err(|e| crate::Error::Invalid {
+                        field: "scene".into(),
+                        reason: e.to_string(),
+                    })?;
+                    let l = l.as_mut().map_err(|e| crate::Error::Invalid {
+                        field: "lift rule".into(),
+                        reason: e.to_string(),
+                    })?;
+                    Ok(l.run_trial(w, &pre, &synergy, u64::from(t))?.held)
+                },
+            )
+            .collect::<Result<_>>()?;
+        out.push(outcome_of(&g.name, &held));
+    }
+    Ok(out)
+}
+
+/// Measures one domain: both routines on `mdp`, Table I on `t1` under both aims.
+///
+/// # Errors
+/// As [`measure_rule`] and `measure_transitions`.
+#[allow(clippy::too_many_arguments)]
+pub fn measure_domain(
+    domain: &str,
+    scene: &SceneConfig,
+    mdp: &GraspTypes,
+    t1: &GraspTypes,
+    voting: &LiftRule,
+    trials: u32,
+    table1_trials: u32,
+    seed: u64,
+) -> Result<DomainTransitions> {
+    let depth = trial_scene(scene, AimMode::Depth, trials.max(table1_trials));
+    let oracle = trial_scene(scene, AimMode::Oracle, table1_trials);
+    let sfr = mogt_envs::grasp::SfrConfig::default();
+    Ok(DomainTransitions {
+        domain: domain.into(),
+        sfr: measure_rule(&depth, mdp, &LiftRule::RoutineEnd, trials, seed)?,
+        models: measure_rule(&depth, mdp, voting, trials, seed)?,
+        table1_depth: measure_transitions(&depth, t1, Routine::Sfr(sfr), table1_trials, seed)?,
+        table1_oracle: measure_transitions(&oracle, t1, Routine::Sfr(sfr), table1_trials, seed)?,
+    })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mdp_types_are_bepg_then_cppg_by_k_and_table1_types_bepg_then_mcpg() {
+        let types = GraspTypes::default();
+        let m = mdp_types(&types);
+        let roles: Vec<GraspRole> = m.grasps.iter().map(|g| g.role).collect();
+        assert_eq!(roles[0], GraspRole::Bepg);
+        assert!(roles.iter().all(|r| *r != GraspRole::Mcpg));
+        let ks: Vec<u32> = roles
+            .iter()
+            .filter_map(|r| match r {
+                GraspRole::Cppg { target } => Some(*target),
+                _ => None,
+            })
+            .collect();
+        assert!(ks.windows(2).all(|w| w[0] < w[1]), "{ks:?}");
+        let t = table1_types(&types);
+        assert!(t.grasps.len() <= 2 && t.grasps[0].role == GraspRole::Bepg);
+    }
+
+    #[test]
+    fn rule_measurements_do_not_depend_on_the_thread_count() {
+        let mut scene = SceneConfig::default();
+        scene.pile.count = 8;
+        let scene = trial_scene(&scene, AimMode::Depth, 3);
+        assert!(scene.pile.cache_size >= 3);
+        let mut types = mdp_types(&GraspTypes::default());
+        types.grasps.truncate(1);
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| measure_rule(&scene, &types, &LiftRule::RoutineEnd, 3, 5).unwrap())
+        };
+        let one = run(1);
+        assert_eq!(one[0].counts.iter().sum::<u32>(), 3);
+        assert_eq!(one, run(2));
+    }
+}

@@ -1,0 +1,113 @@
+//! `mogt reproduce` (docs/reproduce.md): the CLI contract, the report.json schema the issue
+//! names, and stage caching (an unchanged config reuses every stage, a changed one recomputes
+//! that stage and those after it), on the hidden `test` scale.
+
+mod common;
+use common::*;
+
+use mogt::pipeline::reproduce::{ReproduceConfig, Scale, StageStatus, reproduce};
+use mogt_envs::world::Domain;
+
+#[test]
+fn cli_lists_the_contract_flags_and_rejects_bad_values() {
+    let help = run_ok(&["reproduce", "--help"]);
+    for flag in ["--scale", "--domain", "--out", "--seed", "quick", "paper", "both"] {
+        assert!(help.contains(flag), "{flag} missing from:\n{help}");
+    }
+    assert!(!run(&["reproduce", "--scale", "fast"]).status.success());
+    assert!(!run(&["reproduce", "--domain", "moon"]).status.success());
+}
+
+fn statuses(o: &mogt::pipeline::reproduce::ReproduceOutcome) -> Vec<(String, StageStatus)> {
+    o.stages.iter().map(|(n, s, _)| (n.clone(), *s)).collect()
+}
+
+fn computed(o: &mogt::pipeline::reproduce::ReproduceOutcome) -> Vec<String> {
+    statuses(o)
+        .into_iter()
+        .filter(|(_, s)| *s == StageStatus::Computed)
+        .map(|(n, _)| n)
+        .collect()
+}
+
+#[test]
+fn test_scale_writes_the_schema_and_caches_stages_by_config() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let out = dir.path().join("run");
+    let out_s = s(&out);
+    // The CLI run: the report's tables on stdout, report.json with the issue's field names.
+    let stdout = run_ok(&[
+        "reproduce", "--scale", "test", "--domain", "sim", "--out", out_s, "--seed", "3",
+    ]);
+    for t in ["Table I", "Table II", "Table III"] {
+        assert!(stdout.contains(t), "{t} missing from:\n{stdout}");
+    }
+    let text = std::fs::read_to_string(out.join("report.json")).expect("report.json");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let bepg = &v["table1"]["BEPG"];
+    assert!(bepg["probs"].as_array().is_some_and(|p| !p.is_empty()));
+    assert!(bepg["mean"].as_f64().is_some() && bepg["trials"].as_u64() == Some(4));
+    assert!(v["table1"]["MCPG"]["probs"].is_array());
+    for m in ["non_zero", "one", "two", "three", "at_least_two"] {
+        let e = &v["table2"]["sim"][m];
+        assert!(e["precision"].is_number() && e["recall"].is_number(), "{m}: {e}");
+        assert!(e["rmse"].is_number() || e["rmse"].is_null(), "{m}: {e}");
+    }
+    let rows = v["table3"].as_array().expect("table3");
+    let approaches: std::collections::BTreeSet<&str> =
+        rows.iter().filter_map(|r| r["approach"].as_str()).collect();
+    assert_eq!(
+        approaches,
+        ["mdp", "naive", "single_ideal", "single_measured"].into()
+    );
+    for r in rows {
+        assert!(matches!(r["routine"].as_str(), Some("sfr" | "models")), "{r}");
+        assert_eq!(r["domain"], "sim");
+        assert!(r["episodes"].is_u64());
+        for k in ["lifts", "transfers", "success"] {
+            for f in ["mean", "ci_low", "ci_high"] {
+                assert!(r[k][f].is_number(), "{k}.{f} in {r}");
+            }
+        }
+        assert!(r["model_expected_lifts"].is_number() && r["model_expected_transfers"].is_number());
+    }
+    let ideal = rows.iter().find(|r| r["approach"] == "single_ideal").expect("ideal");
+    assert_eq!(ideal["lifts"]["mean"], 3.0, "the test scale's target");
+    for f in ["table1_sim.png", "table1_sim.svg", "table3_sim.png", "learning_curves_sim.png"] {
+        assert!(out.join("figures").join(f).metadata().is_ok_and(|m| m.len() > 500), "{f}");
+    }
+
+    // Unchanged config: nothing recomputed, the same report.
+    let cfg = ReproduceConfig::of(Scale::Test, 3, vec![Domain::Sim]);
+    let again = reproduce(&cfg, &out).expect("rerun");
+    assert!(computed(&again).is_empty(), "{:?}", statuses(&again));
+    assert_eq!(std::fs::read_to_string(out.join("report.json")).expect("r"), text);
+
+    // A changed evaluation: only that stage recomputes.
+    let mut more = cfg.clone();
+    more.evaluation.episodes = 3;
+    let o = reproduce(&more, &out).expect("changed evaluation");
+    assert_eq!(computed(&o), ["evaluate"]);
+    let v2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("r"))
+            .expect("json");
+    let mdp = v2["table3"]
+        .as_array()
+        .and_then(|a| a.iter().find(|r| r["approach"] == "mdp"))
+        .expect("mdp row");
+    assert_eq!(mdp["episodes"], 3);
+
+    // A changed training: train and every stage after it, not the sweep, selection or dataset.
+    let mut tr = more.clone();
+    tr.train.fit.epochs = 2;
+    let o = reproduce(&tr, &out).expect("changed training");
+    assert_eq!(computed(&o), ["train", "transitions", "solve", "evaluate"]);
+
+    // An interrupted stage (no stage.json) is recomputed; its key is unchanged, so the stages
+    // after it are reused.
+    std::fs::remove_file(out.join("solve").join("stage.json")).expect("rm");
+    let before = std::fs::read_to_string(out.join("report.json")).expect("r");
+    let o = reproduce(&tr, &out).expect("resume");
+    assert_eq!(computed(&o), ["solve"]);
+    assert_eq!(std::fs::read_to_string(out.join("report.json")).expect("r"), before);
+}
