@@ -85,6 +85,11 @@ pub struct Table3Row {
     pub paper_lifts: Option<f64>,
     /// The paper's transfers, where it has the row.
     pub paper_transfers: Option<f64>,
+    /// Objects per episode that fell out of the hand in a carry (physics rows): what the
+    /// model does not know, one cause of the model error.
+    pub dropped_per_episode: Option<f64>,
+    /// Bin shakes per episode after empty lifts (physics rows).
+    pub shakes_per_episode: Option<f64>,
 }
 
 /// MDP-MOGT against single-object picking (the ideal 10 / 10).
@@ -235,6 +240,8 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
                 robot_time_s: None,
                 paper_lifts: Some(n),
                 paper_transfers: Some(n),
+                dropped_per_episode: None,
+                shakes_per_episode: None,
             });
             for p in &cell.policies {
                 let path = out
@@ -256,6 +263,8 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
                     robot_time_s: Some(c.robot_time_s),
                     paper_lifts: paper.map(|x| x.1),
                     paper_transfers: paper.map(|x| x.0),
+                    dropped_per_episode: Some(c.summary.mean_dropped),
+                    shakes_per_episode: Some(c.summary.mean_shakes),
                 });
                 if p.approach == "mdp" {
                     reductions.push(Reduction {

@@ -176,12 +176,12 @@ impl ReproduceConfig {
                 transitions.trials = 100;
             }
             Scale::Quick => {
-                train.fit.epochs = 3;
-                dataset.real_trials = 20;
-                transitions.trials = 30;
-                transitions.table1_trials = 60;
-                evaluation.episodes = 20;
-                evaluation.single_episodes = 10;
+                sweep.trials = 6;
+                select.eval_trials = 50;
+                dataset.top_pregrasps = 100;
+                train.fit.epochs = 6;
+                evaluation.episodes = 200;
+                evaluation.single_episodes = 20;
             }
             Scale::Test => {
                 sweep.grid = PreGraspGrid {

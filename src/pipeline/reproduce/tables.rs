@@ -138,7 +138,7 @@ pub fn markdown(r: &ReproduceReport) -> String {
     for row in &r.table3 {
         table3_row(&mut s, row);
     }
-    let _ = writeln!(s, "\n### MDP-MOGT against single-object picking (ideal 10 / 10)\n");
+    let _ = writeln!(s, "\n### MDP-MOGT against single-object picking (ideal: n lifts, n transfers)\n");
     let _ = writeln!(s, "| routine | domain | lifts reduction | transfers reduction | paper (models, real) |");
     let _ = writeln!(s, "|---|---|---|---|---|");
     for x in &r.reductions {
@@ -228,10 +228,13 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             format!("model expectation inside the physics CIs ({} {} {})", x.approach, x.routine, x.domain),
             ok,
             format!(
-                "gap lifts {:+.2}, transfers {:+.2} (physics - model); the model counts a lift's \
-                 objects as transferred, physics drops some in the carry and the pile thins",
+                "gap lifts {:+.2}, transfers {:+.2} (physics - model); in physics {:.2} objects \
+                 per episode fell out in the carry and the bin was shaken {:.2} times, which the \
+                 model of isolated trials on full piles does not know",
                 x.lifts.mean - x.model_expected_lifts,
-                x.transfers.mean - x.model_expected_transfers
+                x.transfers.mean - x.model_expected_transfers,
+                x.dropped_per_episode.unwrap_or(0.0),
+                x.shakes_per_episode.unwrap_or(0.0)
             ),
         );
         if x.approach != "single_measured" {
