@@ -180,8 +180,10 @@ impl ReproduceConfig {
                 select.eval_trials = 50;
                 dataset.top_pregrasps = 100;
                 train.fit.epochs = 6;
-                evaluation.episodes = 200;
-                evaluation.single_episodes = 20;
+                // 200 episodes per cell took 13.5 min in all (benchmarks/RESULTS.md): over the
+                // 10-minute budget, so quick runs 60 and `--episodes 200` gives the count.
+                evaluation.episodes = 60;
+                evaluation.single_episodes = 10;
             }
             Scale::Test => {
                 sweep.grid = PreGraspGrid {

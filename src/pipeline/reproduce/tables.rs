@@ -259,3 +259,75 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
     }
     out
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    fn row(approach: &str, lifts: f64, model: f64) -> Table3Row {
+        let e = |m: f64| Estimate {
+            mean: m,
+            ci_low: m - 0.5,
+            ci_high: m + 0.5,
+        };
+        Table3Row {
+            approach: approach.into(),
+            routine: "sfr".into(),
+            domain: "sim".into(),
+            episodes: 10,
+            lifts: e(lifts),
+            transfers: e(lifts - 1.0),
+            success: e(1.0),
+            model_expected_lifts: model,
+            model_expected_transfers: model - 1.0,
+            model_expected_success: 1.0,
+            robot_time_s: Some(e(20.0)),
+            paper_lifts: Some(7.6),
+            paper_transfers: Some(6.0),
+            dropped_per_episode: Some(1.5),
+            shakes_per_episode: Some(0.25),
+        }
+    }
+
+    fn report(mdp_lifts: f64) -> ReproduceReport {
+        ReproduceReport {
+            scale: Scale::Quick,
+            seed: 0,
+            target: 10,
+            domains: vec!["sim".into()],
+            table1: Default::default(),
+            table1_by_domain: Default::default(),
+            table2: Default::default(),
+            table3: vec![row("mdp", mdp_lifts, 6.0), row("naive", 7.0, 9.0)],
+            reductions: Vec::new(),
+            transitions: Default::default(),
+            checks: Vec::new(),
+        }
+    }
+
+    fn check<'a>(c: &'a [Check], prefix: &str) -> &'a Check {
+        c.iter().find(|c| c.name.starts_with(prefix)).unwrap()
+    }
+
+    #[test]
+    fn checks_compare_mdp_with_naive_and_the_model_with_the_intervals() {
+        let types = GraspTypes::default();
+        let good = checks(&report(6.0), &types);
+        assert!(check(&good, "MDP-MOGT lifts and transfers <= naive").passed);
+        let m = check(&good, "model expectation inside the physics CIs (mdp");
+        assert!(m.passed, "{m:?}");
+        let n = check(&good, "model expectation inside the physics CIs (naive");
+        assert!(!n.passed && n.detail.contains("-2.00"), "{n:?}");
+        let bad = checks(&report(8.0), &types);
+        assert!(!check(&bad, "MDP-MOGT lifts and transfers <= naive").passed);
+    }
+
+    #[test]
+    fn markdown_shows_ours_with_the_interval_beside_the_papers_value() {
+        let md = markdown(&report(6.0));
+        assert!(md.contains("### Table III"), "{md}");
+        assert!(md.contains("| mdp | sfr | sim | 10 | 6.00 [5.50, 6.50] (6.00) | 7.6 |"), "{md}");
+        assert!(md.contains("Not the paper scale"), "{md}");
+    }
+}

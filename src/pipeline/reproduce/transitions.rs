@@ -28,11 +28,9 @@ pub struct DomainTransitions {
     pub table1_oracle: Vec<MeasuredOutcome>,
 }
 
-/// The grasp types the MDP acts with, in the paper's order: BEPG, then CPPG-k by k.
-///
-/// # Errors
-/// Never in practice; a selection without a BEPG or a CPPG gives a shorter set, which the model
-/// stage rejects if empty.
+/// The grasp types the MDP acts with, in the paper's order: BEPG, then CPPG-k by k (a
+/// selection without some of them gives a shorter set; the solve stage rejects one without a
+/// CPPG-1).
 #[must_use]
 pub fn mdp_types(types: &GraspTypes) -> GraspTypes {
     let mut out = types.clone();
