@@ -18,6 +18,10 @@ fn cli_lists_the_contract_flags_and_rejects_bad_values() {
     assert!(!run(&["reproduce", "--domain", "moon"]).status.success());
 }
 
+/// burn's training draws from process-wide state: two trainings at the same time in one process
+/// are not reproducible (docs/estimators.md), so the in-process runs take turns.
+static TRAINING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn statuses(o: &mogt::pipeline::reproduce::ReproduceOutcome) -> Vec<(String, StageStatus)> {
     o.stages.iter().map(|(n, s, _)| (n.clone(), *s)).collect()
 }
@@ -77,6 +81,7 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
         assert!(out.join("figures").join(f).metadata().is_ok_and(|m| m.len() > 500), "{f}");
     }
 
+    let _turn = TRAINING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
     // Unchanged config: nothing recomputed, the same report.
     let cfg = ReproduceConfig::of(Scale::Test, 3, vec![Domain::Sim]);
     let again = reproduce(&cfg, &out).expect("rerun");
@@ -110,4 +115,24 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
     let o = reproduce(&tr, &out).expect("resume");
     assert_eq!(computed(&o), ["solve"]);
     assert_eq!(std::fs::read_to_string(out.join("report.json")).expect("r"), before);
+}
+
+#[test]
+fn the_report_is_the_same_on_one_and_two_threads() {
+    let _turn = TRAINING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let dir = tempfile::tempdir().expect("tmp");
+    let cfg = ReproduceConfig::of(Scale::Test, 11, vec![Domain::Sim, Domain::Real]);
+    let run = |threads: usize| {
+        let out = dir.path().join(format!("t{threads}"));
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool")
+            .install(|| reproduce(&cfg, &out))
+            .expect("reproduce");
+        std::fs::read_to_string(out.join("report.json")).expect("report.json")
+    };
+    let one = run(1);
+    assert!(one.contains("\"real\""), "both domains reported");
+    assert_eq!(one, run(2));
 }
