@@ -15,6 +15,7 @@ pub mod dataset;
 pub mod evaluate;
 pub mod grasp;
 pub mod grasp_rule;
+pub mod reproduce;
 pub mod run;
 pub mod select;
 pub mod solve;
@@ -41,6 +42,8 @@ pub struct Cli {
 pub enum Command {
     /// The main job: solve the configured model and compare the policies (report + charts).
     Run(run::RunArgs),
+    /// The paper's Tables I-III end to end: sweep -> ... -> physics evaluation (report.md).
+    Reproduce(reproduce::ReproduceArgs),
     /// Solve a MOGT model (MODEL.json) and print or write SOLUTION.json.
     Solve(solve::SolveArgs),
     /// Evaluate a policy on a MOGT model: exact statistics and a Monte Carlo check (JSON).
@@ -67,6 +70,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     mogt_estimators::install_loader();
     match cli.command {
         Command::Run(args) => run::run(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
         Command::Solve(args) => solve::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
