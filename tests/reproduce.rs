@@ -11,7 +11,9 @@ use mogt_envs::world::Domain;
 #[test]
 fn cli_lists_the_contract_flags_and_rejects_bad_values() {
     let help = run_ok(&["reproduce", "--help"]);
-    for flag in ["--scale", "--domain", "--out", "--seed", "quick", "paper", "both"] {
+    for flag in [
+        "--scale", "--domain", "--out", "--seed", "quick", "paper", "both",
+    ] {
         assert!(help.contains(flag), "{flag} missing from:\n{help}");
     }
     assert!(!run(&["reproduce", "--scale", "fast"]).status.success());
@@ -41,7 +43,15 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
     let out_s = s(&out);
     // The CLI run: the report's tables on stdout, report.json with the issue's field names.
     let stdout = run_ok(&[
-        "reproduce", "--scale", "test", "--domain", "sim", "--out", out_s, "--seed", "3",
+        "reproduce",
+        "--scale",
+        "test",
+        "--domain",
+        "sim",
+        "--out",
+        out_s,
+        "--seed",
+        "3",
     ]);
     for t in ["Table I", "Table II", "Table III"] {
         assert!(stdout.contains(t), "{t} missing from:\n{stdout}");
@@ -54,7 +64,10 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
     assert!(v["table1"]["MCPG"]["probs"].is_array());
     for m in ["non_zero", "one", "two", "three", "at_least_two"] {
         let e = &v["table2"]["sim"][m];
-        assert!(e["precision"].is_number() && e["recall"].is_number(), "{m}: {e}");
+        assert!(
+            e["precision"].is_number() && e["recall"].is_number(),
+            "{m}: {e}"
+        );
         assert!(e["rmse"].is_number() || e["rmse"].is_null(), "{m}: {e}");
     }
     let rows = v["table3"].as_array().expect("table3");
@@ -65,7 +78,10 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
         ["mdp", "naive", "single_ideal", "single_measured"].into()
     );
     for r in rows {
-        assert!(matches!(r["routine"].as_str(), Some("sfr" | "models")), "{r}");
+        assert!(
+            matches!(r["routine"].as_str(), Some("sfr" | "models")),
+            "{r}"
+        );
         assert_eq!(r["domain"], "sim");
         assert!(r["episodes"].is_u64());
         for k in ["lifts", "transfers", "success"] {
@@ -75,18 +91,37 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
         }
         assert!(r["model_expected_lifts"].is_number() && r["model_expected_transfers"].is_number());
     }
-    let ideal = rows.iter().find(|r| r["approach"] == "single_ideal").expect("ideal");
+    let ideal = rows
+        .iter()
+        .find(|r| r["approach"] == "single_ideal")
+        .expect("ideal");
     assert_eq!(ideal["lifts"]["mean"], 3.0, "the test scale's target");
-    for f in ["table1_sim.png", "table1_sim.svg", "table3_sim.png", "learning_curves_sim.png"] {
-        assert!(out.join("figures").join(f).metadata().is_ok_and(|m| m.len() > 500), "{f}");
+    for f in [
+        "table1_sim.png",
+        "table1_sim.svg",
+        "table3_sim.png",
+        "learning_curves_sim.png",
+    ] {
+        assert!(
+            out.join("figures")
+                .join(f)
+                .metadata()
+                .is_ok_and(|m| m.len() > 500),
+            "{f}"
+        );
     }
 
-    let _turn = TRAINING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let _turn = TRAINING
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     // Unchanged config: nothing recomputed, the same report.
     let cfg = ReproduceConfig::of(Scale::Test, 3, vec![Domain::Sim]);
     let again = reproduce(&cfg, &out).expect("rerun");
     assert!(computed(&again).is_empty(), "{:?}", statuses(&again));
-    assert_eq!(std::fs::read_to_string(out.join("report.json")).expect("r"), text);
+    assert_eq!(
+        std::fs::read_to_string(out.join("report.json")).expect("r"),
+        text
+    );
 
     // A changed evaluation: only that stage recomputes.
     let mut more = cfg.clone();
@@ -114,12 +149,17 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
     let before = std::fs::read_to_string(out.join("report.json")).expect("r");
     let o = reproduce(&tr, &out).expect("resume");
     assert_eq!(computed(&o), ["solve"]);
-    assert_eq!(std::fs::read_to_string(out.join("report.json")).expect("r"), before);
+    assert_eq!(
+        std::fs::read_to_string(out.join("report.json")).expect("r"),
+        before
+    );
 }
 
 #[test]
 fn the_report_is_the_same_on_one_and_two_threads() {
-    let _turn = TRAINING.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let _turn = TRAINING
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let dir = tempfile::tempdir().expect("tmp");
     let cfg = ReproduceConfig::of(Scale::Test, 11, vec![Domain::Sim, Domain::Real]);
     let run = |threads: usize| {

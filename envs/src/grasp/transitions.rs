@@ -9,7 +9,9 @@ use mogt_mdp::model::{GraspAction, MogtMdp, MogtModelSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{GraspTypes, SfrConfig, TrialSeeds, run_sfr_trial, run_synergy_trial};
+use super::{
+    GraspTypes, PreGrasp, SfrConfig, Synergy, TrialSeeds, run_sfr_trial, run_synergy_trial,
+};
 use crate::error::{Error, Result};
 use crate::world::{GraspWorld, SceneConfig};
 
@@ -50,6 +52,43 @@ pub fn measure_transitions(
     trials: u32,
     seed: u64,
 ) -> Result<Vec<MeasuredOutcome>> {
+    measure_with(
+        scene,
+        types,
+        trials,
+        seed,
+        || Ok(()),
+        |w, (), pre, synergy, pile| {
+            let trial = match routine {
+                Routine::Synergy => run_synergy_trial(w, pre, synergy, pile, &mut |_| {})?,
+                Routine::Sfr(cfg) => {
+                    let seeds = TrialSeeds {
+                        pile,
+                        routine: mogt_mdp::seed::substream(seed, pile),
+                    };
+                    run_sfr_trial(w, pre, &cfg, seeds, &mut |_| {})?
+                }
+            };
+            Ok(trial.held)
+        },
+    )
+}
+
+/// Runs every grasp type of `types` `trials` times on worlds of `scene` (world seed `seed`):
+/// trial `t` calls `run(world, state, pre_grasp, synergy, t)`, which returns the count held,
+/// with one `state` from `init` per worker (a lift rule's estimator, say). Returns the outcome
+/// distributions in `types` order, independent of the thread count.
+///
+/// # Errors
+/// `trials` = 0, an invalid scene or grasp type, `init`'s or a trial's error.
+pub fn measure_with<S>(
+    scene: &SceneConfig,
+    types: &GraspTypes,
+    trials: u32,
+    seed: u64,
+    init: impl Fn() -> Result<S> + Sync + Send,
+    run: impl Fn(&mut GraspWorld, &mut S, &PreGrasp, &Synergy, u64) -> Result<usize> + Sync + Send,
+) -> Result<Vec<MeasuredOutcome>> {
     if trials == 0 {
         return Err(Error::config("trials", "must be >= 1"));
     }
@@ -61,25 +100,15 @@ pub fn measure_transitions(
         let held: Vec<usize> = (0..trials)
             .into_par_iter()
             .map_init(
-                || GraspWorld::new(scene.clone(), seed),
-                |w, t| -> Result<usize> {
+                || (GraspWorld::new(scene.clone(), seed), init()),
+                |(w, state), t| -> Result<usize> {
                     let w = w
                         .as_mut()
                         .map_err(|e| Error::config("scene", e.to_string()))?;
-                    let pile = u64::from(t);
-                    let trial = match routine {
-                        Routine::Synergy => {
-                            run_synergy_trial(w, &pre, &synergy, pile, &mut |_| {})?
-                        }
-                        Routine::Sfr(cfg) => {
-                            let seeds = TrialSeeds {
-                                pile,
-                                routine: mogt_mdp::seed::substream(seed, pile),
-                            };
-                            run_sfr_trial(w, &pre, &cfg, seeds, &mut |_| {})?
-                        }
-                    };
-                    Ok(trial.held)
+                    let state = state
+                        .as_mut()
+                        .map_err(|e| Error::config("init", e.to_string()))?;
+                    run(w, state, &pre, &synergy, u64::from(t))
                 },
             )
             .collect::<Result<_>>()?;

@@ -71,8 +71,13 @@ pub fn datasets(
         ..DatasetConfig::default()
     };
     let (d, domain) = from_sweep(sweep_dir, &dcfg, Some(Domain::Sim)).map_err(est)?;
-    d.save(&dir.join("sim"), &dcfg, &sweep_dir.display().to_string(), domain)
-        .map_err(est)?;
+    d.save(
+        &dir.join("sim"),
+        &dcfg,
+        &sweep_dir.display().to_string(),
+        domain,
+    )
+    .map_err(est)?;
     if cfg.has(Domain::Real) {
         let rs = real_sweep_config(cfg, types)?;
         let rdir = dir.join("real_sweep");
@@ -82,8 +87,13 @@ pub fn datasets(
             ..DatasetConfig::default()
         };
         let (d, domain) = from_sweep(&rdir, &rcfg, Some(Domain::Real)).map_err(est)?;
-        d.save(&dir.join("real"), &rcfg, &rdir.display().to_string(), domain)
-            .map_err(est)?;
+        d.save(
+            &dir.join("real"),
+            &rcfg,
+            &rdir.display().to_string(),
+            domain,
+        )
+        .map_err(est)?;
     }
     Ok(())
 }

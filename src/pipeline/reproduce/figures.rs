@@ -18,7 +18,11 @@ pub fn table1_chart(domain: &str, t: &std::collections::BTreeMap<String, Table1E
         .map(|e| e.probs.len().max(e.paper_probs.len()))
         .max()
         .unwrap_or(0);
-    let pad = |v: &[f64]| (0..len).map(|k| v.get(k).copied().unwrap_or(0.0)).collect::<Vec<_>>();
+    let pad = |v: &[f64]| {
+        (0..len)
+            .map(|k| v.get(k).copied().unwrap_or(0.0))
+            .collect::<Vec<_>>()
+    };
     let mut series = Vec::new();
     for (name, e) in t {
         series.push(BarSeries {
@@ -63,7 +67,10 @@ pub fn table3_chart(r: &ReproduceReport, domain: &str) -> BarChart {
     };
     BarChart {
         labels: Labels::new(
-            format!("Table III ({domain}): Algorithm 1 in physics, target {}", r.target),
+            format!(
+                "Table III ({domain}): Algorithm 1 in physics, target {}",
+                r.target
+            ),
             "approach / routine",
             "per episode (whiskers: 95 % CI)",
         ),
@@ -137,7 +144,8 @@ pub fn write_all(r: &ReproduceReport, dir: &Path, out: &Path) -> Result<()> {
         } else {
             mogt_envs::world::Domain::Sim
         };
-        let file = ModelsFile::load(&super::models_dir(out, dom)).map_err(super::estimators::est)?;
+        let file =
+            ModelsFile::load(&super::models_dir(out, dom)).map_err(super::estimators::est)?;
         learning_curves(&file, d).write(&dir.join(format!("learning_curves_{d}")))?;
     }
     Ok(())

@@ -112,15 +112,25 @@ pub fn reproduce(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceOutcome> 
     let real = cfg.has(Domain::Real);
 
     let sweep = r.stage("sweep", &cfg.sweep, &[])?;
-    r.run(&sweep, |d| grasps::sweep(&cfg.sweep, &d.join("data"), "sweep"))?;
+    r.run(&sweep, |d| {
+        grasps::sweep(&cfg.sweep, &d.join("data"), "sweep")
+    })?;
     let sweep_data = sweep.dir.join("data");
 
     let select = r.stage("select", &(&cfg.select, n), &[&sweep])?;
-    r.run(&select, |d| grasps::select(&sweep_data, &cfg.select, d, n).map(|_| ()))?;
+    r.run(&select, |d| {
+        grasps::select(&sweep_data, &cfg.select, d, n).map(|_| ())
+    })?;
     let types = GraspTypes::load(&select.dir.join("grasps.json"))?;
 
-    let dataset = r.stage("dataset", &(&cfg.dataset, cfg.seed, real), &[&sweep, &select])?;
-    r.run(&dataset, |d| estimators::datasets(cfg, &sweep_data, &types, d))?;
+    let dataset = r.stage(
+        "dataset",
+        &(&cfg.dataset, cfg.seed, real),
+        &[&sweep, &select],
+    )?;
+    r.run(&dataset, |d| {
+        estimators::datasets(cfg, &sweep_data, &types, d)
+    })?;
 
     let train = r.stage("train", &cfg.train, &[&dataset])?;
     r.run(&train, |d| {
@@ -213,7 +223,8 @@ fn evaluate_all(
         let name = domain_name(dom);
         let seed = mogt_mdp::seed::substream(cfg.seed, 300 + i as u64);
         for routine in ROUTINES {
-            let cell: solve::SolvedCell = read_json(&solve_dir.join(format!("{name}_{routine}.json")))?;
+            let cell: solve::SolvedCell =
+                read_json(&solve_dir.join(format!("{name}_{routine}.json")))?;
             let lift_rule = match routine {
                 "models" => voting(cfg, &models_dir(out, dom)),
                 _ => LiftRule::RoutineEnd,

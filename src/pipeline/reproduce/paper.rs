@@ -37,7 +37,10 @@ mod tests {
 
     #[test]
     fn paper_figures_are_consistent() {
-        assert!((pmf_mean(&TABLE1_BEPG) - 2.54).abs() < 1e-9, "the paper's 2.54");
+        assert!(
+            (pmf_mean(&TABLE1_BEPG) - 2.54).abs() < 1e-9,
+            "the paper's 2.54"
+        );
         assert!((TABLE1_MCPG.iter().sum::<f64>() - 1.0).abs() < 1e-9);
         let (t, l) = table3("mdp", "models", "real").unwrap_or_default();
         assert!((100.0 * (1.0 - t / 10.0) - REDUCTION.0).abs() < 1e-9);

@@ -6,7 +6,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 #[must_use]
 pub fn bar(label: &str, len: u64, unit: &str) -> ProgressBar {
     let pb = ProgressBar::new(len);
-    let template = format!("[{{elapsed_precise}}] {label:<22} {{wide_bar}} {{pos}}/{{len}} {unit} {{msg}}");
+    let template =
+        format!("[{{elapsed_precise}}] {label:<22} {{wide_bar}} {{pos}}/{{len}} {unit} {{msg}}");
     if let Ok(style) = ProgressStyle::with_template(&template) {
         pb.set_style(style);
     }

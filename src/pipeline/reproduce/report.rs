@@ -147,7 +147,11 @@ pub struct ReproduceReport {
     pub checks: Vec<Check>,
 }
 
-fn table1_entry(o: &MeasuredOutcome, oracle: Option<&MeasuredOutcome>, paper: &[f64]) -> Table1Entry {
+fn table1_entry(
+    o: &MeasuredOutcome,
+    oracle: Option<&MeasuredOutcome>,
+    paper: &[f64],
+) -> Table1Entry {
     Table1Entry {
         probs: o.probs.iter().map(|p| p.mean).collect(),
         mean: o.mean.mean,
@@ -222,7 +226,8 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         let file = ModelsFile::load(&models).map_err(super::estimators::est)?;
         table2.insert(d.to_string(), table2_of(&file, d == "real"));
         for routine in ROUTINES {
-            let cell: SolvedCell = read_json(&out.join("solve").join(format!("{d}_{routine}.json")))?;
+            let cell: SolvedCell =
+                read_json(&out.join("solve").join(format!("{d}_{routine}.json")))?;
             let measured = if routine == "sfr" { &t.sfr } else { &t.models };
             transitions.insert(format!("{d}_{routine}"), measured.clone());
             let n = f64::from(cfg.target);
@@ -279,14 +284,22 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
             }
         }
     }
-    let primary = if cfg.has(mogt_envs::world::Domain::Sim) { "sim" } else { "real" };
+    let primary = if cfg.has(mogt_envs::world::Domain::Sim) {
+        "sim"
+    } else {
+        "real"
+    };
     let table1 = table1_by_domain.get(primary).cloned().unwrap_or_default();
     let types = mogt_envs::grasp::GraspTypes::load(&out.join("select").join("grasps.json"))?;
     let mut report = ReproduceReport {
         scale: cfg.scale,
         seed: cfg.seed,
         target: cfg.target,
-        domains: cfg.domains.iter().map(|&d| domain_name(d).to_string()).collect(),
+        domains: cfg
+            .domains
+            .iter()
+            .map(|&d| domain_name(d).to_string())
+            .collect(),
         table1,
         table1_by_domain,
         table2,

@@ -18,12 +18,23 @@ fn ci(e: &Estimate, digits: usize) -> String {
 }
 
 fn pct_ci(p: f64, c: [f64; 2]) -> String {
-    format!("{:.0} % [{:.0}, {:.0}]", 100.0 * p, 100.0 * c[0], 100.0 * c[1])
+    format!(
+        "{:.0} % [{:.0}, {:.0}]",
+        100.0 * p,
+        100.0 * c[0],
+        100.0 * c[1]
+    )
 }
 
 fn table1(s: &mut String, name: &str, t: &std::collections::BTreeMap<String, Table1Entry>) {
-    let _ = writeln!(s, "\n### Table I ({name}): BEPG vs MCPG, SFR, depth aim (oracle aim beside)\n");
-    let _ = writeln!(s, "| spheres | BEPG ours [95 % CI] | BEPG oracle | BEPG paper | MCPG ours [95 % CI] | MCPG oracle | MCPG paper |");
+    let _ = writeln!(
+        s,
+        "\n### Table I ({name}): BEPG vs MCPG, SFR, depth aim (oracle aim beside)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| spheres | BEPG ours [95 % CI] | BEPG oracle | BEPG paper | MCPG ours [95 % CI] | MCPG oracle | MCPG paper |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     let (b, m) = (t.get("BEPG"), t.get("MCPG"));
     let len = [b, m]
@@ -40,7 +51,10 @@ fn table1(s: &mut String, name: &str, t: &std::collections::BTreeMap<String, Tab
             let oracle = e.oracle.as_ref().map_or("-".into(), |o| {
                 format!("{:.0} %", 100.0 * o.probs.get(k).copied().unwrap_or(0.0))
             });
-            let paper = format!("{:.0} %", 100.0 * e.paper_probs.get(k).copied().unwrap_or(0.0));
+            let paper = format!(
+                "{:.0} %",
+                100.0 * e.paper_probs.get(k).copied().unwrap_or(0.0)
+            );
             format!("{ours} | {oracle} | {paper}")
         }
         None => "- | - | -".into(),
@@ -54,13 +68,20 @@ fn table1(s: &mut String, name: &str, t: &std::collections::BTreeMap<String, Tab
             e.mean,
             e.mean_ci[0],
             e.mean_ci[1],
-            e.oracle.as_ref().map_or("-".into(), |o| format!("{:.2}", o.mean))
+            e.oracle
+                .as_ref()
+                .map_or("-".into(), |o| format!("{:.2}", o.mean))
         ),
         None => "- | - | -".into(),
     };
     let _ = writeln!(s, "| mean | {} | {} |", mean(b, 2.54), mean(m, 0.30));
     let trials = |e: Option<&Table1Entry>| e.map_or(0, |e| e.trials);
-    let _ = writeln!(s, "| trials | {} | | 10 | {} | | 10 |", trials(b), trials(m));
+    let _ = writeln!(
+        s,
+        "| trials | {} | | 10 | {} | | 10 |",
+        trials(b),
+        trials(m)
+    );
 }
 
 fn table3_row(s: &mut String, r: &Table3Row) {
@@ -113,11 +134,21 @@ pub fn markdown(r: &ReproduceReport) -> String {
     for (d, t) in &r.table1_by_domain {
         table1(&mut s, d, t);
     }
-    let _ = writeln!(s, "\n### Table II: estimator precision / recall / RMSE on the test split (paper beside)\n");
-    let _ = writeln!(s, "| domain | model | precision ours [95 % CI] | paper | recall | RMSE ours | RMSE paper | test rows |");
+    let _ = writeln!(
+        s,
+        "\n### Table II: estimator precision / recall / RMSE on the test split (paper beside)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| domain | model | precision ours [95 % CI] | paper | recall | RMSE ours | RMSE paper | test rows |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for (d, models) in &r.table2 {
-        let label = if d == "real" { "real (fine-tuned)" } else { d.as_str() };
+        let label = if d == "real" {
+            "real (fine-tuned)"
+        } else {
+            d.as_str()
+        };
         for (m, e) in models {
             let rmse = |x: Option<f64>| x.map_or("NA".into(), |v| format!("{v:.2}"));
             let _ = writeln!(
@@ -132,23 +163,44 @@ pub fn markdown(r: &ReproduceReport) -> String {
             );
         }
     }
-    let _ = writeln!(s, "\n### Table III: Algorithm 1 in physics, target {} (model expectation in parentheses)\n", r.target);
-    let _ = writeln!(s, "| approach | routine | domain | episodes | lifts ours [95 % CI] (model) | lifts paper | transfers ours [95 % CI] (model) | transfers paper | success [95 % CI] (model) | robot time / episode, s |");
+    let _ = writeln!(
+        s,
+        "\n### Table III: Algorithm 1 in physics, target {} (model expectation in parentheses)\n",
+        r.target
+    );
+    let _ = writeln!(
+        s,
+        "| approach | routine | domain | episodes | lifts ours [95 % CI] (model) | lifts paper | transfers ours [95 % CI] (model) | transfers paper | success [95 % CI] (model) | robot time / episode, s |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
     for row in &r.table3 {
         table3_row(&mut s, row);
     }
-    let _ = writeln!(s, "\n### MDP-MOGT against single-object picking (ideal: n lifts, n transfers)\n");
-    let _ = writeln!(s, "| routine | domain | lifts reduction | transfers reduction | paper (models, real) |");
+    let _ = writeln!(
+        s,
+        "\n### MDP-MOGT against single-object picking (ideal: n lifts, n transfers)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| routine | domain | lifts reduction | transfers reduction | paper (models, real) |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|");
     for x in &r.reductions {
         let _ = writeln!(
             s,
             "| {} | {} | {:.0} % | {:.0} % | {:.0} % / {:.0} % |",
-            x.routine, x.domain, x.lifts_pct, x.transfers_pct, x.paper_lifts_pct, x.paper_transfers_pct
+            x.routine,
+            x.domain,
+            x.lifts_pct,
+            x.transfers_pct,
+            x.paper_lifts_pct,
+            x.paper_transfers_pct
         );
     }
-    let _ = writeln!(s, "\n### Checks (the issue's acceptance list, on this run)\n");
+    let _ = writeln!(
+        s,
+        "\n### Checks (the issue's acceptance list, on this run)\n"
+    );
     for c in &r.checks {
         let mark = if c.passed { "yes" } else { "**no**" };
         let _ = writeln!(s, "- {mark}: {} ({})", c.name, c.detail);
@@ -167,7 +219,11 @@ fn row<'a>(r: &'a ReproduceReport, a: &str, routine: &str, d: &str) -> Option<&'
 pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
     let mut out = Vec::new();
     let mut push = |name: String, passed: bool, detail: String| {
-        out.push(Check { name, passed, detail });
+        out.push(Check {
+            name,
+            passed,
+            detail,
+        });
     };
     let bepg = types.grasps.iter().find(|g| g.role == GraspRole::Bepg);
     if let Some(b) = bepg {
@@ -176,14 +232,19 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             .iter()
             .all(|g| g.sfr_outcome.mean <= b.sfr_outcome.mean + 1e-12);
         push(
-            "BEPG is the selected grasp with the highest mean count (selection's SFR trials)".into(),
+            "BEPG is the selected grasp with the highest mean count (selection's SFR trials)"
+                .into(),
             best,
             format!("BEPG {:.2}", b.sfr_outcome.mean),
         );
     }
     for (key, outcomes) in &r.transitions {
         for o in outcomes {
-            let Some(k) = o.name.strip_prefix("cppg").and_then(|k| k.parse::<usize>().ok()) else {
+            let Some(k) = o
+                .name
+                .strip_prefix("cppg")
+                .and_then(|k| k.parse::<usize>().ok())
+            else {
                 continue;
             };
             let mode = (0..o.counts.len()).max_by_key(|&i| (o.counts[i], std::cmp::Reverse(i)));
@@ -197,25 +258,21 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
     for d in &r.domains {
         for routine in super::ROUTINES {
             if let (Some(m), Some(n)) = (row(r, "mdp", routine, d), row(r, "naive", routine, d)) {
+                let (ok, detail) = at_or_below(m, n);
                 push(
                     format!("MDP-MOGT lifts and transfers <= naive ({routine}, {d})"),
-                    m.lifts.mean <= n.lifts.mean && m.transfers.mean <= n.transfers.mean,
-                    format!(
-                        "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}",
-                        m.lifts.mean, n.lifts.mean, m.transfers.mean, n.transfers.mean
-                    ),
+                    ok,
+                    detail,
                 );
             }
         }
         for a in ["mdp", "naive"] {
             if let (Some(m), Some(s)) = (row(r, a, "models", d), row(r, a, "sfr", d)) {
+                let (ok, detail) = at_or_below(m, s);
                 push(
                     format!("{a}: estimator routine's lifts and transfers <= SFR's ({d})"),
-                    m.lifts.mean <= s.lifts.mean && m.transfers.mean <= s.transfers.mean,
-                    format!(
-                        "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}",
-                        m.lifts.mean, s.lifts.mean, m.transfers.mean, s.transfers.mean
-                    ),
+                    ok,
+                    detail,
                 );
             }
         }
@@ -225,7 +282,10 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
         let ok = inside(&x.lifts, x.model_expected_lifts)
             && inside(&x.transfers, x.model_expected_transfers);
         push(
-            format!("model expectation inside the physics CIs ({} {} {})", x.approach, x.routine, x.domain),
+            format!(
+                "model expectation inside the physics CIs ({} {} {})",
+                x.approach, x.routine, x.domain
+            ),
             ok,
             format!(
                 "gap lifts {:+.2}, transfers {:+.2} (physics - model); in physics {:.2} objects \
@@ -239,7 +299,10 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
         );
         if x.approach != "single_measured" {
             push(
-                format!("exactly the target in >= 99 % ({} {} {})", x.approach, x.routine, x.domain),
+                format!(
+                    "exactly the target in >= 99 % ({} {} {})",
+                    x.approach, x.routine, x.domain
+                ),
                 x.success.mean >= 0.99,
                 format!("{:.1} % of {}", 100.0 * x.success.mean, x.episodes),
             );
@@ -253,11 +316,24 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
                 "{:.2} over {} trials; oracle {}",
                 b.mean,
                 b.trials,
-                b.oracle.as_ref().map_or("-".into(), |o| format!("{:.2}", o.mean))
+                b.oracle
+                    .as_ref()
+                    .map_or("-".into(), |o| format!("{:.2}", o.mean))
             ),
         );
     }
     out
+}
+
+/// Whether row `a` needs at most `b`'s mean lifts and transfers, and the figures compared.
+fn at_or_below(a: &Table3Row, b: &Table3Row) -> (bool, String) {
+    (
+        a.lifts.mean <= b.lifts.mean && a.transfers.mean <= b.transfers.mean,
+        format!(
+            "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}",
+            a.lifts.mean, b.lifts.mean, a.transfers.mean, b.transfers.mean
+        ),
+    )
 }
 
 #[cfg(test)]
@@ -327,7 +403,10 @@ mod tests {
     fn markdown_shows_ours_with_the_interval_beside_the_papers_value() {
         let md = markdown(&report(6.0));
         assert!(md.contains("### Table III"), "{md}");
-        assert!(md.contains("| mdp | sfr | sim | 10 | 6.00 [5.50, 6.50] (6.00) | 7.6 |"), "{md}");
+        assert!(
+            md.contains("| mdp | sfr | sim | 10 | 6.00 [5.50, 6.50] (6.00) | 7.6 |"),
+            "{md}"
+        );
         assert!(md.contains("Not the paper scale"), "{md}");
     }
 }

@@ -7,10 +7,9 @@
 
 use crate::error::Result;
 use mogt_envs::envs::{LiftRule, Lifter};
-use mogt_envs::grasp::transitions::{MeasuredOutcome, Routine, measure_transitions, outcome_of};
+use mogt_envs::grasp::transitions::{MeasuredOutcome, Routine, measure_transitions, measure_with};
 use mogt_envs::grasp::{GraspRole, GraspTypes};
-use mogt_envs::world::{AimMode, GraspWorld, SceneConfig};
-use rayon::prelude::*;
+use mogt_envs::world::{AimMode, SceneConfig};
 use serde::{Deserialize, Serialize};
 
 /// What the stage measured in one domain (`DIR/transitions/<domain>.json`).
@@ -77,30 +76,14 @@ pub fn measure_rule(
 ) -> Result<Vec<MeasuredOutcome>> {
     // Checked (and the models loaded) once up front, so a bad directory fails before any trial.
     Lifter::new(rule)?;
-    let mut out = Vec::with_capacity(types.grasps.len());
-    for g in &types.grasps {
-        let pre = g.pre_grasp();
-        let synergy = g.synergy(&scene.hand)?;
-        let held: Vec<usize> = (0..trials)
-            .into_par_iter()
-            .map_init(
-                || (GraspWorld::new(scene.clone(), seed), Lifter::new(rule)),
-                |(w, l), t| -> Result<usize> {
-                    let w = w.as_mut().map_err(|e| crate::Error::Invalid {
-                        field: "scene".into(),
-                        reason: e.to_string(),
-                    })?;
-                    let l = l.as_mut().map_err(|e| crate::Error::Invalid {
-                        field: "lift rule".into(),
-                        reason: e.to_string(),
-                    })?;
-                    Ok(l.run_trial(w, &pre, &synergy, u64::from(t))?.held)
-                },
-            )
-            .collect::<Result<_>>()?;
-        out.push(outcome_of(&g.name, &held));
-    }
-    Ok(out)
+    Ok(measure_with(
+        scene,
+        types,
+        trials,
+        seed,
+        || Lifter::new(rule),
+        |w, lifter, pre, synergy, pile| Ok(lifter.run_trial(w, pre, synergy, pile)?.held),
+    )?)
 }
 
 /// Measures one domain: both routines on `mdp`, Table I on `t1` under both aims.
