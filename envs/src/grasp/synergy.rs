@@ -240,7 +240,7 @@ mod tests {
     }
 
     /// The default hand with its proximal joints limited to `deg`.
-    fn hand_with_proximal_max(deg: f64) -> HandSpec {
+    fn hand_with_proximal_max(deg: f32) -> HandSpec {
         HandSpec {
             proximal_max_deg: deg,
             ..HandSpec::default()
