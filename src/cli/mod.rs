@@ -21,7 +21,6 @@ pub mod select;
 pub mod solve;
 pub mod sweep;
 pub mod train;
-pub mod train_plots;
 pub mod train_policy;
 
 /// The `mogt` command line.

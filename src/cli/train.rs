@@ -131,7 +131,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         mogt_envs::world::Domain::Real => table::table2(&title, None, Some(&file)),
     };
     mogt_estimators::error::write_atomic(&args.out.join("table2.md"), md.as_bytes())?;
-    super::train_plots::write_all(&file, &args.out)?;
+    crate::pipeline::train_plots::write_all(&file, &args.out)?;
     if args.finetune.is_some() || !args.compare.is_empty() {
         write_transfer(args, &data)?;
     }

@@ -139,6 +139,6 @@ pub fn train(
     )
     .map_err(est)?;
     pb.finish_and_clear();
-    crate::cli::train_plots::write_all(&file, out)?;
+    crate::pipeline::train_plots::write_all(&file, out)?;
     Ok(file)
 }
