@@ -70,14 +70,7 @@ pub fn datasets(
         pregrasps: top_pregrasps(&data, cfg.dataset.top_pregrasps),
         ..DatasetConfig::default()
     };
-    let (d, domain) = from_sweep(sweep_dir, &dcfg, Some(Domain::Sim)).map_err(est)?;
-    d.save(
-        &dir.join("sim"),
-        &dcfg,
-        &sweep_dir.display().to_string(),
-        domain,
-    )
-    .map_err(est)?;
+    build_dataset(sweep_dir, &dcfg, Domain::Sim, &dir.join("sim"))?;
     if cfg.has(Domain::Real) {
         let rs = real_sweep_config(cfg, types)?;
         let rdir = dir.join("real_sweep");
@@ -86,15 +79,16 @@ pub fn datasets(
             seed: cfg.seed.wrapping_add(1),
             ..DatasetConfig::default()
         };
-        let (d, domain) = from_sweep(&rdir, &rcfg, Some(Domain::Real)).map_err(est)?;
-        d.save(
-            &dir.join("real"),
-            &rcfg,
-            &rdir.display().to_string(),
-            domain,
-        )
-        .map_err(est)?;
+        build_dataset(&rdir, &rcfg, Domain::Real, &dir.join("real"))?;
     }
+    Ok(())
+}
+
+/// Builds the `domain` dataset of the sweep in `sweep_dir` with `dcfg` and saves it to `out`.
+fn build_dataset(sweep_dir: &Path, dcfg: &DatasetConfig, domain: Domain, out: &Path) -> Result<()> {
+    let (d, domain) = from_sweep(sweep_dir, dcfg, Some(domain)).map_err(est)?;
+    d.save(out, dcfg, &sweep_dir.display().to_string(), domain)
+        .map_err(est)?;
     Ok(())
 }
 
