@@ -164,11 +164,8 @@ fn the_report_is_the_same_on_one_and_two_threads() {
     let cfg = ReproduceConfig::of(Scale::Test, 11, vec![Domain::Sim, Domain::Real]);
     let run = |threads: usize| {
         let out = dir.path().join(format!("t{threads}"));
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
+        mogt_envs::threads::with_threads(Some(threads), || reproduce(&cfg, &out))
             .expect("pool")
-            .install(|| reproduce(&cfg, &out))
             .expect("reproduce");
         std::fs::read_to_string(out.join("report.json")).expect("report.json")
     };

@@ -249,13 +249,8 @@ mod tests {
     #[test]
     fn same_seed_same_result_on_any_pool_size() {
         let pts = blobs(&[(0.0, 0.0), (5.0, 1.0), (1.0, 6.0), (7.0, 7.0)], 40);
-        let run = |t| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .unwrap()
-                .install(|| kmeans(&pts, 4, 7).unwrap())
-        };
+        let run =
+            |t| mogt_envs::threads::with_threads(Some(t), || kmeans(&pts, 4, 7).unwrap()).unwrap();
         assert_eq!(run(1), run(2));
     }
 

@@ -70,12 +70,14 @@ fn main() -> anyhow::Result<()> {
     if let Ok(ep) = std::env::var("MOGT_TRACE") {
         return trace(&cfg, policy.as_ref(), ep.parse()?, seed);
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
     let t0 = Instant::now();
-    let recs: Vec<EpisodeRecord> =
-        pool.install(|| run_algorithm1(&cfg, policy.as_ref(), episodes, seed))?;
+    let (recs, workers) = mogt_envs::threads::with_threads(Some(threads), || {
+        (
+            run_algorithm1(&cfg, policy.as_ref(), episodes, seed),
+            rayon::current_num_threads(),
+        )
+    })?;
+    let recs: Vec<EpisodeRecord> = recs?;
     let wall = t0.elapsed().as_secs_f64();
     if records {
         for r in &recs {
@@ -91,7 +93,7 @@ fn main() -> anyhow::Result<()> {
         "target": cfg.target,
         "objects": cfg.physics.scene.pile.count,
         "seed": seed,
-        "threads": pool.current_num_threads(),
+        "threads": workers,
         "summary": s,
         "wall_s": wall,
         "episodes_per_s": f64::from(episodes) / wall,

@@ -5,6 +5,7 @@ pub mod api;
 pub mod envs;
 pub mod error;
 pub mod grasp;
+pub mod threads;
 pub mod vec_env;
 pub mod world;
 

@@ -84,11 +84,10 @@ fn run_algorithm1_is_the_same_on_one_and_two_threads() {
     cfg.physics.scene.pile.cache_size = 4;
     let policy = role_policy(&GraspTypes::default(), 4).unwrap();
     let run = |threads| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| run_algorithm1(&cfg, &policy, 4, 9).unwrap())
+        mogt_envs::threads::with_threads(Some(threads), || {
+            run_algorithm1(&cfg, &policy, 4, 9).unwrap()
+        })
+        .unwrap()
     };
     let one = run(1);
     assert_eq!(one.len(), 4);

@@ -15,11 +15,7 @@ fn rollout(id: &str, threads: usize, actions: ActionBatch<'_>, steps: usize) -> 
         grain_ns: 1,
         ..VecEnvConfig::default()
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    mogt_envs::threads::with_threads(Some(threads), || {
         let mut v = registry::make_vec(id, &cfg, 2, &vc).unwrap();
         v.reset_owned(SeedSpec::Offset(11), None, None).unwrap();
         let mut bits = Vec::new();
@@ -38,6 +34,7 @@ fn rollout(id: &str, threads: usize, actions: ActionBatch<'_>, steps: usize) -> 
         }
         bits
     })
+    .unwrap()
 }
 
 #[test]

@@ -6,26 +6,24 @@ use std::path::PathBuf;
 
 use mogt_policies::compare::{CompareOptions, CompareReport, PolicySpec, compare, markdown};
 
+use super::common_args::{EnvArgs, SeedArg};
 use crate::chart::{BarChart, BarSeries, Chart as _, Labels};
 
 /// Arguments of `mogt compare`.
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
-    /// Env id (e.g. mogt/TransferModel-v0).
-    #[arg(long)]
-    pub env: String,
+    /// The env and its config [default config: the first POLICY_DIR's, else the env's].
+    #[command(flatten)]
+    pub env: EnvArgs,
     /// Comma-separated policies: optimal, naive, single or POLICY_DIRs.
     #[arg(long, value_delimiter = ',', required = true)]
     pub policies: Vec<String>,
     /// Episodes per policy.
     #[arg(long, default_value_t = 10_000)]
     pub episodes: u64,
-    /// Root seed (episode i of every policy is reset with the same derived seed).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// The env's config as inline JSON [default: the first POLICY_DIR's, else the env's].
-    #[arg(long)]
-    pub config: Option<String>,
+    /// The root seed.
+    #[command(flatten)]
+    pub root: SeedArg,
     /// Output directory (compare.json, compare.md, charts); without it the table is printed.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -77,11 +75,11 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         .map(|s| s.parse::<PolicySpec>())
         .collect::<Result<Vec<_>, _>>()?;
     let report = compare(&CompareOptions {
-        env: args.env.clone(),
-        config: super::train_policy::inline_json("config", args.config.as_deref())?,
+        env: args.env.env.clone(),
+        config: args.env.config_json()?,
         policies,
         episodes: args.episodes,
-        seed: args.seed,
+        seed: args.root.seed,
     })?;
     let md = markdown(&report);
     match &args.out {

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::common_args::SeedArg;
 use clap::Args;
 use mogt_envs::world::Domain;
 use mogt_estimators::dataset::{DatasetConfig, LabelKind, from_sweep};
@@ -25,9 +26,9 @@ pub struct DatasetArgs {
     /// final, counterfactual (not yet supported) or both (not yet supported).
     #[arg(long, default_value = "final")]
     pub labels: LabelKind,
-    /// Seed of the split by trial.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// The root seed.
+    #[command(flatten)]
+    pub root: SeedArg,
     /// Only these pre-grasp ids of the sweep (comma-separated).
     #[arg(long, value_delimiter = ',')]
     pub pregrasps: Vec<u32>,
@@ -49,7 +50,7 @@ pub fn run(args: &DatasetArgs) -> anyhow::Result<()> {
     }
     let cfg = DatasetConfig {
         labels: args.labels,
-        seed: args.seed,
+        seed: args.root.seed,
         synergy_trials: args.synergy_trials,
         pregrasps: args.pregrasps.clone(),
         ..DatasetConfig::default()

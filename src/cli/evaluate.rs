@@ -1,5 +1,6 @@
 //! `mogt evaluate MODEL.json --policy optimal|naive|single|PATH|POLICY_DIR [--episodes N] [--seed S]`.
 
+use super::common_args::SeedArg;
 use anyhow::Context as _;
 use mogt_mdp::{EvaluateOptions, MogtMdp, PolicyChoice};
 use std::path::PathBuf;
@@ -16,9 +17,9 @@ pub struct EvaluateArgs {
     /// Monte Carlo episodes (0 skips the simulation).
     #[arg(long, default_value_t = 10_000)]
     pub episodes: u64,
-    /// Root seed of the simulation.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// The root seed.
+    #[command(flatten)]
+    pub root: SeedArg,
 }
 
 /// Runs `mogt evaluate`: prints the exact statistics and the Monte Carlo check as JSON.
@@ -28,7 +29,7 @@ pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
         .with_context(|| format!("invalid model {}", args.model.display()))?;
     let opts = EvaluateOptions {
         episodes: args.episodes,
-        seed: args.seed,
+        seed: args.root.seed,
         ..EvaluateOptions::default()
     };
     let path = std::path::Path::new(&args.policy);

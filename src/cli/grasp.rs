@@ -4,6 +4,7 @@
 //! outcome histogram). With `--lift routine_end|voting` the trials run a grasp type's synergy
 //! under that lift rule instead (`grasp_rule.rs`).
 
+use super::common_args::SeedArg;
 use anyhow::Context as _;
 use mogt_envs::grasp::{PreGrasp, run_close_lift_trial};
 use mogt_envs::world::{Domain, GraspWorld, SceneConfig};
@@ -28,9 +29,9 @@ pub struct GraspArgs {
     /// Number of trials.
     #[arg(long, default_value_t = 10)]
     pub trials: u64,
-    /// Root seed (world and trial seeds derive from it).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// The root seed.
+    #[command(flatten)]
+    pub root: SeedArg,
     /// Domain: sim or real (the perturbed stand-in for the real system).
     #[arg(long, default_value = "sim")]
     pub domain: String,
@@ -77,7 +78,7 @@ impl TrialSetup {
         Self {
             objects: args.objects,
             trials: args.trials,
-            seed: args.seed,
+            seed: args.root.seed,
             domain: args.domain.clone(),
         }
     }
@@ -122,7 +123,7 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<GraspReport> {
     );
     let mut results = Vec::with_capacity(args.trials as usize);
     for t in 0..args.trials {
-        let pile_seed = mogt_mdp::seed::substream(args.seed, t);
+        let pile_seed = mogt_mdp::seed::substream(args.root.seed, t);
         let o = run_close_lift_trial(&mut world, &pg, pile_seed, 60)?;
         results.push(TrialJson {
             trial: t,
@@ -173,7 +174,7 @@ pub(crate) fn world_of(args: &GraspArgs) -> anyhow::Result<GraspWorld> {
     let mut cfg = SceneConfig::default();
     cfg.pile.count = args.objects;
     cfg.domain = domain;
-    GraspWorld::new(cfg, args.seed).context("building the grasp world (--objects?)")
+    GraspWorld::new(cfg, args.root.seed).context("building the grasp world (--objects?)")
 }
 
 /// Runs `mogt grasp`.

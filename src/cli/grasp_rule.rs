@@ -158,7 +158,7 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
     let start = Instant::now();
     let mut results = Vec::with_capacity(args.trials as usize);
     for t in 0..args.trials {
-        let pile_seed = mogt_mdp::seed::substream(args.seed, t);
+        let pile_seed = mogt_mdp::seed::substream(args.root.seed, t);
         let o = lifter.run_trial(&mut world, &pre, &synergy, pile_seed)?;
         results.push(RuleTrialJson {
             trial: t,

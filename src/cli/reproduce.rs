@@ -2,6 +2,7 @@
 //! paper's Tables I-III end to end ([`crate::pipeline::reproduce`], docs/reproduce.md). This
 //! module only parses arguments and prints what the library returns.
 
+use super::common_args::{SeedArg, ThreadsArg};
 use crate::pipeline::reproduce::{self, ReproduceConfig, Scale};
 use mogt_envs::world::Domain;
 use std::path::PathBuf;
@@ -41,18 +42,18 @@ pub struct ReproduceArgs {
     /// Output directory (stages cached under it; rerun to resume).
     #[arg(long, default_value = "runs/reproduce")]
     pub out: PathBuf,
-    /// Root seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// The root seed.
+    #[command(flatten)]
+    pub root: SeedArg,
     /// Physics episodes per MDP-MOGT / naive cell (overrides the scale's).
     #[arg(long)]
     pub episodes: Option<u32>,
     /// A JSON file laid over the scale's configuration (unknown fields rejected).
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// Worker threads (0: all cores). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// The worker pool the stages run in (results do not depend on it).
+    #[command(flatten)]
+    pub threads: ThreadsArg,
 }
 
 /// Runs `mogt reproduce`.
@@ -70,7 +71,7 @@ pub fn run(args: &ReproduceArgs) -> anyhow::Result<()> {
         DomainArg::Real => vec![Domain::Real],
         DomainArg::Both => vec![Domain::Sim, Domain::Real],
     };
-    let mut cfg = ReproduceConfig::of(scale, args.seed, domains);
+    let mut cfg = ReproduceConfig::of(scale, args.root.seed, domains);
     if let Some(p) = &args.config {
         let text = std::fs::read_to_string(p)?;
         cfg = cfg.with_override(serde_json::from_str(&text)?)?;
@@ -78,11 +79,10 @@ pub fn run(args: &ReproduceArgs) -> anyhow::Result<()> {
     if let Some(e) = args.episodes {
         cfg.evaluation.episodes = e;
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads)
-        .build()?;
     let t0 = std::time::Instant::now();
-    let outcome = pool.install(|| reproduce::reproduce(&cfg, &args.out))?;
+    let outcome = args
+        .threads
+        .install(|| reproduce::reproduce(&cfg, &args.out))??;
     crate::cli::emit(format_args!(
         "{}",
         reproduce::tables::markdown(&outcome.report)

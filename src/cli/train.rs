@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::common_args::SeedArg;
 use clap::Args;
 use mogt_envs::grasp::estimator::EstimatorModel;
 use mogt_estimators::dataset::LabelKind;
@@ -27,9 +28,9 @@ pub struct TrainArgs {
     /// Maximum epochs per model (early stopping may end sooner) [default: 12].
     #[arg(long)]
     pub epochs: Option<usize>,
-    /// Root seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// The root seed.
+    #[command(flatten)]
+    pub root: SeedArg,
     /// Also score these models directories on this dataset's test split (each at its own
     /// thresholds) and write `transfer.md` comparing them with the models trained here; the
     /// --finetune base is always included (the sim -> real report).
@@ -99,7 +100,7 @@ fn write_transfer(args: &TrainArgs, data: &Dataset) -> anyhow::Result<()> {
 pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     let mut cfg = TrainConfig {
         label: args.label,
-        seed: args.seed,
+        seed: args.root.seed,
         ..TrainConfig::default()
     };
     if let Some(e) = args.epochs {

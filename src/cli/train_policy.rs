@@ -5,22 +5,18 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context as _;
 use mogt_policies::compare::{PolicySpec, plain_model};
 use mogt_policies::{Algo, Curve, PolicyDir, TrainOptions, TrainProgress};
 
+use super::common_args::{EnvArgs, SeedArg, inline_json};
 use crate::chart::{Chart as _, Labels, LineChart, LineSeries};
 
 /// Arguments of `mogt train-policy`.
 #[derive(Debug, clap::Args)]
 pub struct TrainPolicyArgs {
-    /// Env id (e.g. mogt/TransferModel-v0).
-    #[arg(long)]
-    pub env: String,
-    /// The env's config as inline JSON (the fields `registry::make` takes), e.g.
-    /// '{"model_path": "examples/paper.json"}'.
-    #[arg(long)]
-    pub config: Option<String>,
+    /// The env and its config.
+    #[command(flatten)]
+    pub env: EnvArgs,
     /// Algorithm: q (tabular), dqn or ppo.
     #[arg(long)]
     pub algo: String,
@@ -30,23 +26,15 @@ pub struct TrainPolicyArgs {
     /// Envs stepped together [default: 16].
     #[arg(long)]
     pub envs: Option<usize>,
-    /// Root seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// The root seed.
+    #[command(flatten)]
+    pub root: SeedArg,
     /// Hyper-parameter overrides as inline JSON (the algorithm's config fields).
     #[arg(long)]
     pub hyper: Option<String>,
     /// Output POLICY_DIR (an existing one of the same run resumes).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// Parses an inline JSON flag.
-pub(crate) fn inline_json(flag: &str, text: Option<&str>) -> anyhow::Result<serde_json::Value> {
-    match text {
-        None => Ok(serde_json::Value::Null),
-        Some(t) => serde_json::from_str(t).with_context(|| format!("--{flag}: not valid JSON")),
-    }
 }
 
 struct Bar(indicatif::ProgressBar);
@@ -106,12 +94,12 @@ pub(crate) fn write_curves(dir: &Path, title: &str, curve: &Curve) -> anyhow::Re
 /// Bad flags, env failures, I/O errors.
 pub fn run(args: &TrainPolicyArgs) -> anyhow::Result<()> {
     let algo: Algo = args.algo.parse()?;
-    let mut opts = TrainOptions::new(&args.env, algo);
-    opts.config = inline_json("config", args.config.as_deref())?;
+    let mut opts = TrainOptions::new(&args.env.env, algo);
+    opts.config = args.env.config_json()?;
     opts.hyper = inline_json("hyper", args.hyper.as_deref())?;
     opts.steps = args.steps;
     opts.envs = args.envs;
-    opts.seed = args.seed;
+    opts.seed = args.root.seed;
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(indicatif::ProgressStyle::with_template(
         "[{elapsed_precise}] {wide_bar} {human_pos}/{human_len} steps ({per_sec}) {msg}",
@@ -120,7 +108,7 @@ pub fn run(args: &TrainPolicyArgs) -> anyhow::Result<()> {
     let result = mogt_policies::train(&opts, &dir, &mut Bar(bar.clone()));
     bar.finish_and_clear();
     let file = result?;
-    let title = format!("{} on {}", algo.as_str(), args.env);
+    let title = format!("{} on {}", algo.as_str(), args.env.env);
     write_curves(&args.out, &title, &file.curve)?;
     let mut summary = serde_json::json!({
         "out": args.out.display().to_string(),

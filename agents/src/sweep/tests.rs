@@ -69,11 +69,10 @@ fn files(dir: &Path, shard: Shard) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
 }
 
 fn run_in(threads: usize, dir: &Path, shard: Shard, opts: &RunOptions<'_>) -> Result<RunSummary> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| run_sweep(dir, &tiny(), shard, &fake_runner(), opts))
+    mogt_envs::threads::with_threads(Some(threads), || {
+        run_sweep(dir, &tiny(), shard, &fake_runner(), opts)
+    })
+    .unwrap()
 }
 
 #[test]

@@ -198,11 +198,10 @@ mod tests {
         let mut types = GraspTypes::default();
         types.grasps.truncate(2);
         let run = |threads| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| measure_transitions(&scene, &types, Routine::Synergy, 3, 1).unwrap())
+            crate::threads::with_threads(Some(threads), || {
+                measure_transitions(&scene, &types, Routine::Synergy, 3, 1).unwrap()
+            })
+            .unwrap()
         };
         let one = run(1);
         assert_eq!(one.len(), 2);

@@ -15,16 +15,17 @@ use serde::{Deserialize, Serialize};
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// One Table III cell measured in physics (`DIR/evaluate/<domain>_<routine>_<approach>.json`).
+/// Which Table III cell a result is and what its episodes measured: the fields a physics
+/// cell and a Table III row share (flattened into both, so their JSON is flat).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PhysicsCell {
-    /// `mdp`, `naive` or `single_measured`.
+pub struct CellOutcome {
+    /// `mdp`, `naive`, `single_ideal` or `single_measured`.
     pub approach: String,
     /// `sfr` or `models`.
     pub routine: String,
     /// `sim` or `real`.
     pub domain: String,
-    /// Episodes run.
+    /// Physics episodes (0 for the ideal row, which is assumed, not run).
     pub episodes: u32,
     /// Lifts per episode, mean with its 95 % interval.
     pub lifts: Estimate,
@@ -32,6 +33,14 @@ pub struct PhysicsCell {
     pub transfers: Estimate,
     /// Share of episodes that reached exactly the target (Wilson 95 %).
     pub success: Estimate,
+}
+
+/// One Table III cell measured in physics (`DIR/evaluate/<domain>_<routine>_<approach>.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PhysicsCell {
+    /// The cell and its lifts, transfers and success.
+    #[serde(flatten)]
+    pub outcome: CellOutcome,
     /// Robot time per episode (physics steps x step length), s.
     pub robot_time_s: Estimate,
     /// Wall time per episode of this run on this machine, s (all workers together).
@@ -94,13 +103,15 @@ pub fn run_cell(
     let n = records.len() as u64;
     let successes = records.iter().filter(|r| r.success).count() as u64;
     Ok(PhysicsCell {
-        approach: policy.approach.clone(),
-        routine: routine.into(),
-        domain: domain.into(),
-        episodes,
-        lifts: estimate(records.iter().map(|r| f64::from(r.lifts))),
-        transfers: estimate(records.iter().map(|r| f64::from(r.transfers))),
-        success: Estimate::wilson(successes, n),
+        outcome: CellOutcome {
+            approach: policy.approach.clone(),
+            routine: routine.into(),
+            domain: domain.into(),
+            episodes,
+            lifts: estimate(records.iter().map(|r| f64::from(r.lifts))),
+            transfers: estimate(records.iter().map(|r| f64::from(r.transfers))),
+            success: Estimate::wilson(successes, n),
+        },
         robot_time_s: estimate(records.iter().map(|r| r.robot_time_s)),
         wall_s_per_episode: wall / f64::from(episodes.max(1)),
         summary: Algorithm1Summary::of(&records),

@@ -61,7 +61,11 @@ pub fn table1_chart(domain: &str, t: &std::collections::BTreeMap<String, Table1E
 /// The Table III bars of one domain: lifts and transfers per approach and routine.
 #[must_use]
 pub fn table3_chart(r: &ReproduceReport, domain: &str) -> BarChart {
-    let rows: Vec<_> = r.table3.iter().filter(|x| x.domain == domain).collect();
+    let rows: Vec<_> = r
+        .table3
+        .iter()
+        .filter(|x| x.outcome.domain == domain)
+        .collect();
     let err = |f: fn(&super::report::Table3Row) -> &mogt_mdp::Estimate| {
         Some(rows.iter().map(|x| (f(x).ci_low, f(x).ci_high)).collect())
     };
@@ -76,18 +80,18 @@ pub fn table3_chart(r: &ReproduceReport, domain: &str) -> BarChart {
         ),
         categories: rows
             .iter()
-            .map(|x| format!("{} / {}", x.approach, x.routine))
+            .map(|x| format!("{} / {}", x.outcome.approach, x.outcome.routine))
             .collect(),
         series: vec![
             BarSeries {
                 name: "lifts".into(),
-                values: rows.iter().map(|x| x.lifts.mean).collect(),
-                errors: err(|x| &x.lifts),
+                values: rows.iter().map(|x| x.outcome.lifts.mean).collect(),
+                errors: err(|x| &x.outcome.lifts),
             },
             BarSeries {
                 name: "transfers".into(),
-                values: rows.iter().map(|x| x.transfers.mean).collect(),
-                errors: err(|x| &x.transfers),
+                values: rows.iter().map(|x| x.outcome.transfers.mean).collect(),
+                errors: err(|x| &x.outcome.transfers),
             },
             BarSeries {
                 name: "model expected lifts".into(),

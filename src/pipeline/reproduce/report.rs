@@ -4,7 +4,7 @@
 //! `DIR/<stage>/stage.json` and the Markdown report's "Run" section.
 
 use super::cache::{read_json, write_json};
-use super::evaluate::PhysicsCell;
+use super::evaluate::{CellOutcome, PhysicsCell};
 use super::scale::{ReproduceConfig, Scale, domain_name};
 use super::solve::SolvedCell;
 use super::transitions::DomainTransitions;
@@ -59,20 +59,9 @@ pub struct Table2Entry {
 /// One Table III row.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table3Row {
-    /// `mdp`, `naive`, `single_ideal` or `single_measured`.
-    pub approach: String,
-    /// `sfr` or `models`.
-    pub routine: String,
-    /// `sim` or `real`.
-    pub domain: String,
-    /// Physics episodes (0 for the ideal row, which is assumed, not run).
-    pub episodes: u32,
-    /// Lifts per episode.
-    pub lifts: Estimate,
-    /// Transfers per episode.
-    pub transfers: Estimate,
-    /// Share of episodes with exactly the target.
-    pub success: Estimate,
+    /// The cell and its lifts, transfers and success (physics, or assumed for the ideal row).
+    #[serde(flatten)]
+    pub outcome: CellOutcome,
     /// The MDP's exact expected lifts of the same policy on the measured model.
     pub model_expected_lifts: f64,
     /// The same for transfers.
@@ -232,13 +221,15 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
             transitions.insert(format!("{d}_{routine}"), measured.clone());
             let n = f64::from(cfg.target);
             table3.push(Table3Row {
-                approach: "single_ideal".into(),
-                routine: routine.into(),
-                domain: d.into(),
-                episodes: 0,
-                lifts: exact(n),
-                transfers: exact(n),
-                success: exact(1.0),
+                outcome: CellOutcome {
+                    approach: "single_ideal".into(),
+                    routine: routine.into(),
+                    domain: d.into(),
+                    episodes: 0,
+                    lifts: exact(n),
+                    transfers: exact(n),
+                    success: exact(1.0),
+                },
                 model_expected_lifts: n,
                 model_expected_transfers: n,
                 model_expected_success: 1.0,
@@ -254,14 +245,18 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
                     .join(format!("{d}_{routine}_{}.json", p.approach));
                 let c: PhysicsCell = read_json(&path)?;
                 let paper = paper::table3(&p.approach, routine, d);
+                let o = &c.outcome;
+                if o.approach != p.approach || o.routine != routine || o.domain != d {
+                    return Err(crate::error::Error::Invalid {
+                        field: path.display().to_string(),
+                        reason: format!(
+                            "holds cell {}/{}/{}, expected {}/{routine}/{d}",
+                            o.domain, o.routine, o.approach, p.approach
+                        ),
+                    });
+                }
                 table3.push(Table3Row {
-                    approach: p.approach.clone(),
-                    routine: routine.into(),
-                    domain: d.into(),
-                    episodes: c.episodes,
-                    lifts: c.lifts,
-                    transfers: c.transfers,
-                    success: c.success,
+                    outcome: o.clone(),
                     model_expected_lifts: p.expected_lifts,
                     model_expected_transfers: p.expected_transfers,
                     model_expected_success: p.success_probability,
@@ -275,8 +270,8 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
                     reductions.push(Reduction {
                         routine: routine.into(),
                         domain: d.into(),
-                        lifts_pct: 100.0 * (1.0 - c.lifts.mean / n),
-                        transfers_pct: 100.0 * (1.0 - c.transfers.mean / n),
+                        lifts_pct: 100.0 * (1.0 - c.outcome.lifts.mean / n),
+                        transfers_pct: 100.0 * (1.0 - c.outcome.transfers.mean / n),
                         paper_lifts_pct: paper::REDUCTION.1,
                         paper_transfers_pct: paper::REDUCTION.0,
                     });

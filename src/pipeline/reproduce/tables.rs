@@ -93,17 +93,20 @@ fn table3_row(s: &mut String, r: &Table3Row) {
     let _ = writeln!(
         s,
         "| {} | {} | {} | {} | {} ({:.2}) | {} | {} ({:.2}) | {} | {} ({:.1} %) | {} |",
-        r.approach,
-        r.routine,
-        r.domain,
-        r.episodes,
-        ci(&r.lifts, 2),
+        r.outcome.approach,
+        r.outcome.routine,
+        r.outcome.domain,
+        r.outcome.episodes,
+        ci(&r.outcome.lifts, 2),
         r.model_expected_lifts,
         paper(r.paper_lifts),
-        ci(&r.transfers, 2),
+        ci(&r.outcome.transfers, 2),
         r.model_expected_transfers,
         paper(r.paper_transfers),
-        pct_ci(r.success.mean, [r.success.ci_low, r.success.ci_high]),
+        pct_ci(
+            r.outcome.success.mean,
+            [r.outcome.success.ci_low, r.outcome.success.ci_high]
+        ),
         100.0 * r.model_expected_success,
         time
     );
@@ -123,7 +126,12 @@ pub fn markdown(r: &ReproduceReport) -> String {
         r.domains.join(", ")
     );
     if r.scale != Scale::Paper {
-        let eps = r.table3.iter().map(|x| x.episodes).max().unwrap_or(0);
+        let eps = r
+            .table3
+            .iter()
+            .map(|x| x.outcome.episodes)
+            .max()
+            .unwrap_or(0);
         let _ = writeln!(
             s,
             "\n**Not the paper scale**: at most {eps} physics episodes per Table III cell (the issue \
@@ -211,7 +219,7 @@ pub fn markdown(r: &ReproduceReport) -> String {
 fn row<'a>(r: &'a ReproduceReport, a: &str, routine: &str, d: &str) -> Option<&'a Table3Row> {
     r.table3
         .iter()
-        .find(|x| x.approach == a && x.routine == routine && x.domain == d)
+        .find(|x| x.outcome.approach == a && x.outcome.routine == routine && x.outcome.domain == d)
 }
 
 /// The acceptance checks that this run's figures can decide.
@@ -277,34 +285,38 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             }
         }
     }
-    for x in r.table3.iter().filter(|x| x.episodes > 0) {
+    for x in r.table3.iter().filter(|x| x.outcome.episodes > 0) {
         let inside = |e: &Estimate, v: f64| e.ci_low <= v && v <= e.ci_high;
-        let ok = inside(&x.lifts, x.model_expected_lifts)
-            && inside(&x.transfers, x.model_expected_transfers);
+        let ok = inside(&x.outcome.lifts, x.model_expected_lifts)
+            && inside(&x.outcome.transfers, x.model_expected_transfers);
         push(
             format!(
                 "model expectation inside the physics CIs ({} {} {})",
-                x.approach, x.routine, x.domain
+                x.outcome.approach, x.outcome.routine, x.outcome.domain
             ),
             ok,
             format!(
                 "gap lifts {:+.2}, transfers {:+.2} (physics - model); in physics {:.2} objects \
                  per episode fell out in the carry and the bin was shaken {:.2} times, which the \
                  model of isolated trials on full piles does not know",
-                x.lifts.mean - x.model_expected_lifts,
-                x.transfers.mean - x.model_expected_transfers,
+                x.outcome.lifts.mean - x.model_expected_lifts,
+                x.outcome.transfers.mean - x.model_expected_transfers,
                 x.dropped_per_episode.unwrap_or(0.0),
                 x.shakes_per_episode.unwrap_or(0.0)
             ),
         );
-        if x.approach != "single_measured" {
+        if x.outcome.approach != "single_measured" {
             push(
                 format!(
                     "exactly the target in >= 99 % ({} {} {})",
-                    x.approach, x.routine, x.domain
+                    x.outcome.approach, x.outcome.routine, x.outcome.domain
                 ),
-                x.success.mean >= 0.99,
-                format!("{:.1} % of {}", 100.0 * x.success.mean, x.episodes),
+                x.outcome.success.mean >= 0.99,
+                format!(
+                    "{:.1} % of {}",
+                    100.0 * x.outcome.success.mean,
+                    x.outcome.episodes
+                ),
             );
         }
     }
@@ -328,10 +340,14 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
 /// Whether row `a` needs at most `b`'s mean lifts and transfers, and the figures compared.
 fn at_or_below(a: &Table3Row, b: &Table3Row) -> (bool, String) {
     (
-        a.lifts.mean <= b.lifts.mean && a.transfers.mean <= b.transfers.mean,
+        a.outcome.lifts.mean <= b.outcome.lifts.mean
+            && a.outcome.transfers.mean <= b.outcome.transfers.mean,
         format!(
             "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}",
-            a.lifts.mean, b.lifts.mean, a.transfers.mean, b.transfers.mean
+            a.outcome.lifts.mean,
+            b.outcome.lifts.mean,
+            a.outcome.transfers.mean,
+            b.outcome.transfers.mean
         ),
     )
 }
@@ -340,6 +356,7 @@ fn at_or_below(a: &Table3Row, b: &Table3Row) -> (bool, String) {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use crate::pipeline::reproduce::evaluate::CellOutcome;
 
     fn row(approach: &str, lifts: f64, model: f64) -> Table3Row {
         let e = |m: f64| Estimate {
@@ -348,13 +365,15 @@ mod tests {
             ci_high: m + 0.5,
         };
         Table3Row {
-            approach: approach.into(),
-            routine: "sfr".into(),
-            domain: "sim".into(),
-            episodes: 10,
-            lifts: e(lifts),
-            transfers: e(lifts - 1.0),
-            success: e(1.0),
+            outcome: CellOutcome {
+                approach: approach.into(),
+                routine: "sfr".into(),
+                domain: "sim".into(),
+                episodes: 10,
+                lifts: e(lifts),
+                transfers: e(lifts - 1.0),
+                success: e(1.0),
+            },
             model_expected_lifts: model,
             model_expected_transfers: model - 1.0,
             model_expected_success: 1.0,

@@ -117,6 +117,7 @@ pub fn measure_domain(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use mogt_envs::threads::with_threads;
 
     #[test]
     fn mdp_types_are_bepg_then_cppg_by_k_and_table1_types_bepg_then_mcpg() {
@@ -146,11 +147,10 @@ mod tests {
         let mut types = mdp_types(&GraspTypes::default());
         types.grasps.truncate(1);
         let run = |threads| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| measure_rule(&scene, &types, &LiftRule::RoutineEnd, 3, 5).unwrap())
+            with_threads(Some(threads), || {
+                measure_rule(&scene, &types, &LiftRule::RoutineEnd, 3, 5).unwrap()
+            })
+            .unwrap()
         };
         let one = run(1);
         assert_eq!(one[0].counts.iter().sum::<u32>(), 3);
