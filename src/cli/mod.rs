@@ -60,6 +60,9 @@ pub enum Command {
     /// Train a learned transfer policy (q, dqn, ppo) into a POLICY_DIR (resumable).
     TrainPolicy(train_policy::TrainPolicyArgs),
     /// Compare policies (optimal, naive, single, POLICY_DIRs) on the same seeded episodes.
+    ///
+    /// Episode i of every policy is reset with the same seed, derived from --seed. Without
+    /// --config the env's config is the first POLICY_DIR's, else the env's default.
     Compare(compare::CompareArgs),
 }
 
