@@ -20,7 +20,8 @@ use crate::error::{Result, invalid};
 use crate::learned::LearnedPolicy;
 use mogt_envs::api::ActionRef;
 
-/// A policy named on the command line.
+/// A policy named on the command line. The transfer envs run `optimal`, `naive`, `single`;
+/// `mogt/Lift-v0` runs `routine_end` and `voting` ([`crate::compare_lift`]); both run POLICY_DIRs.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum PolicySpec {
     /// Value iteration's optimum (solved exactly).
@@ -29,8 +30,25 @@ pub enum PolicySpec {
     Naive,
     /// Single-object transfer.
     Single,
+    /// Lift when the synergy ends (`mogt/Lift-v0`).
+    RoutineEnd,
+    /// The voting rule over trained estimators (`mogt/Lift-v0`).
+    Voting,
     /// A POLICY_DIR.
     Dir(PathBuf),
+}
+
+impl std::fmt::Display for PolicySpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Optimal => f.write_str("optimal"),
+            Self::Naive => f.write_str("naive"),
+            Self::Single => f.write_str("single"),
+            Self::RoutineEnd => f.write_str("routine_end"),
+            Self::Voting => f.write_str("voting"),
+            Self::Dir(p) => write!(f, "{}", p.display()),
+        }
+    }
 }
 
 impl std::str::FromStr for PolicySpec {
@@ -40,6 +58,8 @@ impl std::str::FromStr for PolicySpec {
             "optimal" => Self::Optimal,
             "naive" => Self::Naive,
             "single" => Self::Single,
+            "routine_end" => Self::RoutineEnd,
+            "voting" => Self::Voting,
             "" => return Err(invalid("policies", "an empty entry")),
             p => Self::Dir(p.into()),
         })
@@ -243,6 +263,12 @@ pub fn compare(opts: &CompareOptions) -> Result<CompareReport> {
                     None,
                     Box::new(SinglePolicy::new(m.actions())?),
                 )
+            }
+            PolicySpec::RoutineEnd | PolicySpec::Voting => {
+                return Err(invalid(
+                    "policies",
+                    format!("`{spec}` is a lift rule: it runs on mogt/Lift-v0"),
+                ));
             }
             PolicySpec::Dir(_) => {
                 let l = learned.ok_or_else(|| invalid("policies", "a POLICY_DIR did not load"))?;

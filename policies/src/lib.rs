@@ -4,6 +4,7 @@
 //! [`mogt_mdp::Policy`], so it is evaluated exactly beside value iteration.
 
 pub mod compare;
+pub mod compare_lift;
 pub mod dqn;
 pub mod env_facts;
 pub mod error;

@@ -15,7 +15,8 @@ pub struct CompareArgs {
     /// The env and its config [default config: the first POLICY_DIR's, else the env's].
     #[command(flatten)]
     pub env: EnvArgs,
-    /// Comma-separated policies: optimal, naive, single or POLICY_DIRs.
+    /// Comma-separated policies: optimal, naive, single or POLICY_DIRs (on mogt/Lift-v0:
+    /// routine_end, voting or POLICY_DIRs).
     #[arg(long, value_delimiter = ',', required = true)]
     pub policies: Vec<String>,
     /// Episodes per policy.
@@ -24,6 +25,9 @@ pub struct CompareArgs {
     /// The root seed.
     #[command(flatten)]
     pub root: SeedArg,
+    /// The voting rule (mogt/Lift-v0 only).
+    #[command(flatten)]
+    pub voting: super::compare_lift::VotingArgs,
     /// Output directory (compare.json, compare.md, charts); without it the table is printed.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -69,6 +73,9 @@ fn chart(r: &CompareReport, what: &str) -> BarChart {
 /// # Errors
 /// Bad flags or policies, env failures, I/O errors.
 pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
+    if args.env.env == mogt_policies::compare_lift::LIFT_ENV {
+        return super::compare_lift::run(args);
+    }
     let policies = args
         .policies
         .iter()

@@ -101,7 +101,7 @@ pub struct RuleReport {
     pub results: Vec<RuleTrialJson>,
 }
 
-fn parse_target(s: &str) -> anyhow::Result<VoteTarget> {
+pub(crate) fn parse_target(s: &str) -> anyhow::Result<VoteTarget> {
     match s {
         "1" | "2" | "3" => Ok(VoteTarget::Exactly(s.parse()?)),
         "at_least_2" => Ok(VoteTarget::Named(TargetName::AtLeastTwo)),

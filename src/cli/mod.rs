@@ -11,6 +11,7 @@ macro_rules! emitln {
 
 pub mod common_args;
 pub mod compare;
+pub mod compare_lift;
 pub mod dataset;
 pub mod evaluate;
 pub mod grasp;

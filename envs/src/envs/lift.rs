@@ -120,6 +120,8 @@ pub struct LiftEnv {
     grasp: ReadyGrasp,
     synergy: Synergy,
     progressed: [bool; 3],
+    /// Whether the synergy of this attempt has ended (the hand now only holds).
+    routine_done: bool,
     rng: Rng,
     lifts: u32,
     regrasps: u32,
@@ -171,6 +173,7 @@ impl LiftEnv {
             grasp,
             world,
             progressed: [true; 3],
+            routine_done: false,
             rng: rng_from_seed(0),
             lifts: 0,
             regrasps: 0,
@@ -183,6 +186,14 @@ impl LiftEnv {
         &self.world
     }
 
+    /// Whether this attempt's synergy has ended: the hand's own controller knows it, so the
+    /// fixed `routine_end` rule and the voting rule read it where the learned policy sees the
+    /// phase in its observation.
+    #[must_use]
+    pub fn routine_done(&self) -> bool {
+        self.routine_done
+    }
+
     fn phase(&self) -> f32 {
         let w = self.synergy.waypoints().max(1);
         (self.synergy.steps().min(w) as f32) / w as f32
@@ -193,6 +204,7 @@ impl LiftEnv {
         self.world.approach(&self.grasp.pre, None)?;
         self.synergy = self.grasp.synergy.clone();
         self.progressed = [true; 3];
+        self.routine_done = false;
         Ok(())
     }
 
@@ -205,7 +217,10 @@ impl LiftEnv {
                 let q = match self.synergy.next_step(&measured, self.progressed) {
                     RoutineStep::Command(q) => q,
                     // Past the end of the synergy: hold the current joints for a tick.
-                    _ => measured,
+                    _ => {
+                        self.routine_done = true;
+                        measured
+                    }
                 };
                 let rep = self.world.command_joints(&q.map(|v| v as f32))?;
                 self.progressed = rep.progress.map(|m| m > 1e-4);
@@ -229,6 +244,7 @@ impl LiftEnv {
                 self.regrasps += 1;
                 self.synergy = self.grasp.synergy.clone();
                 self.progressed = [true; 3];
+                self.routine_done = false;
                 Ok((reward, false))
             }
         }

@@ -211,6 +211,26 @@ impl Voter {
         let probs = self.estimator.predict_one(&self.row)?;
         Ok(vote.tick(&probs, &self.thresholds))
     }
+
+    /// As [`Self::tick`] on a feature row already written (`mogt/Lift-v0`'s observation
+    /// starts with it): the first [`FEATURE_LEN`] values of `features` are scored.
+    ///
+    /// # Errors
+    /// Fewer than [`FEATURE_LEN`] values, or the estimator's.
+    pub fn tick_features(&mut self, vote: &mut Vote, features: &[f32]) -> Result<VoteAction> {
+        let row = features.get(..FEATURE_LEN).ok_or_else(|| {
+            Error::config(
+                "features",
+                format!(
+                    "a feature row has {FEATURE_LEN} values, got {}",
+                    features.len()
+                ),
+            )
+        })?;
+        self.row.copy_from_slice(row);
+        let probs = self.estimator.predict_one(&self.row)?;
+        Ok(vote.tick(&probs, &self.thresholds))
+    }
 }
 
 #[cfg(test)]
