@@ -16,6 +16,8 @@ impl crate::Error {
     }
 
     /// An `InvalidAction` unless `index` is in `0..len`; `what` names the action (`grasp type`).
+    // Inlined: every env's `check_action` calls it once per env step (the vector envs' hot path).
+    #[inline]
     pub fn check_index(what: &str, index: usize, len: usize) -> EnvResult<()> {
         if index < len {
             Ok(())

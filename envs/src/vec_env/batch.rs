@@ -142,6 +142,7 @@ impl InfoMut<'_> {
 }
 
 /// Splits optional info buffers at value `at` (`None` gives two `None`s).
+#[inline]
 fn split_info(info: Option<InfoMut<'_>>, at: usize) -> (Option<InfoMut<'_>>, Option<InfoMut<'_>>) {
     info.map_or((None, None), |i| {
         let (a, b) = i.split_at(at);
