@@ -123,7 +123,7 @@ fn voting_trial(c: &mut Criterion) {
                 b.iter(|| {
                     seed = (seed + 1) % 16;
                     let t = lifter
-                        .run_trial(&mut world, &pre, &syn, seed)
+                        .run_trial(&mut world, &pre, &syn, None, seed)
                         .expect("trial");
                     black_box(t.held);
                 });

@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use mogt_envs::envs::{LiftRule, Lifter};
+use mogt_envs::grasp::GraspTypes;
 use mogt_envs::grasp::voting::{TargetName, VoteTarget};
-use mogt_envs::grasp::{GraspRole, GraspTypes};
 use serde::Serialize;
 
 use super::grasp::{GraspArgs, TrialSetup, histogram, world_of};
@@ -105,7 +105,8 @@ pub(crate) fn parse_target(s: &str) -> anyhow::Result<VoteTarget> {
     match s {
         "1" | "2" | "3" => Ok(VoteTarget::Exactly(s.parse()?)),
         "at_least_2" => Ok(VoteTarget::Named(TargetName::AtLeastTwo)),
-        other => anyhow::bail!("--target must be 1, 2, 3 or at_least_2, got `{other}`"),
+        "by_role" => Ok(VoteTarget::Named(TargetName::ByRole)),
+        other => anyhow::bail!("--target must be 1, 2, 3, at_least_2 or by_role, got `{other}`"),
     }
 }
 
@@ -127,12 +128,9 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
             names.join(", ")
         )
     })?;
-    let target = match (&r.target, g.role) {
-        (Some(t), _) => parse_target(t)?,
-        (None, GraspRole::Cppg { target }) if (1..=3).contains(&target) => {
-            VoteTarget::Exactly(target)
-        }
-        (None, _) => VoteTarget::Named(TargetName::AtLeastTwo),
+    let target = match &r.target {
+        Some(t) => parse_target(t)?,
+        None => VoteTarget::Named(TargetName::ByRole),
     };
     let lift = match r.lift.as_str() {
         "routine_end" => LiftRule::RoutineEnd,
@@ -159,7 +157,7 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
     let mut results = Vec::with_capacity(args.trials as usize);
     for t in 0..args.trials {
         let pile_seed = mogt_mdp::seed::substream(args.root.seed, t);
-        let o = lifter.run_trial(&mut world, &pre, &synergy, pile_seed)?;
+        let o = lifter.run_trial(&mut world, &pre, &synergy, Some(g.role), pile_seed)?;
         results.push(RuleTrialJson {
             trial: t,
             lifted: o.held,

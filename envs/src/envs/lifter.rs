@@ -10,7 +10,7 @@ use super::physics_common::{LiftRule, active_taxels, drive_until};
 use crate::api::EnvResult;
 use crate::grasp::estimator::{QuantityEstimator, load_estimator};
 use crate::grasp::voting::{VoteAction, Voter};
-use crate::grasp::{PreGrasp, Synergy};
+use crate::grasp::{GraspRole, PreGrasp, Synergy};
 use crate::world::GraspWorld;
 
 /// A lift rule ready to run.
@@ -104,14 +104,20 @@ impl Lifter {
     }
 
     /// Runs `synergy` on a world whose hand is in the pile at its pre-grasp, re-opening as the
-    /// rule says; the hand is then ready to lift.
+    /// rule says; the hand is then ready to lift. `role` is the grasp type's (a voting target
+    /// `by_role` follows it).
     ///
     /// # Errors
     /// World errors, or the estimator's.
-    pub fn grasp(&mut self, world: &mut GraspWorld, synergy: &Synergy) -> EnvResult<Grasped> {
+    pub fn grasp(
+        &mut self,
+        world: &mut GraspWorld,
+        synergy: &Synergy,
+        role: Option<GraspRole>,
+    ) -> EnvResult<Grasped> {
         let (max_regrasps, mut vote) = match (&self.rule, &self.voter) {
             (LiftRule::ContactCount { max_regrasps, .. }, _) => (*max_regrasps, None),
-            (LiftRule::Voting { .. }, Some(v)) => (0, Some(v.start())),
+            (LiftRule::Voting { .. }, Some(v)) => (0, Some(v.start_for(role))),
             _ => (0, None),
         };
         let mut g = Grasped {
@@ -190,12 +196,13 @@ impl Lifter {
         world: &mut GraspWorld,
         pregrasp: &PreGrasp,
         synergy: &Synergy,
+        role: Option<GraspRole>,
         pile_seed: u64,
     ) -> EnvResult<RuleTrial> {
         let s0 = world.total_steps();
         world.reset(pile_seed)?;
         world.approach(pregrasp, None)?;
-        let grasp = self.grasp(world, synergy)?;
+        let grasp = self.grasp(world, synergy, role)?;
         let lift = world.lift()?;
         Ok(RuleTrial {
             grasp,
@@ -264,7 +271,7 @@ mod tests {
             calls: calls.clone(),
         });
         let mut l = Lifter::with_estimator(&voting(2), est).unwrap();
-        let t = l.run_trial(&mut w, &pre, &syn, 5).unwrap();
+        let t = l.run_trial(&mut w, &pre, &syn, None, 5).unwrap();
         (t, calls, w, pre, syn)
     }
 
@@ -280,7 +287,7 @@ mod tests {
         );
         // The routine alone runs far longer than 3 steps.
         let mut plain = Lifter::new(&LiftRule::RoutineEnd).unwrap();
-        let r = plain.run_trial(&mut w, &pre, &syn, 5).unwrap();
+        let r = plain.run_trial(&mut w, &pre, &syn, None, 5).unwrap();
         assert!(r.grasp.ticks > t.grasp.ticks, "{r:?} vs {t:?}");
         assert!(!r.grasp.decided);
     }

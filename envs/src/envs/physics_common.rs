@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::api::{EnvError, EnvResult, RgbImage};
 use crate::grasp::trial::{command_step, tick_travel};
 use crate::grasp::voting::{Vote, VoteTarget};
-use crate::grasp::{GraspRoutine, GraspTypes, PreGrasp, Synergy};
+use crate::grasp::{GraspRole, GraspRoutine, GraspTypes, PreGrasp, Synergy};
 use crate::world::{GraspWorld, SceneConfig, SensorFrame};
 
 /// A finger progressed on a routine step when it moved more than this, rad (as `grasp::trial`).
@@ -66,6 +66,7 @@ pub(crate) fn grasp_err(e: EnvError) -> EnvError {
 #[derive(Clone, Debug)]
 pub(crate) struct ReadyGrasp {
     pub name: String,
+    pub role: GraspRole,
     pub pre: PreGrasp,
     pub synergy: Synergy,
 }
@@ -89,6 +90,7 @@ pub(crate) fn load_grasps(cfg: &PhysicsEnvConfig) -> EnvResult<Vec<ReadyGrasp>> 
         .map(|g| {
             Ok(ReadyGrasp {
                 name: g.name.clone(),
+                role: g.role,
                 pre: g.pre_grasp(),
                 synergy: g.synergy(&cfg.scene.hand).map_err(grasp_err)?,
             })

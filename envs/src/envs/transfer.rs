@@ -209,7 +209,9 @@ impl EnvDynamics for TransferEnv {
         let t = self.world.counts().destination;
         let g = &self.grasps[*action];
         self.world.approach(&g.pre, None)?;
-        let grasped = self.lifter.grasp(&mut self.world, &g.synergy)?;
+        let grasped = self
+            .lifter
+            .grasp(&mut self.world, &g.synergy, Some(g.role))?;
         let (ticks, regrasps) = (grasped.ticks, grasped.regrasps);
         // The robot counts what it holds after the lift (Algorithm 1, line 206).
         let lifted = self.world.lift()?.in_hand;

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    GraspTypes, PreGrasp, SfrConfig, Synergy, TrialSeeds, run_sfr_trial, run_synergy_trial,
+    GraspType, GraspTypes, SfrConfig, Synergy, TrialSeeds, run_sfr_trial, run_synergy_trial,
 };
 use crate::error::{Error, Result};
 use crate::world::{GraspWorld, SceneConfig};
@@ -58,7 +58,8 @@ pub fn measure_transitions(
         trials,
         seed,
         || Ok(()),
-        |w, (), pre, synergy, pile| {
+        |w, (), g, synergy, pile| {
+            let pre = &g.pre_grasp();
             let trial = match routine {
                 Routine::Synergy => run_synergy_trial(w, pre, synergy, pile, &mut |_| {})?,
                 Routine::Sfr(cfg) => {
@@ -87,7 +88,7 @@ pub fn measure_with<S>(
     trials: u32,
     seed: u64,
     init: impl Fn() -> Result<S> + Sync + Send,
-    run: impl Fn(&mut GraspWorld, &mut S, &PreGrasp, &Synergy, u64) -> Result<usize> + Sync + Send,
+    run: impl Fn(&mut GraspWorld, &mut S, &GraspType, &Synergy, u64) -> Result<usize> + Sync + Send,
 ) -> Result<Vec<MeasuredOutcome>> {
     if trials == 0 {
         return Err(Error::config("trials", "must be >= 1"));
@@ -95,7 +96,6 @@ pub fn measure_with<S>(
     types.validate()?;
     let mut out = Vec::with_capacity(types.grasps.len());
     for g in &types.grasps {
-        let pre = g.pre_grasp();
         let synergy = g.synergy(&scene.hand)?;
         let held: Vec<usize> = (0..trials)
             .into_par_iter()
@@ -108,7 +108,7 @@ pub fn measure_with<S>(
                     let state = state
                         .as_mut()
                         .map_err(|e| Error::config("init", e.to_string()))?;
-                    run(w, state, &pre, &synergy, u64::from(t))
+                    run(w, state, g, &synergy, u64::from(t))
                 },
             )
             .collect::<Result<_>>()?;

@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::GraspRole;
 use super::estimator::{EstimatorModel, NUM_ESTIMATORS, QuantityEstimator};
 use crate::error::{Error, Result};
 use crate::world::{FEATURE_LEN, SensorFrame};
@@ -16,7 +17,7 @@ use crate::world::{FEATURE_LEN, SensorFrame};
 pub enum VoteTarget {
     /// Exactly `k` objects (1, 2 or 3): the `k` model (the paper's CPPG-k grasps).
     Exactly(u32),
-    /// `"at_least_2"`: the >= 2 model (the paper's max-quantity grasps).
+    /// `"at_least_2"`: the >= 2 model (the paper's max-quantity grasps), or `"by_role"`.
     Named(TargetName),
 }
 
@@ -27,15 +28,33 @@ pub enum TargetName {
     /// Two or more objects.
     #[serde(rename = "at_least_2")]
     AtLeastTwo,
+    /// Each grasp type's own: exactly k for a CPPG-k (k in 1..=3), at least 2 for the others
+    /// (BEPG, MCPG), as the paper pairs each grasp with its estimator.
+    ByRole,
 }
 
 impl VoteTarget {
-    /// The model whose yes the vote needs.
+    /// The target a grasp of `role` votes for: `by_role` resolved (a grasp without a role
+    /// votes for at least 2), any other target unchanged.
+    #[must_use]
+    pub fn for_role(self, role: Option<GraspRole>) -> Self {
+        match (self, role) {
+            (Self::Named(TargetName::ByRole), Some(GraspRole::Cppg { target }))
+                if (1..=3).contains(&target) =>
+            {
+                Self::Exactly(target)
+            }
+            (Self::Named(TargetName::ByRole), _) => Self::Named(TargetName::AtLeastTwo),
+            (t, _) => t,
+        }
+    }
+
+    /// The model whose yes the vote needs (`by_role` as for a grasp without a role).
     ///
     /// # Errors
     /// An exact count outside 1..=3.
     pub fn model(self) -> Result<EstimatorModel> {
-        match self {
+        match self.for_role(None) {
             Self::Exactly(1) => Ok(EstimatorModel::One),
             Self::Exactly(2) => Ok(EstimatorModel::Two),
             Self::Exactly(3) => Ok(EstimatorModel::Three),
@@ -43,7 +62,7 @@ impl VoteTarget {
                 "lift.target",
                 format!("expected 1, 2, 3 or \"at_least_2\", got {k}"),
             )),
-            Self::Named(TargetName::AtLeastTwo) => Ok(EstimatorModel::AtLeastTwo),
+            Self::Named(_) => Ok(EstimatorModel::AtLeastTwo),
         }
     }
 }
@@ -147,7 +166,7 @@ impl Vote {
 pub struct Voter {
     estimator: Box<dyn QuantityEstimator>,
     thresholds: [f32; NUM_ESTIMATORS],
-    target: EstimatorModel,
+    target: VoteTarget,
     consecutive: u32,
     max_regrasps: u32,
     row: [f32; FEATURE_LEN],
@@ -176,7 +195,6 @@ impl Voter {
         max_regrasps: u32,
     ) -> Result<Self> {
         Vote::new(target, consecutive, max_regrasps)?;
-        let target = target.model()?;
         let thresholds = EstimatorModel::ALL.map(|m| estimator.threshold(m));
         Ok(Self {
             estimator,
@@ -188,11 +206,22 @@ impl Voter {
         })
     }
 
-    /// The voting state of a new grasp.
+    /// The voting state of a new grasp (with no role: `by_role` votes for at least 2).
     #[must_use]
     pub fn start(&self) -> Vote {
+        self.start_for(None)
+    }
+
+    /// The voting state of a new grasp of `role` (the target `by_role` resolved for it).
+    #[must_use]
+    pub fn start_for(&self, role: Option<GraspRole>) -> Vote {
         Vote {
-            target: self.target,
+            // Exact counts were checked in `new`: an out-of-range one cannot reach here.
+            target: self
+                .target
+                .for_role(role)
+                .model()
+                .unwrap_or(EstimatorModel::AtLeastTwo),
             consecutive: self.consecutive,
             max_regrasps: self.max_regrasps,
             streak: 0,
@@ -270,6 +299,42 @@ mod tests {
         let mut x = Vote::new(VoteTarget::Exactly(2), 1, 0).unwrap();
         assert_eq!(x.tick(&p(false, true), &T), VoteAction::Continue);
         assert_eq!(x.tick(&p(true, false), &T), VoteAction::Continue);
+    }
+
+    #[test]
+    fn by_role_targets_follow_the_grasp_role() {
+        let t = VoteTarget::Named(TargetName::ByRole);
+        let two = VoteTarget::Named(TargetName::AtLeastTwo);
+        assert_eq!(
+            t.for_role(Some(GraspRole::Cppg { target: 2 })),
+            VoteTarget::Exactly(2)
+        );
+        assert_eq!(t.for_role(Some(GraspRole::Cppg { target: 5 })), two);
+        assert_eq!(t.for_role(Some(GraspRole::Bepg)), two);
+        assert_eq!(t.for_role(None), two);
+        assert_eq!(
+            VoteTarget::Exactly(1).for_role(Some(GraspRole::Bepg)),
+            VoteTarget::Exactly(1)
+        );
+        assert_eq!(
+            serde_json::from_str::<VoteTarget>("\"by_role\"").unwrap(),
+            t
+        );
+        assert_eq!(t.model().unwrap(), EstimatorModel::AtLeastTwo);
+        // A CPPG-1 grasp under `by_role` waits for the `one` model's yes (column 1).
+        let mut v = Vote::new(t, 1, 0).unwrap();
+        v.target = t
+            .for_role(Some(GraspRole::Cppg { target: 1 }))
+            .model()
+            .unwrap();
+        let one_only = [0.9, 0.9, 0.1, 0.1, 0.1];
+        assert_eq!(v.tick(&one_only, &T), VoteAction::Lift);
+        let mut w = Vote::new(t, 1, 0).unwrap();
+        assert_eq!(
+            w.tick(&one_only, &T),
+            VoteAction::Continue,
+            "at least 2 says no"
+        );
     }
 
     #[test]

@@ -71,7 +71,8 @@ pub struct TransitionsStage {
     pub trials: u32,
     /// Trials of BEPG and MCPG per aim for Table I (issue: 200 fresh piles).
     pub table1_trials: u32,
-    /// The voting rule's target for every grasp type (the env runs one rule for all types).
+    /// The voting rule's target: `by_role` (default) gives each grasp type its own (exactly k
+    /// for CPPG-k, at least 2 for BEPG), as the paper pairs grasps with estimators.
     pub vote_target: VoteTarget,
     /// Consecutive non-zero votes before a lift (paper: 3).
     pub consecutive: u32,
@@ -84,7 +85,7 @@ impl Default for TransitionsStage {
         Self {
             trials: 50,
             table1_trials: 200,
-            vote_target: VoteTarget::Named(mogt_envs::grasp::voting::TargetName::AtLeastTwo),
+            vote_target: VoteTarget::Named(mogt_envs::grasp::voting::TargetName::ByRole),
             consecutive: 3,
             max_regrasps: 2,
         }

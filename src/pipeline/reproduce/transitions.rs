@@ -82,7 +82,11 @@ pub fn measure_rule(
         trials,
         seed,
         || Lifter::new(rule),
-        |w, lifter, pre, synergy, pile| Ok(lifter.run_trial(w, pre, synergy, pile)?.held),
+        |w, lifter, g, synergy, pile| {
+            Ok(lifter
+                .run_trial(w, &g.pre_grasp(), synergy, Some(g.role), pile)?
+                .held)
+        },
     )?)
 }
 
