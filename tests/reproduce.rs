@@ -176,3 +176,45 @@ fn the_report_is_the_same_on_one_and_two_threads() {
     assert!(one.contains("\"real\""), "both domains reported");
     assert_eq!(one, run(2));
 }
+
+#[test]
+fn units_run_apart_and_out_of_order_give_the_serial_report() {
+    use mogt::pipeline::reproduce::{FanOut, WorkUnit, prepare, run_unit};
+    let _turn = TRAINING
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let dir = tempfile::tempdir().expect("tmp");
+    let cfg = ReproduceConfig::of(Scale::Test, 5, vec![Domain::Sim, Domain::Real]);
+    let serial = reproduce(&cfg, &dir.path().join("serial")).expect("serial");
+    let out = dir.path().join("units");
+    let sim = WorkUnit::Transitions {
+        domain: "sim".into(),
+    };
+    let err = run_unit(&cfg, &out, &sim).expect_err("stage not open yet");
+    assert!(err.to_string().contains("prepare"), "{err}");
+    let mut counts = Vec::new();
+    for stage in [FanOut::Transitions, FanOut::Evaluate] {
+        let units = prepare(&cfg, &out, stage).expect("prepare");
+        counts.push(units.len());
+        for u in units.iter().rev() {
+            let file = run_unit(&cfg, &out, u).expect("unit");
+            assert!(file.exists(), "{}", file.display());
+        }
+        assert!(prepare(&cfg, &out, stage).expect("again").is_empty());
+    }
+    // Two domains; per domain and routine the mdp, naive and single-measured cells.
+    assert_eq!(counts, [2, 12]);
+    let moon = WorkUnit::Transitions {
+        domain: "moon".into(),
+    };
+    assert!(run_unit(&cfg, &out, &moon).is_err());
+    let o = reproduce(&cfg, &out).expect("finish");
+    assert_eq!(computed(&o), ["evaluate"]);
+    assert_eq!(o.report, serial.report);
+    // The finished stages hand out nothing.
+    assert!(
+        prepare(&cfg, &out, FanOut::Evaluate)
+            .expect("done")
+            .is_empty()
+    );
+}

@@ -95,15 +95,20 @@ impl Stage {
         (rec.key == self.key).then_some(rec)
     }
 
+    /// Whether the stage was begun with this key and is not finished yet.
+    #[must_use]
+    pub fn is_pending(&self) -> bool {
+        std::fs::read_to_string(self.dir.join("pending.json"))
+            .is_ok_and(|t| t.trim() == self.key_json())
+    }
+
     /// Prepares the directory for computing: clears it unless it holds a partial run with the
     /// same key, then records the key as pending.
     ///
     /// # Errors
     /// I/O errors.
     pub fn begin(&self) -> Result<()> {
-        let pending = std::fs::read_to_string(self.dir.join("pending.json")).ok();
-        let same = pending.as_deref().map(str::trim) == Some(self.key_json().as_str());
-        if !same && self.dir.exists() {
+        if !self.is_pending() && self.dir.exists() {
             std::fs::remove_dir_all(&self.dir).map_err(Error::io(&self.dir))?;
         }
         std::fs::create_dir_all(&self.dir).map_err(Error::io(&self.dir))?;

@@ -2,6 +2,9 @@
 //! under `DIR/<stage>/` by its configuration and its inputs' keys ([`cache`]): sweep -> select
 //! -> dataset -> train -> finetune (Real) -> transitions -> solve -> evaluate, then the report
 //! (`report.md`, `report.json`, `figures/`), which is rebuilt from the stage outputs every run.
+//! The transitions and evaluate stages are made of independent [`units`]: [`prepare`] runs the
+//! stages before one of them and hands out its units, [`run_unit`] runs one anywhere (`mogt.ray`
+//! runs them as Ray tasks), and [`reproduce`] then finishes the run as if it had run them.
 
 pub mod cache;
 pub mod estimators;
@@ -15,14 +18,16 @@ pub mod scale;
 pub mod solve;
 pub mod tables;
 pub mod transitions;
+pub mod units;
 
 pub use cache::{Stage, StageRecord, StageStatus};
 pub use report::ReproduceReport;
 pub use scale::{ReproduceConfig, Scale, domain_name};
+pub use units::{FanOut, WorkUnit};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use cache::{read_json, write_json};
-use mogt_envs::envs::{LiftRule, PhysicsEnvConfig, TransferConfig};
+use mogt_envs::envs::LiftRule;
 use mogt_envs::grasp::{GraspRole, GraspTypes};
 use mogt_envs::world::{AimMode, Domain};
 use std::path::{Path, PathBuf};
@@ -40,16 +45,63 @@ pub struct ReproduceOutcome {
     pub report: ReproduceReport,
 }
 
-struct Runner<'a> {
-    out: &'a Path,
+/// Every stage of a run with its key, from the configuration alone (nothing runs).
+struct Plan {
+    sweep: Stage,
+    select: Stage,
+    dataset: Stage,
+    train: Stage,
+    finetune: Stage,
+    trans: Stage,
+    solve: Stage,
+    eval: Stage,
+}
+
+impl Plan {
+    fn new(cfg: &ReproduceConfig, out: &Path) -> Result<Self> {
+        let n = cfg.target;
+        let real = cfg.has(Domain::Real);
+        let sweep = Stage::new(out, "sweep", &cfg.sweep, &[])?;
+        let select = Stage::new(out, "select", &(&cfg.select, n), &[&sweep])?;
+        let dataset_cfg = (&cfg.dataset, cfg.seed, real);
+        let dataset = Stage::new(out, "dataset", &dataset_cfg, &[&sweep, &select])?;
+        let train = Stage::new(out, "train", &cfg.train, &[&dataset])?;
+        let finetune = Stage::new(out, "finetune", &cfg.finetune, &[&dataset, &train])?;
+        // The transitions read the selection and the models of every reproduced domain.
+        let mut inputs = vec![&select, &train];
+        if real {
+            inputs.push(&finetune);
+        }
+        let tr_cfg = (&cfg.transitions, &cfg.domains, cfg.seed, &cfg.sweep.scene);
+        let trans = Stage::new(out, "transitions", &tr_cfg, &inputs)?;
+        let solve = Stage::new(out, "solve", &n, &[&trans])?;
+        let ev_cfg = (&cfg.evaluation, &cfg.domains, cfg.seed, n);
+        let eval = Stage::new(out, "evaluate", &ev_cfg, &[&solve, &trans])?;
+        Ok(Self {
+            sweep,
+            select,
+            dataset,
+            train,
+            finetune,
+            trans,
+            solve,
+            eval,
+        })
+    }
+
+    fn fan_out(&self, stage: FanOut) -> &Stage {
+        match stage {
+            FanOut::Transitions => &self.trans,
+            FanOut::Evaluate => &self.eval,
+        }
+    }
+}
+
+struct Runner {
     log: Vec<(String, StageStatus, f64)>,
 }
 
-impl Runner<'_> {
-    fn stage<C: serde::Serialize>(&self, name: &str, cfg: &C, inputs: &[&Stage]) -> Result<Stage> {
-        Stage::new(self.out, name, cfg, inputs)
-    }
-
+impl Runner {
     /// Runs `f` for `stage` unless its outputs are complete with the same key.
     fn run(&mut self, stage: &Stage, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
         if let Some(rec) = stage.done() {
@@ -66,6 +118,14 @@ impl Runner<'_> {
             .push((stage.name.clone(), StageStatus::Computed, secs));
         Ok(())
     }
+}
+
+/// How far [`run_stages`] went.
+struct Reached {
+    /// What each stage run did.
+    log: Vec<(String, StageStatus, f64)>,
+    /// Stopped at a fan-out stage: its units still to run (empty if it is complete).
+    units: Option<Vec<WorkUnit>>,
 }
 
 /// The scene the transitions and the env run in: the sweep's, aiming by depth, in `domain`.
@@ -99,80 +159,102 @@ fn models_dir(out: &Path, domain: Domain) -> PathBuf {
 /// # Errors
 /// An invalid configuration, any stage's failure, or I/O errors.
 pub fn reproduce(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceOutcome> {
+    let _lock = open_run(cfg, out)?;
+    let stages = run_stages(cfg, out, None)?.log;
+    let report = report::build(cfg, out)?;
+    report::write(&report, out)?;
+    Ok(ReproduceOutcome { stages, report })
+}
+
+/// Runs (or resumes) every stage of `cfg` before `stage`, then opens `stage` for its units and
+/// returns those whose outputs are missing (none when it is complete). Run them with
+/// [`run_unit`], in any order and any process, then [`reproduce`] (or `prepare` of the next
+/// fan-out stage) finishes the stage; what it finds already written it keeps.
+///
+/// # Errors
+/// As [`reproduce`].
+pub fn prepare(cfg: &ReproduceConfig, out: &Path, stage: FanOut) -> Result<Vec<WorkUnit>> {
+    let _lock = open_run(cfg, out)?;
+    Ok(run_stages(cfg, out, Some(stage))?.units.unwrap_or_default())
+}
+
+/// Runs one unit that [`prepare`] handed out for `cfg` in `out`, into its file (kept if it
+/// exists); returns the file. Takes no lock on `out`: units of one stage run side by side.
+///
+/// # Errors
+/// A stage `prepare` did not open with this configuration, a failed trial or episode, I/O.
+pub fn run_unit(cfg: &ReproduceConfig, out: &Path, unit: &WorkUnit) -> Result<PathBuf> {
+    cfg.validate()?;
+    mogt_estimators::install_loader();
+    let plan = Plan::new(cfg, out)?;
+    let stage = plan.fan_out(unit.stage());
+    if !stage.is_pending() && stage.done().is_none() {
+        return Err(Error::Invalid {
+            field: stage.name.clone(),
+            reason: format!(
+                "{} is not open for this configuration (prepare it first)",
+                stage.dir.display()
+            ),
+        });
+    }
+    units::run_in(cfg, out, &stage.dir, unit)
+}
+
+/// Validates `cfg`, creates `out` with its `config.json`, and locks it for one process.
+fn open_run(cfg: &ReproduceConfig, out: &Path) -> Result<mogt_mdp::io::DirLock> {
     cfg.validate()?;
     mogt_estimators::install_loader();
     std::fs::create_dir_all(out).map_err(crate::Error::io(out))?;
-    let _lock = mogt_mdp::io::DirLock::acquire(out)?;
+    let lock = mogt_mdp::io::DirLock::acquire(out)?;
     write_json(&out.join("config.json"), cfg)?;
-    let mut r = Runner {
-        out,
-        log: Vec::new(),
-    };
-    let n = cfg.target;
-    let real = cfg.has(Domain::Real);
+    Ok(lock)
+}
 
-    let sweep = r.stage("sweep", &cfg.sweep, &[])?;
-    r.run(&sweep, |d| {
+/// Runs the stages in order, stopping at `stop` (opened, with its pending units).
+fn run_stages(cfg: &ReproduceConfig, out: &Path, stop: Option<FanOut>) -> Result<Reached> {
+    let plan = Plan::new(cfg, out)?;
+    let mut r = Runner { log: Vec::new() };
+    let n = cfg.target;
+
+    r.run(&plan.sweep, |d| {
         grasps::sweep(&cfg.sweep, &d.join("data"), "sweep")
     })?;
-    let sweep_data = sweep.dir.join("data");
+    let sweep_data = plan.sweep.dir.join("data");
 
-    let select = r.stage("select", &(&cfg.select, n), &[&sweep])?;
-    r.run(&select, |d| {
+    r.run(&plan.select, |d| {
         grasps::select(&sweep_data, &cfg.select, d, n).map(|_| ())
     })?;
-    let types = GraspTypes::load(&select.dir.join("grasps.json"))?;
+    let types = GraspTypes::load(&plan.select.dir.join("grasps.json"))?;
 
-    let dataset = r.stage(
-        "dataset",
-        &(&cfg.dataset, cfg.seed, real),
-        &[&sweep, &select],
-    )?;
-    r.run(&dataset, |d| {
+    r.run(&plan.dataset, |d| {
         estimators::datasets(cfg, &sweep_data, &types, d)
     })?;
 
-    let train = r.stage("train", &cfg.train, &[&dataset])?;
-    r.run(&train, |d| {
-        let data = dataset.dir.join("sim");
+    r.run(&plan.train, |d| {
+        let data = plan.dataset.dir.join("sim");
         estimators::train(&data, &cfg.train, &d.join("models"), None, "train (sim)").map(|_| ())
     })?;
-    let mut model_stages = vec![&train];
-    let finetune = r.stage("finetune", &cfg.finetune, &[&dataset, &train])?;
-    if real {
-        r.run(&finetune, |d| {
-            let data = dataset.dir.join("real");
+    if cfg.has(Domain::Real) {
+        r.run(&plan.finetune, |d| {
+            let data = plan.dataset.dir.join("real");
             let base = models_dir(out, Domain::Sim);
             let dir = d.join("models");
             estimators::train(&data, &cfg.finetune, &dir, Some(&base), "finetune (real)")
                 .map(|_| ())
         })?;
-        model_stages.push(&finetune);
     }
 
-    let mut inputs = vec![&select];
-    inputs.extend(model_stages.iter().copied());
-    let tr_cfg = (&cfg.transitions, &cfg.domains, cfg.seed, &cfg.sweep.scene);
-    let trans = r.stage("transitions", &tr_cfg, &inputs)?;
     let mdp_types = transitions::mdp_types(&types);
-    r.run(&trans, |d| {
-        mdp_types.save(&d.join("mdp_grasps.json"))?;
-        let t1 = transitions::table1_types(&types);
-        for (i, &dom) in cfg.domains.iter().enumerate() {
-            let name = domain_name(dom);
-            let m = transitions::measure_domain(
-                name,
-                &env_scene(cfg, dom),
-                &mdp_types,
-                &t1,
-                &voting(cfg, &models_dir(out, dom)),
-                cfg.transitions.trials,
-                cfg.transitions.table1_trials,
-                mogt_mdp::seed::substream(cfg.seed, 200 + i as u64),
-            )?;
-            write_json(&d.join(format!("{name}.json")), &m)?;
-        }
-        Ok(())
+    // The evaluation's envs read the MDP grasp types; written when the stage opens, so it is
+    // there before any unit runs.
+    let open_trans = |d: &Path| -> Result<()> { Ok(mdp_types.save(&d.join("mdp_grasps.json"))?) };
+    let all = units::transitions_units(cfg);
+    if stop == Some(FanOut::Transitions) {
+        return open_units(r, &plan.trans, open_trans, all);
+    }
+    r.run(&plan.trans, |d| {
+        open_trans(d)?;
+        run_all(cfg, out, d, all)
     })?;
 
     let single = mdp_types
@@ -180,12 +262,11 @@ pub fn reproduce(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceOutcome> 
         .iter()
         .position(|g| g.role == GraspRole::Cppg { target: 1 })
         .unwrap_or(usize::MAX);
-    let solve = r.stage("solve", &n, &[&trans])?;
-    r.run(&solve, |d| {
+    r.run(&plan.solve, |d| {
         for &dom in &cfg.domains {
             let name = domain_name(dom);
             let t: transitions::DomainTransitions =
-                read_json(&trans.dir.join(format!("{name}.json")))?;
+                read_json(&plan.trans.dir.join(format!("{name}.json")))?;
             for (routine, outcomes) in [("sfr", &t.sfr), ("models", &t.models)] {
                 let c = solve::solve_cell(name, routine, outcomes, n, single)?;
                 write_json(&d.join(format!("{name}_{routine}.json")), &c)?;
@@ -194,72 +275,43 @@ pub fn reproduce(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceOutcome> 
         Ok(())
     })?;
 
-    let ev_cfg = (&cfg.evaluation, &cfg.domains, cfg.seed, n);
-    let eval = r.stage("evaluate", &ev_cfg, &[&solve, &trans])?;
-    r.run(&eval, |d| evaluate_all(cfg, out, &solve.dir, &trans.dir, d))?;
-
-    let report = report::build(cfg, out)?;
-    report::write(&report, out)?;
-    Ok(ReproduceOutcome {
-        stages: r.log,
-        report,
+    let all = units::evaluate_units(cfg, &plan.solve.dir)?;
+    if stop == Some(FanOut::Evaluate) {
+        return open_units(r, &plan.eval, |_| Ok(()), all);
+    }
+    r.run(&plan.eval, |d| run_all(cfg, out, d, all))?;
+    Ok(Reached {
+        log: r.log,
+        units: None,
     })
 }
 
-/// The file of one physics cell.
-fn cell_path(dir: &Path, domain: &str, routine: &str, approach: &str) -> PathBuf {
-    dir.join(format!("{domain}_{routine}_{approach}.json"))
+/// Opens `stage` for its units (`open` writes what they share) unless it is complete; returns
+/// the units whose outputs are missing.
+fn open_units(
+    r: Runner,
+    stage: &Stage,
+    open: impl FnOnce(&Path) -> Result<()>,
+    all: Vec<WorkUnit>,
+) -> Result<Reached> {
+    let units = if stage.done().is_some() {
+        Vec::new()
+    } else {
+        stage.begin()?;
+        open(&stage.dir)?;
+        units::pending(stage, all)
+    };
+    Ok(Reached {
+        log: r.log,
+        units: Some(units),
+    })
 }
 
-/// Every physics cell; a cell whose file exists (an interrupted stage) is kept.
-fn evaluate_all(
-    cfg: &ReproduceConfig,
-    out: &Path,
-    solve_dir: &Path,
-    trans_dir: &Path,
-    dir: &Path,
-) -> Result<()> {
-    for (i, &dom) in cfg.domains.iter().enumerate() {
-        let name = domain_name(dom);
-        let seed = mogt_mdp::seed::substream(cfg.seed, 300 + i as u64);
-        for routine in ROUTINES {
-            let cell: solve::SolvedCell =
-                read_json(&solve_dir.join(format!("{name}_{routine}.json")))?;
-            let lift_rule = match routine {
-                "models" => voting(cfg, &models_dir(out, dom)),
-                _ => LiftRule::RoutineEnd,
-            };
-            for p in &cell.policies {
-                let path = cell_path(dir, name, routine, &p.approach);
-                if path.exists() {
-                    continue;
-                }
-                let single = p.approach == "single_measured";
-                let env = TransferConfig {
-                    physics: PhysicsEnvConfig {
-                        scene: env_scene(cfg, dom),
-                        world_seed: cfg.seed,
-                        grasps_path: Some(trans_dir.join("mdp_grasps.json").display().to_string()),
-                        ..PhysicsEnvConfig::default()
-                    },
-                    target: cfg.target,
-                    lift_rule: lift_rule.clone(),
-                    max_steps: if single {
-                        cfg.evaluation.single_max_steps
-                    } else {
-                        cfg.evaluation.max_steps
-                    },
-                    ..TransferConfig::default()
-                };
-                let episodes = if single {
-                    cfg.evaluation.single_episodes
-                } else {
-                    cfg.evaluation.episodes
-                };
-                let c = evaluate::run_cell(&env, p, (name, routine), episodes, seed)?;
-                write_json(&path, &c)?;
-            }
-        }
+/// Runs every unit of a stage in turn (a unit whose file exists, from an interrupted run or
+/// from [`run_unit`], is kept).
+fn run_all(cfg: &ReproduceConfig, out: &Path, dir: &Path, all: Vec<WorkUnit>) -> Result<()> {
+    for unit in &all {
+        units::run_in(cfg, out, dir, unit)?;
     }
     Ok(())
 }

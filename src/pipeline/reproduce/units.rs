@@ -1,0 +1,213 @@
+//! The fan-out stages of `mogt reproduce` split into independent units of work: the transition
+//! trials of one domain (`transitions/<domain>.json`) and one Table III physics cell
+//! (`evaluate/<domain>_<routine>_<approach>.json`). Each unit writes one file, seeded by the
+//! run's seed and its domain's position alone, so units can run in any order, in any process
+//! (`mogt.ray` runs them as Ray tasks), and a stage keeps the units whose files exist.
+
+use super::cache::{Stage, read_json, write_json};
+use super::scale::{ReproduceConfig, domain_name};
+use super::solve::SolvedCell;
+use super::{ROUTINES, env_scene, evaluate, models_dir, transitions, voting};
+use crate::error::{Error, Result};
+use mogt_envs::envs::{LiftRule, PhysicsEnvConfig, TransferConfig};
+use mogt_envs::grasp::GraspTypes;
+use mogt_envs::world::Domain;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A stage whose units [`super::prepare`] hands out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FanOut {
+    /// The transition trials, one unit per domain.
+    Transitions,
+    /// The physics evaluation, one unit per Table III cell.
+    Evaluate,
+}
+
+impl std::str::FromStr for FanOut {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "transitions" => Ok(Self::Transitions),
+            "evaluate" => Ok(Self::Evaluate),
+            o => Err(Error::Invalid {
+                field: "stage".into(),
+                reason: format!("expected transitions or evaluate, got `{o}`"),
+            }),
+        }
+    }
+}
+
+/// One unit of a fan-out stage; its output is [`WorkUnit::output`].
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "stage", rename_all = "lowercase", deny_unknown_fields)]
+pub enum WorkUnit {
+    /// Every transition trial of one domain.
+    Transitions {
+        /// `sim` or `real`.
+        domain: String,
+    },
+    /// One Table III cell in physics.
+    Evaluate {
+        /// `sim` or `real`.
+        domain: String,
+        /// `sfr` or `models`.
+        routine: String,
+        /// `mdp`, `naive` or `single_measured`.
+        approach: String,
+    },
+}
+
+impl WorkUnit {
+    /// The stage the unit belongs to.
+    #[must_use]
+    pub fn stage(&self) -> FanOut {
+        match self {
+            Self::Transitions { .. } => FanOut::Transitions,
+            Self::Evaluate { .. } => FanOut::Evaluate,
+        }
+    }
+
+    /// The file the unit writes under the stage directory `dir`.
+    #[must_use]
+    pub fn output(&self, dir: &Path) -> PathBuf {
+        match self {
+            Self::Transitions { domain } => dir.join(format!("{domain}.json")),
+            Self::Evaluate {
+                domain,
+                routine,
+                approach,
+            } => dir.join(format!("{domain}_{routine}_{approach}.json")),
+        }
+    }
+}
+
+/// The position of the domain named `name` in the run (it picks the domain's seed stream).
+fn domain_index(cfg: &ReproduceConfig, name: &str) -> Result<(usize, Domain)> {
+    cfg.domains
+        .iter()
+        .enumerate()
+        .find(|(_, d)| domain_name(**d) == name)
+        .map(|(i, d)| (i, *d))
+        .ok_or_else(|| Error::Invalid {
+            field: "domain".into(),
+            reason: format!("`{name}` is not a domain of this run"),
+        })
+}
+
+/// Every transitions unit of the run, in domain order.
+pub(super) fn transitions_units(cfg: &ReproduceConfig) -> Vec<WorkUnit> {
+    cfg.domains
+        .iter()
+        .map(|&d| WorkUnit::Transitions {
+            domain: domain_name(d).into(),
+        })
+        .collect()
+}
+
+/// Every evaluation cell of the run, from the solve stage's policies in `solve_dir`.
+///
+/// # Errors
+/// A missing or malformed solve output.
+pub(super) fn evaluate_units(cfg: &ReproduceConfig, solve_dir: &Path) -> Result<Vec<WorkUnit>> {
+    let mut units = Vec::new();
+    for &dom in &cfg.domains {
+        let domain = domain_name(dom);
+        for routine in ROUTINES {
+            let cell: SolvedCell = read_json(&solve_dir.join(format!("{domain}_{routine}.json")))?;
+            units.extend(cell.policies.iter().map(|p| WorkUnit::Evaluate {
+                domain: domain.into(),
+                routine: routine.into(),
+                approach: p.approach.clone(),
+            }));
+        }
+    }
+    Ok(units)
+}
+
+/// The units of `units` whose output under `stage` is not written yet.
+pub(super) fn pending(stage: &Stage, units: Vec<WorkUnit>) -> Vec<WorkUnit> {
+    units
+        .into_iter()
+        .filter(|u| !u.output(&stage.dir).exists())
+        .collect()
+}
+
+/// Runs `unit` of the run `cfg` in `out` into its file under the stage directory `dir` (kept
+/// if it exists), reading the earlier stages' outputs under `out`.
+///
+/// # Errors
+/// A unit of another run, missing inputs, a failed trial or episode, I/O errors.
+pub(super) fn run_in(
+    cfg: &ReproduceConfig,
+    out: &Path,
+    dir: &Path,
+    unit: &WorkUnit,
+) -> Result<PathBuf> {
+    let path = unit.output(dir);
+    if path.exists() {
+        return Ok(path);
+    }
+    match unit {
+        WorkUnit::Transitions { domain } => {
+            let (i, dom) = domain_index(cfg, domain)?;
+            let types = GraspTypes::load(&out.join("select").join("grasps.json"))?;
+            let m = transitions::measure_domain(
+                domain,
+                &env_scene(cfg, dom),
+                &transitions::mdp_types(&types),
+                &transitions::table1_types(&types),
+                &voting(cfg, &models_dir(out, dom)),
+                cfg.transitions.trials,
+                cfg.transitions.table1_trials,
+                mogt_mdp::seed::substream(cfg.seed, 200 + i as u64),
+            )?;
+            write_json(&path, &m)?;
+        }
+        WorkUnit::Evaluate {
+            domain,
+            routine,
+            approach,
+        } => {
+            let (i, dom) = domain_index(cfg, domain)?;
+            let cell: SolvedCell =
+                read_json(&out.join("solve").join(format!("{domain}_{routine}.json")))?;
+            let policy = cell.policy(approach).ok_or_else(|| Error::Invalid {
+                field: "approach".into(),
+                reason: format!("`{approach}` is not solved for {domain} {routine}"),
+            })?;
+            let lift_rule = match routine.as_str() {
+                "models" => voting(cfg, &models_dir(out, dom)),
+                _ => LiftRule::RoutineEnd,
+            };
+            let single = approach == "single_measured";
+            let grasps = out.join("transitions").join("mdp_grasps.json");
+            let env = TransferConfig {
+                physics: PhysicsEnvConfig {
+                    scene: env_scene(cfg, dom),
+                    world_seed: cfg.seed,
+                    grasps_path: Some(grasps.display().to_string()),
+                    ..PhysicsEnvConfig::default()
+                },
+                target: cfg.target,
+                lift_rule,
+                max_steps: if single {
+                    cfg.evaluation.single_max_steps
+                } else {
+                    cfg.evaluation.max_steps
+                },
+                ..TransferConfig::default()
+            };
+            let episodes = if single {
+                cfg.evaluation.single_episodes
+            } else {
+                cfg.evaluation.episodes
+            };
+            let seed = mogt_mdp::seed::substream(cfg.seed, 300 + i as u64);
+            let c = evaluate::run_cell(&env, policy, (domain, routine), episodes, seed)?;
+            write_json(&path, &c)?;
+        }
+    }
+    Ok(path)
+}
