@@ -3,7 +3,6 @@
 //! module only parses arguments and prints what the library returns.
 
 use crate::pipeline::reproduce::{self, ReproduceConfig, Scale};
-use mogt_envs::world::Domain;
 use std::path::PathBuf;
 
 /// Which domains to reproduce.
@@ -65,19 +64,19 @@ pub fn run(args: &ReproduceArgs) -> anyhow::Result<()> {
         ScaleArg::Paper => Scale::Paper,
         ScaleArg::Test => Scale::Test,
     };
-    let domains = match args.domain {
-        DomainArg::Sim => vec![Domain::Sim],
-        DomainArg::Real => vec![Domain::Real],
-        DomainArg::Both => vec![Domain::Sim, Domain::Real],
+    let domain = match args.domain {
+        DomainArg::Sim => "sim",
+        DomainArg::Real => "real",
+        DomainArg::Both => "both",
     };
-    let mut cfg = ReproduceConfig::of(scale, args.seed, domains);
-    if let Some(p) = &args.config {
-        let text = std::fs::read_to_string(p)?;
-        cfg = cfg.with_override(serde_json::from_str(&text)?)?;
-    }
-    if let Some(e) = args.episodes {
-        cfg.evaluation.episodes = e;
-    }
+    let domains = reproduce::parse_domains(domain)?;
+    let cfg = ReproduceConfig::resolve(
+        scale,
+        args.seed,
+        domains,
+        args.config.as_deref(),
+        args.episodes,
+    )?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads)
         .build()?;

@@ -1,11 +1,10 @@
 //! `mogt select SWEEP_DIR --out grasps.json`: CPPG (1, 2, 3), BEPG, MCPG and their end-grasps
-//! from a sweep ([`crate::pipeline::select_and_write`]), then a JSON summary on stdout.
+//! from a sweep ([`crate::pipeline::SelectInput`]), then a JSON summary on stdout.
 
 use std::path::PathBuf;
 
+use crate::pipeline::SelectInput;
 use clap::Args;
-use mogt_agents::select::SelectConfig;
-use mogt_agents::sweep::SweepData;
 
 use super::common_args::ThreadsArg;
 
@@ -33,43 +32,20 @@ pub struct SelectArgs {
 /// # Errors
 /// An unreadable sweep or config, failed trials, I/O errors.
 pub fn run(args: &SelectArgs) -> anyhow::Result<()> {
-    let data = SweepData::load(&args.sweep_dir)?;
-    if !data.is_complete() {
+    let input = SelectInput::load(
+        &args.sweep_dir,
+        args.config.as_deref(),
+        args.eval_trials,
+        &args.out,
+    )?;
+    let (held, complete) = input.trials();
+    if held < complete {
         eprintln!(
-            "warning: {} holds {} of {} trials; selecting from what is there",
+            "warning: {} holds {held} of {complete} trials; selecting from what is there",
             args.sweep_dir.display(),
-            data.records.len(),
-            data.set.len() * data.manifest.config.trials as usize
         );
     }
-    let mut cfg: SelectConfig = match &args.config {
-        Some(p) => crate::output::read_json_config(p, "select config")?,
-        None => SelectConfig::default(),
-    };
-    if let Some(t) = args.eval_trials {
-        cfg.eval_trials = t;
-    }
-    cfg.validate_for_pile(data.manifest.config.scene.pile.count)?;
-    crate::output::check_select_outputs(&args.out)?;
-    let types = args
-        .threads
-        .install(|| crate::pipeline::select_and_write(&data, &cfg, &args.out, cfg.model_n))??;
-    let summary: Vec<serde_json::Value> = types
-        .grasps
-        .iter()
-        .map(|g| {
-            serde_json::json!({
-                "name": g.name,
-                "pre_grasp_deg": [g.pre_grasp.spread_deg, g.pre_grasp.f12_deg, g.pre_grasp.f3_deg],
-                "mean_held": g.sfr_outcome.mean,
-                "probs": g.sfr_outcome.probs,
-                "trials": g.sfr_outcome.trials,
-            })
-        })
-        .collect();
-    emitln!(
-        "{}",
-        serde_json::json!({"out": args.out.display().to_string(), "grasps": summary})
-    );
+    let summary = args.threads.install(|| input.run(&args.out))??;
+    emitln!("{summary}");
     Ok(())
 }

@@ -68,6 +68,77 @@ pub fn select_and_write(
     Ok(types)
 }
 
+/// A sweep loaded for `mogt select`, with the selection configuration it runs.
+#[derive(Debug)]
+pub struct SelectInput {
+    /// The sweep.
+    pub data: SweepData,
+    /// The selection configuration, validated for the sweep's pile.
+    pub cfg: SelectConfig,
+}
+
+impl SelectInput {
+    /// Loads the sweep `sweep_dir` and the selection configuration (`config`: a JSON
+    /// `SelectConfig` file, else the defaults; `eval_trials` overrides its field), and checks
+    /// every output of `out` (grasps.json, its siblings, plots/) before any trial runs.
+    ///
+    /// # Errors
+    /// An unreadable sweep or config, an invalid config, an unwritable output.
+    pub fn load(
+        sweep_dir: &Path,
+        config: Option<&Path>,
+        eval_trials: Option<u32>,
+        out: &Path,
+    ) -> Result<Self> {
+        let data = SweepData::load(sweep_dir)?;
+        let mut cfg: SelectConfig = match config {
+            Some(p) => crate::output::read_json_config(p, "select config")?,
+            None => SelectConfig::default(),
+        };
+        if let Some(t) = eval_trials {
+            cfg.eval_trials = t;
+        }
+        cfg.validate_for_pile(data.manifest.config.scene.pile.count)?;
+        crate::output::check_select_outputs(out)?;
+        Ok(Self { data, cfg })
+    }
+
+    /// The trials the sweep holds and those of the complete sweep (selection uses what is
+    /// there).
+    #[must_use]
+    pub fn trials(&self) -> (usize, usize) {
+        let d = &self.data;
+        (
+            d.records.len(),
+            d.set.len() * d.manifest.config.trials as usize,
+        )
+    }
+
+    /// Runs the selection (on the current rayon pool) into `out` as [`select_and_write`] with
+    /// the configuration's `model_n`; returns the summary `mogt select` prints.
+    ///
+    /// # Errors
+    /// As [`select_and_write`].
+    pub fn run(&self, out: &Path) -> Result<serde_json::Value> {
+        let types = select_and_write(&self.data, &self.cfg, out, self.cfg.model_n)?;
+        let grasps: Vec<serde_json::Value> = types
+            .grasps
+            .iter()
+            .map(|g| {
+                let p = &g.pre_grasp;
+                serde_json::json!({
+                    "name": g.name,
+                    "pre_grasp_deg": [p.spread_deg, p.f12_deg, p.f3_deg],
+                    "mean_held": g.sfr_outcome.mean,
+                    "probs": g.sfr_outcome.probs,
+                    "trials": g.sfr_outcome.trials,
+                })
+            })
+            .collect();
+        Ok(serde_json::json!({"out": out.display().to_string(), "grasps": grasps}))
+    }
+}
+
 /// Table I (BEPG vs MCPG) as Markdown.
 #[must_use]
 pub fn table1(bepg: &GraspOutcome, mcpg: &GraspOutcome) -> String {

@@ -11,7 +11,7 @@ pub mod select_plots;
 pub mod train_plots;
 
 pub use config::{DEFAULT_CONFIG, GraspStage, MdpStage, PAPER_MODEL, RunConfig, paper_model_spec};
-pub use grasp_stage::{Progress, run_grasp_stage, select_and_write, table1};
+pub use grasp_stage::{Progress, SelectInput, run_grasp_stage, select_and_write, table1};
 pub use mdp_stage::{MdpRunReport, chart, run_mdp, table};
 
 use crate::chart::Chart as _;

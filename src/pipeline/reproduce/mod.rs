@@ -22,7 +22,7 @@ pub mod units;
 
 pub use cache::{Stage, StageRecord, StageStatus};
 pub use report::ReproduceReport;
-pub use scale::{ReproduceConfig, Scale, domain_name};
+pub use scale::{ReproduceConfig, Scale, domain_name, parse_domains};
 pub use units::{FanOut, WorkUnit};
 
 use crate::error::{Error, Result};

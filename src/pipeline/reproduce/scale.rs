@@ -227,6 +227,29 @@ impl ReproduceConfig {
         }
     }
 
+    /// The configuration `mogt reproduce --scale S --seed N --domain D [--config FILE]
+    /// [--episodes E]` runs: the scale's, `config` laid over it, then `episodes` per cell.
+    ///
+    /// # Errors
+    /// An unreadable or invalid override file.
+    pub fn resolve(
+        scale: Scale,
+        seed: u64,
+        domains: Vec<Domain>,
+        config: Option<&std::path::Path>,
+        episodes: Option<u32>,
+    ) -> Result<Self> {
+        let mut cfg = Self::of(scale, seed, domains);
+        if let Some(p) = config {
+            let patch: serde_json::Value = crate::output::read_json_config(p, "reproduce config")?;
+            cfg = cfg.with_override(patch)?;
+        }
+        if let Some(e) = episodes {
+            cfg.evaluation.episodes = e;
+        }
+        Ok(cfg)
+    }
+
     /// Lays a JSON override (`--config FILE`) over this configuration: objects merge key by
     /// key, other values replace; unknown fields are errors.
     ///
@@ -277,6 +300,22 @@ impl ReproduceConfig {
     #[must_use]
     pub fn has(&self, domain: Domain) -> bool {
         self.domains.contains(&domain)
+    }
+}
+
+/// The domains of a `--domain` value: `sim`, `real` or `both` (sim, then real).
+///
+/// # Errors
+/// Any other name.
+pub fn parse_domains(name: &str) -> Result<Vec<Domain>> {
+    match name {
+        "sim" => Ok(vec![Domain::Sim]),
+        "real" => Ok(vec![Domain::Real]),
+        "both" => Ok(vec![Domain::Sim, Domain::Real]),
+        o => Err(Error::Invalid {
+            field: "domain".into(),
+            reason: format!("expected sim, real or both, got `{o}`"),
+        }),
     }
 }
 
