@@ -13,6 +13,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     crate::exceptions::register(m)
 }
 
+use mogt::Error as PipelineError;
+use mogt_agents::Error as AgentsError;
 use mogt_envs::api::EnvError;
 use mogt_mdp::MdpError;
 
@@ -56,6 +58,36 @@ pub fn mdp_err(e: MdpError) -> PyErr {
             MissingFile::for_path(msg, path.as_str())
         }
         MdpError::Io { .. } => FileError::new_err(msg),
+        _ => MogtError::new_err(msg),
+    }
+}
+
+/// Maps an error of the sweep and selection crate: bad values and mismatched directories to
+/// `InvalidConfig`, I/O to `MissingFile` / `FileError`, failed trials to `SolverError`.
+pub fn agents_err(e: AgentsError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        AgentsError::Invalid { .. }
+        | AgentsError::ConfigMismatch { .. }
+        | AgentsError::Format { .. } => InvalidConfig::new_err(msg),
+        AgentsError::Io { path, error } => io_err(msg, &path, &error),
+        AgentsError::Trial(_) | AgentsError::KMeans(_) => SolverError::new_err(msg),
+        AgentsError::Output(e) => mdp_err(e),
+        AgentsError::Grasp(e) => env_err(e),
+        _ => MogtError::new_err(msg),
+    }
+}
+
+/// Maps an error of the pipeline stages (`mogt select`, `mogt reproduce`): invalid values and
+/// config files to `InvalidConfig`, I/O as [`io_err`], the member crates' errors as theirs.
+pub fn pipeline_err(e: PipelineError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        PipelineError::Invalid { .. } | PipelineError::Parse { .. } => InvalidConfig::new_err(msg),
+        PipelineError::Io { path, source } => io_err(msg, &path, &source),
+        PipelineError::Mdp(e) => mdp_err(e),
+        PipelineError::Agents(e) => agents_err(e),
+        PipelineError::Envs(e) => env_err(e),
         _ => MogtError::new_err(msg),
     }
 }

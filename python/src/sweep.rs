@@ -3,27 +3,12 @@
 //! `mogt.ray` write exactly the directories the CLI writes.
 use std::path::PathBuf;
 
-use mogt_agents::Error as AgentsError;
 use mogt_agents::sweep::{RunOptions, Shard, SweepConfig, WorldRunner, merge_shards, run_sweep};
 use mogt_envs::grasp::PreGraspGrid;
 use pyo3::prelude::*;
 
-use crate::errors::{InvalidConfig, MogtError, SolverError, invalid_config, io_err};
-
-/// Maps an error of the sweep crate: bad values and mismatched directories to
-/// `InvalidConfig`, I/O to `MissingFile` / `FileError`, failed trials to `SolverError`.
-fn agents_err(e: AgentsError) -> PyErr {
-    let msg = e.to_string();
-    match &e {
-        AgentsError::Invalid { .. }
-        | AgentsError::ConfigMismatch { .. }
-        | AgentsError::Format { .. }
-        | AgentsError::Grasp(_) => InvalidConfig::new_err(msg),
-        AgentsError::Io { path, error } => io_err(msg, path, error),
-        AgentsError::Trial(_) => SolverError::new_err(msg),
-        _ => MogtError::new_err(msg),
-    }
-}
+use crate::errors::{MogtError, agents_err, invalid_config};
+use crate::pool::in_pool;
 
 /// The `SweepConfig` JSON `mogt sweep --grid G --trials T --objects K --seed S` runs
 /// (`grid`: `paper` or `small`; `None` keeps the default of that field).
@@ -79,24 +64,12 @@ pub fn sweep_run(
     let config: SweepConfig = serde_json::from_str(config_json)
         .map_err(|e| invalid_config(format!("the sweep config: {e}")))?;
     let shard = Shard::parse(&format!("{shard_index}/{shard_count}")).map_err(agents_err)?;
-    if threads == Some(0) {
-        return Err(invalid_config("threads: must be at least 1 (or None)"));
-    }
     let runner = WorldRunner::of(&config);
     let opts = RunOptions::default();
-    let run = || run_sweep(&out_dir, &config, shard, &runner, &opts);
-    // Errors are turned into Python exceptions after the GIL is back.
-    let summary = py
-        .detach(|| match threads {
-            Some(t) => rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .map(|pool| pool.install(run))
-                .map_err(|e| e.to_string()),
-            None => Ok(run()),
-        })
-        .map_err(|e| MogtError::new_err(format!("thread pool: {e}")))?
-        .map_err(agents_err)?;
+    let summary = in_pool(py, threads, || {
+        run_sweep(&out_dir, &config, shard, &runner, &opts)
+    })?
+    .map_err(agents_err)?;
     Ok(serde_json::json!({
         "total": summary.total,
         "resumed": summary.resumed,

@@ -3,8 +3,9 @@
 ``import mogt`` registers every environment id of the Rust registry with Gymnasium, so
 ``gymnasium.make("mogt/TransferModel-v0")`` and ``gymnasium.make_vec("mogt/TransferModel-v0",
 num_envs=64)`` work (the latter returns the native :class:`mogt.vector.MogtVectorEnv`).
-``mogt.mdp`` solves and evaluates MOGT models, ``mogt.sweep`` runs the sweep stage, and
-``mogt.ray`` (``pip install mogt[ray]``, imported on demand) runs it on a Ray cluster.
+``mogt.mdp`` solves and evaluates MOGT models, ``mogt.sweep`` and ``mogt.select`` run the grasp
+stages, ``mogt.reproduce`` the paper's experiment end to end, and ``mogt.ray``
+(``pip install mogt[ray]``, imported on demand) runs sweeps and reproductions on a Ray cluster.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from mogt._mogt import (
 if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_mogt._after_fork_in_child)
 
-from mogt import mdp, sweep  # noqa: E402
+from mogt import mdp, reproduce, select, sweep  # noqa: E402
 from mogt.env import MogtEnv  # noqa: E402
 from mogt.registration import env_ids, register_envs  # noqa: E402
 from mogt.vector import MogtVectorEnv  # noqa: E402
@@ -54,5 +55,7 @@ __all__ = [
     "env_ids",
     "mdp",
     "register_envs",
+    "reproduce",
+    "select",
     "sweep",
 ]

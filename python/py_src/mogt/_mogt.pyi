@@ -108,6 +108,23 @@ def sweep_run(
     threads: int | None = None,
 ) -> str: ...
 def sweep_merge(inputs: list[str], out_dir: str) -> int: ...
+def select_run(
+    sweep_dir: str,
+    out: str,
+    config: str | None = None,
+    eval_trials: int | None = None,
+    threads: int | None = None,
+) -> str: ...
+def reproduce_config_json(
+    scale: str = "quick",
+    domain: str = "both",
+    seed: int = 0,
+    episodes: int | None = None,
+    config: str | None = None,
+) -> str: ...
+def reproduce_run(out_dir: str, config_json: str, threads: int = 0) -> str: ...
+def reproduce_prepare(out_dir: str, config_json: str, stage: str, threads: int = 0) -> str: ...
+def reproduce_unit(out_dir: str, config_json: str, unit_json: str, threads: int = 0) -> str: ...
 def bench_rust_vec_step(
     env_id: str,
     config_json: str | None,
