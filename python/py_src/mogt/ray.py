@@ -1,5 +1,7 @@
 """Scale-out on Ray (``pip install mogt[ray]``): the shards of a sweep as Ray tasks, merged into
-the directory ``mogt sweep`` writes. Ray schedules; mogt adds no scheduler of its own.
+the directory ``mogt sweep`` writes, and the transition trials and physics evaluation of
+``mogt reproduce`` as Ray tasks (:func:`reproduce`). Ray schedules; mogt adds no scheduler of its
+own.
 
 Shard results reach the driver one of two ways (docs/ray.md):
 
@@ -25,10 +27,11 @@ from pathlib import Path
 from typing import Any
 
 from mogt import _mogt
+from mogt import reproduce as _reproduce
 from mogt import sweep as _sweep
 from mogt._json import dumps
 
-__all__ = ["register_rllib", "run_shard", "sweep"]
+__all__ = ["register_rllib", "reproduce", "run_shard", "run_unit", "sweep"]
 
 
 def _ray() -> Any:
@@ -121,6 +124,60 @@ def sweep(
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return {"out": str(out), "merged_trials": merged, "shards": [s for s, _ in results]}
+
+
+def run_unit(out_dir: str, config_json: str, unit_json: str, threads: int) -> str:
+    """The body of one reproduce Ray task: runs one unit (a domain's transition trials or one
+    Table III cell) of the run ``config_json`` into its file under ``out_dir``; returns the
+    file's path."""
+    return _mogt.reproduce_unit(out_dir, config_json, unit_json, threads)
+
+
+REPRODUCE_FAN_OUT = ("transitions", "evaluate")
+"""The stages of ``mogt reproduce`` whose units run as Ray tasks, in run order."""
+
+
+def reproduce(
+    out_dir: str | os.PathLike[str] = "runs/reproduce",
+    scale: str = "quick",
+    domain: str = "both",
+    seed: int = 0,
+    episodes: int | None = None,
+    *,
+    config: str | os.PathLike[str] | None = None,
+    cpus_per_task: int = 1,
+    threads: int = 0,
+) -> dict[str, Any]:
+    """Runs ``mogt reproduce --out OUT_DIR --scale S --domain D --seed N [--episodes E]
+    [--config FILE]`` with its transition trials (one task per domain) and physics evaluation
+    (one task per Table III cell) as Ray tasks; ``out_dir`` then holds what the serial run
+    writes (bit for bit but for wall times). The other stages (sweep, select, estimator
+    training, solve, report) run in this process on ``threads`` workers (0: all cores).
+
+    ``out_dir`` must be on a path every node sees (one machine, NFS): the tasks read the
+    trained estimators and solved policies there and write their files there. Each task asks
+    Ray for ``cpus_per_task`` CPUs and runs that many threads (the results do not depend on
+    it). Rerunning resumes: finished stages and units are kept. Returns what
+    :func:`mogt.reproduce.run` returns, plus ``"ray_units"``: the units run per stage.
+    """
+    ray = _ray()
+    if not isinstance(cpus_per_task, int) or isinstance(cpus_per_task, bool) or cpus_per_task < 1:
+        raise _mogt.InvalidConfig(f"cpus_per_task must be a positive integer, got {cpus_per_task!r}")
+    cfg = _reproduce.config(scale, domain, seed, episodes, config)
+    config_json = dumps(cfg, "the reproduce config")
+    # Absolute: the tasks do not run in this process's working directory, and the stages
+    # record the paths they read (the serial run given the same path writes the same files).
+    out = os.path.abspath(os.fspath(out_dir))
+    task = ray.remote(num_cpus=cpus_per_task)(run_unit)
+    units: dict[str, int] = {}
+    for stage in REPRODUCE_FAN_OUT:
+        pending = json.loads(_mogt.reproduce_prepare(out, config_json, stage, threads))
+        refs = [task.remote(out, config_json, json.dumps(u), cpus_per_task) for u in pending]
+        ray.get(refs)
+        units[stage] = len(pending)
+    summary = _reproduce.run_config(out, cfg, threads)
+    summary["ray_units"] = units
+    return summary
 
 
 def _rllib_creator(env_id: str) -> Any:
