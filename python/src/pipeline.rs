@@ -62,17 +62,19 @@ pub fn reproduce_config_json(
     to_json(&cfg, "the reproduce config")
 }
 
-/// The configuration of a `reproduce_*` call, validated.
-fn config_of(config_json: &str) -> PyResult<ReproduceConfig> {
+/// Runs `f` on the validated configuration `config_json` with the GIL released, on `threads`
+/// workers as the CLI's `--threads` means it (0: all cores): the body of every `reproduce_*`.
+fn with_config<T: Send>(
+    py: Python<'_>,
+    config_json: &str,
+    threads: usize,
+    f: impl FnOnce(&ReproduceConfig) -> mogt::Result<T> + Send,
+) -> PyResult<T> {
     let cfg: ReproduceConfig = serde_json::from_str(config_json)
         .map_err(|e| invalid_config(format!("the reproduce config: {e}")))?;
     cfg.validate().map_err(pipeline_err)?;
-    Ok(cfg)
-}
-
-/// `threads` as the CLI's `--threads` means it: 0 is all cores.
-fn workers(threads: usize) -> Option<usize> {
-    (threads > 0).then_some(threads)
+    let workers = (threads > 0).then_some(threads);
+    in_pool(py, workers, || f(&cfg))?.map_err(pipeline_err)
 }
 
 /// Runs (or resumes) `mogt reproduce` of `config_json` into `out_dir` on `threads` workers
@@ -86,11 +88,9 @@ pub fn reproduce_run(
     config_json: &str,
     threads: usize,
 ) -> PyResult<String> {
-    let cfg = config_of(config_json)?;
-    let outcome = in_pool(py, workers(threads), || {
-        reproduce::reproduce(&cfg, &out_dir)
-    })?
-    .map_err(pipeline_err)?;
+    let outcome = with_config(py, config_json, threads, |cfg| {
+        reproduce::reproduce(cfg, &out_dir)
+    })?;
     let stages: Vec<serde_json::Value> = outcome
         .stages
         .iter()
@@ -118,10 +118,10 @@ pub fn reproduce_prepare(
     stage: &str,
     threads: usize,
 ) -> PyResult<String> {
-    let cfg = config_of(config_json)?;
     let stage: FanOut = stage.parse().map_err(pipeline_err)?;
-    let units =
-        in_pool(py, workers(threads), || prepare(&cfg, &out_dir, stage))?.map_err(pipeline_err)?;
+    let units = with_config(py, config_json, threads, |cfg| {
+        prepare(cfg, &out_dir, stage)
+    })?;
     to_json(&units, "the units")
 }
 
@@ -136,11 +136,11 @@ pub fn reproduce_unit(
     unit_json: &str,
     threads: usize,
 ) -> PyResult<String> {
-    let cfg = config_of(config_json)?;
     let unit: WorkUnit =
         serde_json::from_str(unit_json).map_err(|e| invalid_config(format!("the unit: {e}")))?;
-    let path =
-        in_pool(py, workers(threads), || run_unit(&cfg, &out_dir, &unit))?.map_err(pipeline_err)?;
+    let path = with_config(py, config_json, threads, |cfg| {
+        run_unit(cfg, &out_dir, &unit)
+    })?;
     Ok(path.display().to_string())
 }
 

@@ -21,8 +21,10 @@ from conftest import MODEL_ID
 def test_extension_is_built_without_debug_info() -> None:
     so = Path(_mogt.__file__)
     size_mb = so.stat().st_size / 1e6
-    # About 4-5 MB stripped; with debug info it is about 36 MB.
-    assert size_mb < 12, f"{so.name} is {size_mb:.1f} MB: built with debug info?"
+    # About 16 MB stripped (a 6 MB wheel) since the select and reproduce stages are in it (the
+    # estimators' training, the charts and their embedded font: 11 MB before); with debug info
+    # it was 36 MB already without them.
+    assert size_mb < 20, f"{so.name} is {size_mb:.1f} MB: built with debug info?"
     assert ".debug_line" not in _elf_section_names(so.read_bytes())
 
 
