@@ -196,3 +196,26 @@ mod tests {
         assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
     }
 }
+
+/// Serde for an `f64` that may be infinite (the expected lifts of a policy that can fail to
+/// reach the target): JSON has no infinity, so it is written as `null` and read back as +inf.
+pub mod inf_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// Writes a finite value as a number, any other as `null`.
+    ///
+    /// # Errors
+    /// The serializer's.
+    #[allow(clippy::trivially_copy_pass_by_ref)] // serde's `with` signature
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        x.is_finite().then_some(*x).serialize(s)
+    }
+
+    /// Reads a number, or `null` as +inf.
+    ///
+    /// # Errors
+    /// The value is neither a number nor `null`.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
+}

@@ -63,8 +63,10 @@ pub struct Table3Row {
     #[serde(flatten)]
     pub outcome: CellOutcome,
     /// The MDP's exact expected lifts of the same policy on the measured model.
+    #[serde(with = "super::cache::inf_as_null")]
     pub model_expected_lifts: f64,
     /// The same for transfers.
+    #[serde(with = "super::cache::inf_as_null")]
     pub model_expected_transfers: f64,
     /// The model's probability of reaching the target.
     pub model_expected_success: f64,

@@ -19,8 +19,10 @@ pub struct SolvedPolicy {
     /// The action (index into `actions`) in each state `transferred` = 0 .. n-1.
     pub table: Vec<usize>,
     /// Exact expected lifts on the model.
+    #[serde(with = "super::cache::inf_as_null")]
     pub expected_lifts: f64,
     /// Exact expected transfers on the model.
+    #[serde(with = "super::cache::inf_as_null")]
     pub expected_transfers: f64,
     /// Probability of reaching the target on the model.
     pub success_probability: f64,
@@ -118,6 +120,22 @@ pub fn solve_cell(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_infinite_expectation_round_trips_through_json_as_null() {
+        let p = SolvedPolicy {
+            approach: "single_measured".into(),
+            table: vec![0, 0],
+            expected_lifts: f64::INFINITY,
+            expected_transfers: 2.5,
+            success_probability: 0.0,
+            value: -3.0,
+        };
+        let text = serde_json::to_string(&p).unwrap();
+        assert!(text.contains("\"expected_lifts\":null"), "{text}");
+        let back: SolvedPolicy = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, p);
+    }
     use mogt_envs::grasp::transitions::outcome_of;
 
     #[test]
