@@ -56,41 +56,26 @@ fn lift_compare_writes_the_report_and_charts() {
 
 #[test]
 fn lift_compare_rejects_transfer_policies_and_voting_without_models() {
-    let bad = run(&[
-        "compare",
-        "--env",
-        "mogt/Lift-v0",
-        "--config",
-        SMALL,
-        "--policies",
-        "optimal",
-        "--episodes",
-        "1",
-    ]);
-    assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("transfer envs"));
-    let bad = run(&[
-        "compare",
-        "--env",
-        "mogt/Lift-v0",
-        "--config",
-        SMALL,
-        "--policies",
-        "voting",
-        "--episodes",
-        "1",
-    ]);
-    assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("--models"));
-    let bad = run(&[
-        "compare",
-        "--env",
-        "mogt/TransferModel-v0",
-        "--policies",
-        "routine_end",
-        "--episodes",
-        "1",
-    ]);
-    assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("Lift-v0"));
+    // (env, policies, what the message must name)
+    let cases = [
+        ("mogt/Lift-v0", "optimal", "transfer envs"),
+        ("mogt/Lift-v0", "voting", "--models"),
+        ("mogt/TransferModel-v0", "routine_end", "Lift-v0"),
+    ];
+    for (env, policies, needle) in cases {
+        let mut args = vec![
+            "compare",
+            "--env",
+            env,
+            "--policies",
+            policies,
+            "--episodes",
+            "1",
+        ];
+        if env == "mogt/Lift-v0" {
+            args.extend(["--config", SMALL]);
+        }
+        let err = fails(&run(&args));
+        assert!(err.contains(needle), "{policies} on {env}: {err}");
+    }
 }

@@ -142,7 +142,8 @@ struct Tally {
     exact: u64,
     successes: u64,
     lift_counts: (f64, f64),
-    tick_counts: (f64, f64, u64),
+    /// Ticks before each lift (one sample per lift: `lifts` of them).
+    tick_counts: (f64, f64),
     regrasps: (f64, f64),
     histogram: Vec<u64>,
 }
@@ -160,31 +161,36 @@ pub fn compare_lift(opts: &LiftCompareOptions) -> Result<LiftCompareReport> {
     if opts.policies.is_empty() {
         return Err(invalid("policies", "name at least one policy"));
     }
-    let mut deciders = Vec::new();
+    // POLICY_DIRs are loaded once, first: the first one's config is the default.
+    let mut learned = Vec::with_capacity(opts.policies.len());
     let mut config = opts.config.clone();
     for spec in &opts.policies {
-        if let PolicySpec::Dir(p) = spec {
-            let l = LearnedPolicy::load(p)?;
-            if l.file().env != LIFT_ENV {
-                return Err(invalid(
-                    "policies",
-                    format!(
-                        "{} was trained on {}, not {LIFT_ENV}",
-                        p.display(),
-                        l.file().env
-                    ),
-                ));
-            }
-            if config.is_null() {
-                config = l.file().env_config.clone();
-            }
+        let PolicySpec::Dir(p) = spec else {
+            learned.push(None);
+            continue;
+        };
+        let l = LearnedPolicy::load(p)?;
+        if l.file().env != LIFT_ENV {
+            return Err(invalid(
+                "policies",
+                format!(
+                    "{} was trained on {}, not {LIFT_ENV}",
+                    p.display(),
+                    l.file().env
+                ),
+            ));
         }
+        if config.is_null() {
+            config = l.file().env_config.clone();
+        }
+        learned.push(Some(l));
     }
     let cfg: LiftConfig = registry::parse_config(LIFT_ENV, &config)?;
-    for spec in &opts.policies {
-        deciders.push(match spec {
-            PolicySpec::RoutineEnd => ("routine_end".to_string(), Decider::RoutineEnd),
-            PolicySpec::Voting => {
+    let mut deciders = Vec::with_capacity(opts.policies.len());
+    for (spec, loaded) in opts.policies.iter().zip(learned) {
+        deciders.push(match (spec, loaded) {
+            (PolicySpec::RoutineEnd, _) => ("routine_end".to_string(), Decider::RoutineEnd),
+            (PolicySpec::Voting, _) => {
                 let dir = opts.models.as_deref().ok_or_else(|| {
                     invalid(
                         "models",
@@ -195,8 +201,10 @@ pub fn compare_lift(opts: &LiftCompareOptions) -> Result<LiftCompareReport> {
                 let vote = voter.start();
                 ("voting".to_string(), Decider::Voting(voter, vote))
             }
-            PolicySpec::Dir(p) => (l_name(p), Decider::Learned(LearnedPolicy::load(p)?)),
-            other => {
+            (PolicySpec::Dir(_), Some(l)) => {
+                (mogt_mdp::Policy::name(&l).to_string(), Decider::Learned(l))
+            }
+            (other, _) => {
                 return Err(invalid(
                     "policies",
                     format!("`{other}` runs on the transfer envs, not {LIFT_ENV}"),
@@ -218,13 +226,6 @@ pub fn compare_lift(opts: &LiftCompareOptions) -> Result<LiftCompareReport> {
         seed: opts.seed,
         policies,
     })
-}
-
-fn l_name(p: &Path) -> String {
-    p.file_name().map_or_else(
-        || "learned".to_string(),
-        |f| f.to_string_lossy().into_owned(),
-    )
 }
 
 fn voter(dir: &Path, opts: &LiftCompareOptions, target_count: u32) -> Result<Voter> {
@@ -269,7 +270,7 @@ fn run_decider(
                 if held == target {
                     t.exact += 1;
                 }
-                add_ticks(&mut t, ticks);
+                add(&mut t.tick_counts, ticks as f64);
                 ticks = 0;
                 if !step.done() {
                     d.new_attempt();
@@ -294,12 +295,6 @@ fn run_decider(
     Ok(t)
 }
 
-fn add_ticks(t: &mut Tally, ticks: u64) {
-    t.tick_counts.0 += ticks as f64;
-    t.tick_counts.1 += (ticks * ticks) as f64;
-    t.tick_counts.2 += 1;
-}
-
 fn result(name: String, episodes: u64, t: Tally) -> LiftResult {
     LiftResult {
         name,
@@ -307,7 +302,7 @@ fn result(name: String, episodes: u64, t: Tally) -> LiftResult {
         lifts_total: t.lifts,
         p_exact: Estimate::wilson(t.exact, t.lifts),
         lifts: Estimate::from_moments(t.lift_counts.0, t.lift_counts.1, episodes),
-        ticks_per_lift: Estimate::from_moments(t.tick_counts.0, t.tick_counts.1, t.tick_counts.2),
+        ticks_per_lift: Estimate::from_moments(t.tick_counts.0, t.tick_counts.1, t.lifts),
         regrasps: Estimate::from_moments(t.regrasps.0, t.regrasps.1, episodes),
         success: Estimate::wilson(t.successes, episodes),
         histogram: t.histogram,

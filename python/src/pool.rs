@@ -2,7 +2,7 @@
 //! while they run, so other Python threads (and Ray's) go on.
 use pyo3::prelude::*;
 
-use crate::errors::{MogtError, invalid_config};
+use crate::errors::{env_err, invalid_config};
 
 /// Runs `f` with the GIL released on a rayon pool of `threads` workers (`None`: rayon's global
 /// pool, all cores; results of the stages do not depend on it).
@@ -18,13 +18,6 @@ pub fn in_pool<T: Send>(
         return Err(invalid_config("threads: must be at least 1 (or None)"));
     }
     // Errors become Python exceptions after the GIL is back.
-    py.detach(|| match threads {
-        Some(t) => rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build()
-            .map(|pool| pool.install(f))
-            .map_err(|e| e.to_string()),
-        None => Ok(f()),
-    })
-    .map_err(|e| MogtError::new_err(format!("thread pool: {e}")))
+    py.detach(|| mogt_envs::threads::with_threads(threads, f))
+        .map_err(env_err)
 }

@@ -9,6 +9,8 @@ use mogt_policies::compare_lift::{
     LiftCompareOptions, LiftCompareReport, LiftResult, compare_lift, markdown,
 };
 
+use mogt_mdp::montecarlo::Estimate;
+
 use super::compare::CompareArgs;
 use crate::chart::{BarChart, BarSeries, Chart as _, Labels};
 
@@ -30,7 +32,7 @@ pub struct VotingArgs {
 }
 
 /// One quantity's bars with their 95 % intervals.
-fn chart(r: &LiftCompareReport, what: &str, pick: fn(&LiftResult) -> (f64, f64, f64)) -> BarChart {
+fn chart(r: &LiftCompareReport, what: &str, pick: fn(&LiftResult) -> &Estimate) -> BarChart {
     BarChart {
         labels: Labels::new(
             format!("{what} on {} (target {})", r.env, r.target_count),
@@ -40,8 +42,13 @@ fn chart(r: &LiftCompareReport, what: &str, pick: fn(&LiftResult) -> (f64, f64, 
         categories: r.policies.iter().map(|p| p.name.clone()).collect(),
         series: vec![BarSeries {
             name: format!("{} episodes, 95 % CI", r.episodes),
-            values: r.policies.iter().map(|p| pick(p).0).collect(),
-            errors: Some(r.policies.iter().map(|p| (pick(p).1, pick(p).2)).collect()),
+            values: r.policies.iter().map(|p| pick(p).mean).collect(),
+            errors: Some(
+                r.policies
+                    .iter()
+                    .map(|p| (pick(p).ci_low, pick(p).ci_high))
+                    .collect(),
+            ),
         }],
     }
 }
@@ -76,18 +83,18 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         let json = serde_json::to_string_pretty(&report)?;
         mogt_mdp::io::write_atomic(&dir.join("compare.json"), json.as_bytes())?;
         mogt_mdp::io::write_atomic(&dir.join("compare.md"), md.as_bytes())?;
-        let p_exact: fn(&LiftResult) -> (f64, f64, f64) =
-            |p| (p.p_exact.mean, p.p_exact.ci_low, p.p_exact.ci_high);
-        let lifts: fn(&LiftResult) -> (f64, f64, f64) =
-            |p| (p.lifts.mean, p.lifts.ci_low, p.lifts.ci_high);
-        let ticks: fn(&LiftResult) -> (f64, f64, f64) = |p| {
-            let t = &p.ticks_per_lift;
-            (t.mean, t.ci_low, t.ci_high)
-        };
-        chart(&report, "Share of lifts holding the target", p_exact)
-            .write(&dir.join("compare_p_exact"))?;
-        chart(&report, "Lifts per episode", lifts).write(&dir.join("compare_lifts"))?;
-        chart(&report, "Ticks per lift", ticks).write(&dir.join("compare_ticks"))?;
+        let charts: [(&str, &str, fn(&LiftResult) -> &Estimate); 3] = [
+            (
+                "Share of lifts holding the target",
+                "compare_p_exact",
+                |p| &p.p_exact,
+            ),
+            ("Lifts per episode", "compare_lifts", |p| &p.lifts),
+            ("Ticks per lift", "compare_ticks", |p| &p.ticks_per_lift),
+        ];
+        for (what, file, pick) in charts {
+            chart(&report, what, pick).write(&dir.join(file))?;
+        }
         emitln!("{md}");
         emitln!("wrote {}", dir.display());
     } else {

@@ -237,8 +237,7 @@ impl Voter {
     /// The estimator's (non-finite sensor values, a backend failure).
     pub fn tick(&mut self, vote: &mut Vote, sensors: &SensorFrame) -> Result<VoteAction> {
         sensors.write_features(&mut self.row);
-        let probs = self.estimator.predict_one(&self.row)?;
-        Ok(vote.tick(&probs, &self.thresholds))
+        self.score_row(vote)
     }
 
     /// As [`Self::tick`] on a feature row already written (`mogt/Lift-v0`'s observation
@@ -257,6 +256,11 @@ impl Voter {
             )
         })?;
         self.row.copy_from_slice(row);
+        self.score_row(vote)
+    }
+
+    /// Scores the row in `self.row` and advances `vote`.
+    fn score_row(&mut self, vote: &mut Vote) -> Result<VoteAction> {
         let probs = self.estimator.predict_one(&self.row)?;
         Ok(vote.tick(&probs, &self.thresholds))
     }

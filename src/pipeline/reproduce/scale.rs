@@ -24,20 +24,11 @@ pub enum Scale {
     Test,
 }
 
-impl std::str::FromStr for Scale {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "quick" => Ok(Self::Quick),
-            "paper" => Ok(Self::Paper),
-            "test" => Ok(Self::Test),
-            o => Err(Error::Invalid {
-                field: "scale".into(),
-                reason: format!("expected quick, paper or test, got `{o}`"),
-            }),
-        }
-    }
-}
+mogt_mdp::spelled_enum!(Scale, Error, Error::invalid, "scale", {
+    Quick => "quick",
+    Paper => "paper",
+    Test => "test",
+});
 
 /// The estimator dataset stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -25,19 +25,10 @@ pub enum FanOut {
     Evaluate,
 }
 
-impl std::str::FromStr for FanOut {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "transitions" => Ok(Self::Transitions),
-            "evaluate" => Ok(Self::Evaluate),
-            o => Err(Error::Invalid {
-                field: "stage".into(),
-                reason: format!("expected transitions or evaluate, got `{o}`"),
-            }),
-        }
-    }
-}
+mogt_mdp::spelled_enum!(FanOut, Error, Error::invalid, "stage", {
+    Transitions => "transitions",
+    Evaluate => "evaluate",
+});
 
 /// One unit of a fan-out stage; its output is [`WorkUnit::output`].
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
