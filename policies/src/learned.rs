@@ -7,7 +7,9 @@ use mogt_mdp::{MdpError, Policy, TransferState, policy::UNKNOWN_SOURCE};
 use crate::env_facts::EnvFacts;
 use crate::error::{Result, invalid};
 use crate::policy_dir::{Algo, PolicyDir, PolicyFile};
+use crate::train::ActionsOut;
 use crate::{dqn, ppo, qlearn};
+use mogt_mdp::seed::Rng;
 
 /// Greedy action selection of one trained learner.
 pub trait Greedy: Send + Sync {
@@ -16,6 +18,31 @@ pub trait Greedy: Send + Sync {
     /// # Errors
     /// Observations outside the learner's domain, burn failures.
     fn greedy(&self, obs: &[f32], out: &mut [i64]) -> Result<()>;
+    /// Width of its Box actions (0: it gives discrete actions).
+    fn action_width(&self) -> usize {
+        0
+    }
+    /// The deterministic Box actions `[N x A]` of `[N x D]` observations (Box envs).
+    ///
+    /// # Errors
+    /// A learner of discrete actions, burn failures.
+    fn greedy_box(&self, _obs: &[f32], _out: &mut [f32]) -> Result<()> {
+        Err(invalid(
+            "policy",
+            "this policy gives discrete actions (greedy)",
+        ))
+    }
+    /// Actions drawn from the learner's own distribution (PPO's categorical or Gaussian),
+    /// into `out.discrete` (`[N]`) or `out.continuous` (`[N x A]`).
+    ///
+    /// # Errors
+    /// A learner without an action distribution (Q-learning, DQN: greedy only), burn failures.
+    fn sample(&self, _obs: &[f32], _rng: &mut Rng, _out: ActionsOut<'_>) -> Result<()> {
+        Err(invalid(
+            "policy",
+            "this learner has no action distribution: it acts greedily only",
+        ))
+    }
 }
 
 impl Greedy for qlearn::QTable {
@@ -101,6 +128,60 @@ impl LearnedPolicy {
             ));
         }
         self.greedy.greedy(obs, out)
+    }
+
+    /// Width of its Box actions (0: discrete actions, [`LearnedPolicy::greedy`]).
+    #[must_use]
+    pub fn action_width(&self) -> usize {
+        self.greedy.action_width()
+    }
+
+    /// The deterministic Box actions `[N x A]` (A = [`LearnedPolicy::action_width`]) of `[N x D]`
+    /// observations, clipped to the env's bounds.
+    ///
+    /// # Errors
+    /// A policy of discrete actions, lengths that do not match.
+    pub fn greedy_box(&self, obs: &[f32], out: &mut [f32]) -> Result<()> {
+        let a = self.action_width();
+        let rows = obs.len() / self.facts.obs_dim.max(1);
+        if a == 0 || obs.len() != rows * self.facts.obs_dim || out.len() != rows * a {
+            return Err(invalid(
+                "obs",
+                format!(
+                    "{} observation values (rows of {}) and {} action values (rows of {a})",
+                    obs.len(),
+                    self.facts.obs_dim,
+                    out.len()
+                ),
+            ));
+        }
+        self.greedy.greedy_box(obs, out)
+    }
+
+    /// Actions drawn from the policy's distribution (PPO only) for `[N x D]` observations:
+    /// `out.discrete` (`[N]`) for a Discrete env, `out.continuous` (`[N x A]`, clipped to the
+    /// bounds) for a Box env.
+    ///
+    /// # Errors
+    /// Q-learning and DQN policies (greedy only), lengths that do not match.
+    pub fn sample(&self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()> {
+        let (d, a) = (self.facts.obs_dim, self.action_width());
+        let rows = obs.len() / d.max(1);
+        let want = if a == 0 {
+            out.discrete.len() == rows
+        } else {
+            out.continuous.len() == rows * a
+        };
+        if obs.len() != rows * d || !want {
+            return Err(invalid(
+                "obs",
+                format!(
+                    "{} observation values (rows of {d}) for the action buffer",
+                    obs.len()
+                ),
+            ));
+        }
+        self.greedy.sample(obs, rng, out)
     }
 
     /// The observation `[t, n, m]` of a transfer state; a state that does not track the source

@@ -5,7 +5,7 @@
 use burn::module::{Module, Param, ParamId};
 use burn::nn::Linear;
 use burn::store::ModuleRecord;
-use burn::tensor::activation::{relu, tanh};
+use burn::tensor::activation::{relu, sigmoid};
 use burn::tensor::{Bytes, Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
@@ -97,6 +97,15 @@ impl MlpShape {
     }
 }
 
+/// tanh(x) as 2 sigmoid(2x) - 1. burn's `flex` backend computes `tanh` element by element with
+/// libm's `tanhf`, which took 60 % of PPO's training time (perf, benchmarks/RESULTS.md); its
+/// `sigmoid` goes through `expf`, several times faster, and the four element-wise passes cost
+/// less than that. The two agree to ~1e-7 absolutely (tested).
+#[must_use]
+pub fn fast_tanh(x: Tensor<2>) -> Tensor<2> {
+    sigmoid(x.mul_scalar(2.0)).mul_scalar(2.0).sub_scalar(1.0)
+}
+
 impl Mlp {
     /// Outputs `[batch, outputs]` of inputs `[batch, inputs]`.
     #[must_use]
@@ -108,7 +117,7 @@ impl Mlp {
             if i < last {
                 h = match activation {
                     Activation::Relu => relu(h),
-                    Activation::Tanh => tanh(h),
+                    Activation::Tanh => fast_tanh(h),
                 };
             }
         }
@@ -266,6 +275,23 @@ mod tests {
             ..shape()
         };
         assert!(Mlp::from_bytes(&wrong, bytes, &dev, "test").is_err());
+    }
+
+    #[test]
+    fn fast_tanh_agrees_with_tanh() {
+        let dev = Device::flex();
+        let xs: Vec<f32> = (-400..=400).map(|i| i as f32 * 0.05).collect();
+        let n = xs.len();
+        let got = host(fast_tanh(tensor2(xs.clone(), 1, n, &dev))).unwrap();
+        for (x, y) in xs.iter().zip(&got) {
+            assert!(
+                (x.tanh() - y).abs() < 5e-7,
+                "tanh({x}) = {} vs {y}",
+                x.tanh()
+            );
+        }
+        assert_eq!(got[0], -1.0);
+        assert_eq!(got[n - 1], 1.0);
     }
 
     #[test]

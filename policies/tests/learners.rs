@@ -103,3 +103,106 @@ fn checkpoints_reload_to_identical_actions_and_bytes() {
         assert!(more.complete);
     }
 }
+
+/// A one-step bandit with one Box action in [-1, 1] and reward -(a - 0.5)^2: Gaussian PPO must
+/// move its mean to 0.5 and shrink its spread.
+#[test]
+fn gaussian_ppo_moves_its_mean_to_the_rewarded_action() {
+    use mogt_envs::api::{BoxSpace, Space};
+    use mogt_policies::ppo::PpoLearner;
+    use mogt_policies::train::ActionsOut;
+    let _t = turn();
+    let unit = || Space::Box(BoxSpace::uniform(1, -1.0, 1.0).unwrap());
+    let facts = EnvFacts {
+        id: "scripted-bandit".into(),
+        config: serde_json::Value::Null,
+        obs_dim: 1,
+        obs_space: unit(),
+        action_space: unit(),
+        num_actions: None,
+        model_discount: None,
+        reward_bound: None,
+    };
+    let hyper = serde_json::json!({"hidden": [16], "n_steps": 8, "minibatch": 64,
+        "lr": 3e-3, "normalise_reward": false, "normalise_obs": false});
+    let n = 16;
+    let mut l = PpoLearner::new(&facts, &hyper, 0.99, n, None).unwrap();
+    assert_eq!(l.action_width(), 1);
+    let obs = vec![0.0f32; n];
+    let (mut disc, mut cont) = (vec![0i64; n], vec![0f32; n]);
+    let (done, live) = (vec![true; n], vec![false; n]);
+    let steps = 1_200u64;
+    let mut first = Vec::new();
+    let mut last = Vec::new();
+    for j in 0..steps {
+        let mut rng = rng_from_seed(j);
+        let out = ActionsOut {
+            discrete: &mut disc,
+            continuous: &mut cont,
+        };
+        l.act(&obs, &mut rng, out).unwrap();
+        assert!(cont.iter().all(|a| (-1.0..=1.0).contains(a)), "clipped");
+        if j < 4 {
+            first.extend_from_slice(&cont);
+        }
+        if j >= steps - 40 {
+            last.extend_from_slice(&cont);
+        }
+        let rewards: Vec<f64> = cont.iter().map(|&a| -f64::from(a - 0.5).powi(2)).collect();
+        let t = Transitions {
+            obs: &obs,
+            actions: &disc,
+            continuous: &cont,
+            rewards: &rewards,
+            next_obs: &obs,
+            terminated: &done,
+            truncated: &live,
+        };
+        l.learn(&t, j as f64 / steps as f64, &mut rng).unwrap();
+    }
+    let stats = |v: &[f32]| {
+        let m = v.iter().map(|&a| f64::from(a)).sum::<f64>() / v.len() as f64;
+        let var = v.iter().map(|&a| (f64::from(a) - m).powi(2)).sum::<f64>() / v.len() as f64;
+        (m, var.sqrt())
+    };
+    let ((m0, s0), (m1, s1)) = (stats(&first), stats(&last));
+    assert!(m0.abs() < 0.3, "starts near 0: {m0}");
+    assert!((m1 - 0.5).abs() < 0.08, "ends near 0.5: {m1} (sd {s1})");
+    assert!(s1 < 0.6 * s0, "spread shrinks: {s0} -> {s1}");
+}
+
+/// `--algo ppo` on the Box env `mogt/Grasp-v0` trains, checkpoints and reloads to identical
+/// continuous actions inside the bounds.
+#[test]
+fn ppo_on_a_box_env_reloads_to_identical_continuous_actions() {
+    let _t = turn();
+    let id = "mogt/Grasp-v0";
+    let spec = mogt_envs::registry::spec(id).unwrap();
+    let mut o = TrainOptions::new(id, Algo::Ppo);
+    o.config = (spec.test_config)();
+    o.steps = Some(64);
+    o.envs = Some(2);
+    o.seed = 3;
+    o.hyper = serde_json::json!({"hidden": [8], "n_steps": 8, "minibatch": 8, "epochs": 2});
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    train(&o, &PolicyDir::new(a.path()), &mut ()).unwrap();
+    train(&o, &PolicyDir::new(b.path()), &mut ()).unwrap();
+    let bytes = |d: &tempfile::TempDir| std::fs::read(d.path().join("actor_critic.bpk")).unwrap();
+    assert_eq!(bytes(&a), bytes(&b), "same seed, same weights");
+    let (pa, pb) = (
+        LearnedPolicy::load(a.path()).unwrap(),
+        LearnedPolicy::load(b.path()).unwrap(),
+    );
+    assert_eq!(pa.action_width(), 4);
+    let d = pa.facts().obs_dim;
+    let obs: Vec<f32> = (0..2 * d).map(|i| (i % 7) as f32 * 0.1).collect();
+    let (mut x, mut y) = (vec![0f32; 8], vec![0f32; 8]);
+    pa.greedy_box(&obs, &mut x).unwrap();
+    pb.greedy_box(&obs, &mut y).unwrap();
+    assert_eq!(x, y);
+    assert!(x.iter().all(|v| (-1.0..=1.0).contains(v)));
+    // Discrete actions are refused with a message, as are mismatched lengths.
+    let err = pa.greedy(&obs, &mut [0i64; 2]).unwrap_err().to_string();
+    assert!(err.contains("continuous"), "{err}");
+    assert!(pa.greedy_box(&obs, &mut [0f32; 3]).is_err());
+}

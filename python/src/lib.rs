@@ -1,6 +1,6 @@
 //! Thin pyo3 binding of mogt: argument conversion only; all logic lives in the Rust crates
 //! (`mogt-envs` for environments, `mogt-mdp` for the solver, `mogt-agents` for the sweep, the
-//! facade `mogt` for the select and reproduce stages). The Python package `mogt`
+//! facade `mogt` for the select and reproduce stages, `mogt-policies` for learned policies). The Python package `mogt`
 //! (python/py_src/mogt) builds the Gymnasium classes on top of this native module.
 use pyo3::prelude::*;
 
@@ -13,6 +13,7 @@ mod exceptions;
 mod fork;
 mod mdp;
 mod pipeline;
+mod policies;
 mod pool;
 mod resolve;
 mod spaces;
@@ -41,6 +42,7 @@ fn _mogt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate::mdp_evaluate, m)?)?;
     sweep::register(m)?;
     pipeline::register(m)?;
+    policies::register(m)?;
     resolve::register(m)?;
     m.add_function(wrap_pyfunction!(bench::bench_rust_vec_step, m)?)?;
     Ok(())

@@ -1,16 +1,15 @@
-//! PPO with the clipped surrogate objective (Schulman et al. 2017) for discrete actions: an
-//! actor (logits) and a critic (value), both tanh MLPs; rollouts of `n_steps` vector steps;
+//! PPO with the clipped surrogate objective (Schulman et al. 2017): an actor (logits of a
+//! Discrete env, or the mean of a diagonal Gaussian with a learned log standard deviation for a
+//! Box env: `head.rs`) and a critic (value), both tanh MLPs; rollouts of `n_steps` vector steps;
 //! GAE; several epochs of shuffled minibatches with per-minibatch advantage normalisation;
 //! running observation normalisation and reward scaling by the running standard deviation of
 //! the discounted return (SB3's `VecNormalize`, which the goal reward makes necessary:
 //! docs/policies.md). A truncated episode's final value is folded into its last reward.
 
-use burn::module::Module;
+use burn::module::{Module, Param, ParamId};
 use burn::optim::grad_clipping::GradientClippingConfig;
 use burn::optim::{AdamConfig, GradientsParams};
-use burn::tensor::activation::log_softmax;
-use burn::tensor::{Bytes, Device};
-use rand::Rng as _;
+use burn::tensor::{Bytes, Device, Tensor, TensorData};
 use rand::seq::SliceRandom as _;
 use serde::{Deserialize, Serialize};
 
@@ -25,6 +24,10 @@ use crate::rollout::Transitions;
 use crate::train::{ActionsOut, Learner};
 use mogt_mdp::seed::{Rng, rng_from_seed, substream};
 
+mod head;
+pub use head::BoxBounds;
+use head::{categorical_logp_entropy, gaussian_logp_entropy, sample_categorical, sample_gaussian};
+
 /// Default env steps of `--algo ppo`.
 pub const DEFAULT_STEPS: u64 = 500_000;
 /// Default envs of `--algo ppo`.
@@ -33,6 +36,8 @@ const NET_FILE: &str = "actor_critic.bpk";
 const OPTIM_FILE: &str = "ppo_adam.bpk";
 /// First parameter id of the critic (the actor's start at 0).
 const CRITIC_IDS: u64 = 1 << 20;
+/// Parameter id of the Gaussian head's log standard deviation.
+const LOG_STD_ID: u64 = 2 << 20;
 
 /// Hyper-parameters of PPO.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,6 +71,8 @@ pub struct PpoConfig {
     pub norm_clip: f64,
     /// Seed of the weight initialisation stream. Default 0.
     pub init_seed: u64,
+    /// Initial log standard deviation of the Gaussian head (Box envs). Default 0.
+    pub log_std_init: f64,
 }
 
 impl Default for PpoConfig {
@@ -85,6 +92,7 @@ impl Default for PpoConfig {
             normalise_reward: true,
             norm_clip: 10.0,
             init_seed: 0,
+            log_std_init: 0.0,
         }
     }
 }
@@ -94,6 +102,8 @@ impl Default for PpoConfig {
 pub struct ActorCritic {
     actor: Mlp,
     critic: Mlp,
+    /// The Gaussian head's log standard deviation per action dimension (Box envs only).
+    log_std: Option<Param<Tensor<1>>>,
 }
 
 /// What PPO keeps in `policy.json` besides the weights.
@@ -105,6 +115,9 @@ struct PpoState {
     obs_norm: Option<RunningNorm>,
     ret_norm: RunningNorm,
     updates: u64,
+    /// The action bounds of a Box env (absent: a Discrete env, the actor gives logits).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    gaussian: Option<BoxBounds>,
 }
 
 /// One rollout's storage, `[T x N]` row-major by step (allocated once).
@@ -112,6 +125,8 @@ struct PpoState {
 struct Buffer {
     obs: Vec<f32>,
     act: Vec<i64>,
+    /// `[T x N x A]` raw (unclipped) Gaussian actions.
+    act_c: Vec<f32>,
     logp: Vec<f32>,
     value: Vec<f32>,
     rew: Vec<f32>,
@@ -127,6 +142,7 @@ pub struct PpoLearner {
     gamma: f64,
     n: usize,
     d: usize,
+    /// Actor outputs: the number of actions, or the Box width.
     a_n: usize,
     device: Device,
     plain: Device,
@@ -140,30 +156,20 @@ pub struct PpoLearner {
     last_obs: Vec<f32>,
     last_logp: Vec<f32>,
     last_value: Vec<f32>,
+    /// Raw Gaussian actions of the last `act` (`[N x A]`).
+    last_act_c: Vec<f32>,
     updates: u64,
     state: PpoState,
 }
 
 crate::train::learner_debug!(PpoLearner);
 
-/// Softmax of `logits` into `probs` (numerically stable).
-fn softmax_into(logits: &[f32], probs: &mut [f32]) {
-    let m = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let mut sum = 0.0;
-    for (p, &z) in probs.iter_mut().zip(logits) {
-        *p = (z - m).exp();
-        sum += *p;
-    }
-    for p in probs.iter_mut() {
-        *p /= sum;
-    }
-}
-
 impl PpoLearner {
     /// A fresh learner, or one resumed from `dir`.
     ///
     /// # Errors
-    /// A Box-action env, bad hyper-parameters, a corrupt checkpoint.
+    /// An action space that is neither Discrete nor a Box, bad hyper-parameters, a corrupt
+    /// checkpoint.
     pub fn new(
         facts: &EnvFacts,
         hyper: &serde_json::Value,
@@ -184,7 +190,14 @@ impl PpoLearner {
                 "lr and clip must be > 0, gae_lambda in [0, 1]",
             ));
         }
-        let a_n = facts.discrete_actions("ppo (continuous actions: not yet)")?;
+        let gaussian = action_head(facts)?;
+        let a_n = match &gaussian {
+            Some(b) => b.width(),
+            None => facts.discrete_actions("ppo")?,
+        };
+        if !cfg.log_std_init.is_finite() {
+            return Err(invalid("hyper.log_std_init", "must be a finite number"));
+        }
         let d = facts.obs_dim;
         let shape = |outputs| MlpShape {
             inputs: d,
@@ -199,6 +212,9 @@ impl PpoLearner {
         let net = ActorCritic {
             actor: actor_shape.init(0.01, 0, &mut rng, &device)?,
             critic: critic_shape.init(1.0, CRITIC_IDS, &mut rng, &device)?,
+            log_std: gaussian
+                .as_ref()
+                .map(|b| log_std_param(vec![cfg.log_std_init as f32; b.width()], &device)),
         };
         let clip = cfg.norm_clip;
         let state = PpoState {
@@ -207,6 +223,7 @@ impl PpoLearner {
             obs_norm: cfg.normalise_obs.then(|| RunningNorm::new(d, clip)),
             ret_norm: RunningNorm::new(1, clip),
             updates: 0,
+            gaussian,
         };
         let optim = AdamConfig::new()
             .with_epsilon(1e-5)
@@ -228,12 +245,19 @@ impl PpoLearner {
             last_obs: Vec::new(),
             last_logp: vec![0.0; envs],
             last_value: vec![0.0; envs],
+            last_act_c: vec![0.0; envs * a_n],
             updates: 0,
             state,
             cfg,
         };
         if let Some((state, dir)) = resume {
             let st = parse_state(state)?;
+            if st.gaussian != me.state.gaussian || st.actor.outputs != a_n {
+                return Err(invalid(
+                    "state",
+                    "the checkpoint's action head does not match the env's action space",
+                ));
+            }
             me.net = load_net(&st, dir, &me.device)?;
             me.optim = load_optim(dir, OPTIM_FILE, me.optim)?;
             me.obs_norm = st.obs_norm.clone();
@@ -263,7 +287,7 @@ impl PpoLearner {
 
     /// The PPO update on a full rollout; returns the mean loss.
     fn update(&mut self, rng: &mut Rng, progress: f64) -> Result<f64> {
-        let total = self.buf.act.len();
+        let total = self.buf.logp.len();
         let (d, a_n) = (self.d, self.a_n);
         let lr = self.cfg.lr * (1.0 - progress).max(0.02);
         let mut order: Vec<usize> = (0..total).collect();
@@ -277,13 +301,17 @@ impl PpoLearner {
                 let b = idx.len();
                 x.clear();
                 mask.clear();
-                mask.resize(b * a_n, 0f32);
                 old_logp.clear();
                 adv.clear();
                 ret.clear();
                 for (r, &k) in idx.iter().enumerate() {
                     x.extend_from_slice(&self.buf.obs[k * d..(k + 1) * d]);
-                    mask[r * a_n + self.buf.act[k] as usize] = 1.0;
+                    if self.state.gaussian.is_some() {
+                        mask.extend_from_slice(&self.buf.act_c[k * a_n..(k + 1) * a_n]);
+                    } else {
+                        mask.resize((r + 1) * a_n, 0f32);
+                        mask[r * a_n + self.buf.act[k] as usize] = 1.0;
+                    }
                     old_logp.push(self.buf.logp[k]);
                     adv.push(self.buf.adv[k]);
                     ret.push(self.buf.ret[k]);
@@ -296,10 +324,13 @@ impl PpoLearner {
                 }
                 let dev = &self.device;
                 let xt = tensor2(x.clone(), b, d, dev);
-                let logits = self.net.actor.forward(xt.clone(), Activation::Tanh);
-                let logp_all = log_softmax(logits, 1);
-                let maskt = tensor2(mask.clone(), b, a_n, dev);
-                let logp = (logp_all.clone() * maskt).sum_dim(1);
+                let out = self.net.actor.forward(xt.clone(), Activation::Tanh);
+                // `mask`: one-hot actions (Discrete) or the raw Gaussian actions (Box).
+                let taken = tensor2(mask.clone(), b, a_n, dev);
+                let (logp, entropy) = match &self.net.log_std {
+                    Some(ls) => gaussian_logp_entropy(out, ls.val(), taken),
+                    None => categorical_logp_entropy(out, taken),
+                };
                 let ratio = (logp - tensor2(old_logp.clone(), b, 1, dev)).exp();
                 let advt = tensor2(adv.clone(), b, 1, dev);
                 let c = self.cfg.clip as f32;
@@ -307,7 +338,6 @@ impl PpoLearner {
                     (ratio.clone() * advt.clone()).min_pair(ratio.clamp(1.0 - c, 1.0 + c) * advt);
                 let v = self.net.critic.forward(xt, Activation::Tanh);
                 let verr = v - tensor2(ret.clone(), b, 1, dev);
-                let entropy = (logp_all.clone().exp() * logp_all).sum_dim(1).neg().mean();
                 let loss = surr.mean().neg()
                     + (verr.clone() * verr).mean() * self.cfg.vf_coef as f32
                     - entropy * self.cfg.ent_coef as f32;
@@ -326,12 +356,46 @@ fn parse_state(v: &serde_json::Value) -> Result<PpoState> {
     parse_value("state", v)
 }
 
+/// The Gaussian head's bounds for a Box action space, None for a Discrete one.
+fn action_head(facts: &EnvFacts) -> Result<Option<BoxBounds>> {
+    match facts.action_space.as_box() {
+        Some(b) if facts.num_actions.is_none() => {
+            if b.size() == 0 {
+                return Err(invalid("action_space", "a Box of no dimensions"));
+            }
+            Ok(Some(BoxBounds {
+                low: b.low().to_vec(),
+                high: b.high().to_vec(),
+            }))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// The log-standard-deviation parameter (fixed id, trained).
+fn log_std_param(values: Vec<f32>, device: &Device) -> Param<Tensor<1>> {
+    let n = values.len();
+    let t = Tensor::from_data(TensorData::new(values, [n]), device);
+    Param::initialized(ParamId::from(LOG_STD_ID), t).set_require_grad(true)
+}
+
+/// The host values of a 1-D tensor.
+fn host1(t: Tensor<1>) -> Result<Vec<f32>> {
+    t.into_data()
+        .try_into_vec::<f32>()
+        .map_err(|e| invalid("tensor", format!("{e:?}")))
+}
+
 /// A network of the recorded shapes (weights to be overwritten by a loaded record).
 fn shaped(st: &PpoState, device: &Device) -> Result<ActorCritic> {
     let mut rng = rng_from_seed(0);
     Ok(ActorCritic {
         actor: st.actor.init(1.0, 0, &mut rng, device)?,
         critic: st.critic.init(1.0, CRITIC_IDS, &mut rng, device)?,
+        log_std: st
+            .gaussian
+            .as_ref()
+            .map(|b| log_std_param(vec![0.0; b.width()], device)),
     })
 }
 
@@ -346,35 +410,38 @@ fn load_net(st: &PpoState, dir: &PolicyDir, device: &Device) -> Result<ActorCrit
 
 impl Learner for PpoLearner {
     fn act(&mut self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()> {
-        let actions = out.discrete;
         if let Some(n) = &mut self.obs_norm {
             n.update(obs);
         }
         let mut x = std::mem::take(&mut self.last_obs);
         self.normalise(obs, &mut x);
         let net = self.net.valid();
-        let rows = actions.len();
-        let logits = host(net.actor.forward(
+        let (rows, a_n) = (obs.len() / self.d, self.a_n);
+        let head = host(net.actor.forward(
             tensor2(x.clone(), rows, self.d, &self.plain),
             Activation::Tanh,
         ))?;
         let values = self.values(&net, &x)?;
-        let mut probs = vec![0f32; self.a_n];
-        for (i, a) in actions.iter_mut().enumerate() {
-            softmax_into(&logits[i * self.a_n..(i + 1) * self.a_n], &mut probs);
-            let u: f32 = rng.random();
-            let mut acc = 0.0;
-            let mut pick = self.a_n - 1;
-            for (j, &p) in probs.iter().enumerate() {
-                acc += p;
-                if u < acc {
-                    pick = j;
-                    break;
+        self.last_value[..rows].copy_from_slice(&values[..rows]);
+        match (&net.log_std, &self.state.gaussian) {
+            (Some(ls), Some(bounds)) => {
+                let log_std = host1(ls.val())?;
+                for i in 0..rows {
+                    let raw = &mut self.last_act_c[i * a_n..(i + 1) * a_n];
+                    let mean = &head[i * a_n..(i + 1) * a_n];
+                    self.last_logp[i] = sample_gaussian(mean, &log_std, rng, raw);
+                    bounds.clip_into(raw, &mut out.continuous[i * a_n..(i + 1) * a_n]);
                 }
             }
-            *a = pick as i64;
-            self.last_logp[i] = probs[pick].max(1e-30).ln();
-            self.last_value[i] = values[i];
+            _ => {
+                let mut probs = vec![0f32; a_n];
+                for (i, a) in out.discrete.iter_mut().enumerate().take(rows) {
+                    let logits = &head[i * a_n..(i + 1) * a_n];
+                    let (pick, logp) = sample_categorical(logits, &mut probs, rng);
+                    *a = pick as i64;
+                    self.last_logp[i] = logp;
+                }
+            }
         }
         self.last_obs = x;
         Ok(())
@@ -414,7 +481,11 @@ impl Learner for PpoLearner {
         }
         let b = &mut self.buf;
         b.obs.extend_from_slice(&self.last_obs);
-        b.act.extend_from_slice(t.actions);
+        if self.state.gaussian.is_some() {
+            b.act_c.extend_from_slice(&self.last_act_c);
+        } else {
+            b.act.extend_from_slice(t.actions);
+        }
         b.logp.extend_from_slice(&self.last_logp);
         b.value.extend_from_slice(&self.last_value);
         for i in 0..n {
@@ -462,6 +533,7 @@ impl Learner for PpoLearner {
             v.clear();
         }
         b.act.clear();
+        b.act_c.clear();
         b.done.clear();
         b.steps = 0;
         Ok(Some(loss))
@@ -486,24 +558,96 @@ impl Learner for PpoLearner {
     fn hyper(&self) -> serde_json::Value {
         to_value(&self.cfg)
     }
+
+    fn action_width(&self) -> usize {
+        self.state.gaussian.as_ref().map_or(0, BoxBounds::width)
+    }
 }
 
-/// The greedy actor of a PPO POLICY_DIR (argmax of the logits).
+/// The greedy actor of a PPO POLICY_DIR: the argmax of the logits (Discrete) or the Gaussian's
+/// mean clipped to the bounds (Box).
 struct PpoGreedy {
     actor: Mlp,
     obs_norm: Option<RunningNorm>,
     shape: MlpShape,
+    gaussian: Option<BoxBounds>,
+    /// The Gaussian head's log standard deviations (empty for a Discrete env).
+    log_std: Vec<f32>,
     device: Device,
 }
 
-impl Greedy for PpoGreedy {
-    fn greedy(&self, obs: &[f32], out: &mut [i64]) -> Result<()> {
+impl PpoGreedy {
+    fn normalised(&self, obs: &[f32]) -> Vec<f32> {
         let mut x = Vec::with_capacity(obs.len());
         match &self.obs_norm {
             Some(n) => n.apply_into(obs, &mut x),
             None => x.extend_from_slice(obs),
         }
-        greedy_rows(&self.actor, &self.shape, x, &self.device, out)
+        x
+    }
+}
+
+impl Greedy for PpoGreedy {
+    fn greedy(&self, obs: &[f32], out: &mut [i64]) -> Result<()> {
+        if self.gaussian.is_some() {
+            return Err(invalid(
+                "policy",
+                "a PPO policy of a Box env gives continuous actions (greedy_box)",
+            ));
+        }
+        greedy_rows(
+            &self.actor,
+            &self.shape,
+            self.normalised(obs),
+            &self.device,
+            out,
+        )
+    }
+
+    fn action_width(&self) -> usize {
+        self.gaussian.as_ref().map_or(0, BoxBounds::width)
+    }
+
+    fn greedy_box(&self, obs: &[f32], out: &mut [f32]) -> Result<()> {
+        let Some(bounds) = &self.gaussian else {
+            return Err(invalid(
+                "policy",
+                "a PPO policy of a Discrete env gives discrete actions (greedy)",
+            ));
+        };
+        let rows = out.len() / bounds.width().max(1);
+        let mean = host(self.actor.forward(
+            tensor2(self.normalised(obs), rows, self.shape.inputs, &self.device),
+            Activation::Tanh,
+        ))?;
+        bounds.clip_into(&mean, out);
+        Ok(())
+    }
+
+    fn sample(&self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()> {
+        let a_n = self.shape.outputs;
+        let rows = obs.len() / self.shape.inputs.max(1);
+        let head = host(self.actor.forward(
+            tensor2(self.normalised(obs), rows, self.shape.inputs, &self.device),
+            Activation::Tanh,
+        ))?;
+        match &self.gaussian {
+            Some(bounds) => {
+                let mut raw = vec![0f32; a_n];
+                for (i, o) in out.continuous.chunks_mut(a_n).enumerate().take(rows) {
+                    sample_gaussian(&head[i * a_n..(i + 1) * a_n], &self.log_std, rng, &mut raw);
+                    bounds.clip_into(&raw, o);
+                }
+            }
+            None => {
+                let mut probs = vec![0f32; a_n];
+                for (i, a) in out.discrete.iter_mut().enumerate().take(rows) {
+                    *a =
+                        sample_categorical(&head[i * a_n..(i + 1) * a_n], &mut probs, rng).0 as i64;
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -515,10 +659,16 @@ pub fn load_greedy(file: &PolicyFile, dir: &PolicyDir) -> Result<Box<dyn Greedy>
     let st = parse_state(&file.state)?;
     let device = Device::flex();
     let net = load_net(&st, dir, &device)?;
+    let log_std = match &net.log_std {
+        Some(ls) => host1(ls.val())?,
+        None => Vec::new(),
+    };
     Ok(Box::new(PpoGreedy {
         actor: net.actor,
         obs_norm: st.obs_norm,
         shape: st.actor,
+        gaussian: st.gaussian,
+        log_std,
         device,
     }))
 }
