@@ -78,7 +78,10 @@ fn unsupported_and_bad_inputs_fail_clearly() {
         },
         None,
     );
-    assert!(e.contains("not yet supported"), "{e}");
+    assert!(
+        e.contains("labels") && e.contains("--synergy-trials"),
+        "{e}"
+    );
     let e = err(
         DatasetConfig {
             synergy_trials: 200,
@@ -86,10 +89,16 @@ fn unsupported_and_bad_inputs_fail_clearly() {
         },
         None,
     );
-    assert!(
-        e.contains("--synergy-trials") && e.contains("not yet supported"),
-        "{e}"
+    assert!(e.contains("grasps") && e.contains("--grasps"), "{e}");
+    let e = err(
+        DatasetConfig {
+            synergy_trials: 2,
+            grasps: Some(tmp.path().join("missing.json").display().to_string()),
+            ..DatasetConfig::default()
+        },
+        None,
     );
+    assert!(e.contains("missing.json"), "{e}");
     let e = err(DatasetConfig::default(), Some(Domain::Real));
     assert!(e.contains("domain"), "{e}");
     let e = err(
@@ -124,4 +133,74 @@ fn unsupported_and_bad_inputs_fail_clearly() {
     assert!(e.contains("split.npy"), "{e}");
     let e = Dataset::default().validate().unwrap_err().to_string();
     assert!(e.contains("empty"), "{e}");
+}
+
+/// New synergy trials of the built-in grasp types: one row per routine step, the final label on
+/// every row of a trial, counterfactual labels at the sampled steps (the last step's equal to the
+/// final one: the same state lifted), trials split whole, and a round trip through the files.
+#[test]
+fn synergy_trials_carry_final_and_counterfactual_labels() {
+    use mogt_estimators::dataset::{NOT_MEASURED, SYNERGY_ID_BASE};
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = tmp.path().join("sweep");
+    common::write_sweep(&sweep, 1);
+    let grasps = tmp.path().join("grasps.json");
+    let types = mogt_envs::grasp::GraspTypes::default();
+    std::fs::write(&grasps, serde_json::to_string(&types).unwrap()).unwrap();
+    let cfg = DatasetConfig {
+        labels: LabelKind::Both,
+        synergy_trials: 3,
+        grasps: Some(grasps.display().to_string()),
+        counterfactual_every: 2,
+        ..DatasetConfig::default()
+    };
+    let (d, _) = from_sweep(&sweep, &cfg, None).unwrap();
+    let syn: Vec<usize> = (0..d.len()).filter(|&i| d.routine[i] == 1).collect();
+    let sweep_rows = d.len() - syn.len();
+    assert!(sweep_rows > 0 && !syn.is_empty());
+    assert!((0..sweep_rows).all(|i| d.label_counterfactual[i] == NOT_MEASURED));
+    let trials: std::collections::BTreeSet<u32> = syn.iter().map(|&i| d.trial[i]).collect();
+    assert_eq!(trials.len(), 3 * types.grasps.len());
+    let mut measured = 0;
+    for &t in &trials {
+        let rows: Vec<usize> = syn.iter().copied().filter(|&i| d.trial[i] == t).collect();
+        let first = rows[0];
+        assert!(d.pregrasp_id[first] >= SYNERGY_ID_BASE);
+        for (k, &i) in rows.iter().enumerate() {
+            assert_eq!(d.tick[i] as usize, k);
+            assert_eq!(d.label_final[i], d.label_final[first]);
+            assert_eq!(d.split[i], d.split[first]);
+            assert_eq!(d.pregrasp_id[i], d.pregrasp_id[first]);
+            let cf = d.label_counterfactual[i];
+            // Steps 1, 3, 5, ... (ticks 0, 2, 4, ...) and the last are measured.
+            assert_eq!(
+                cf != NOT_MEASURED,
+                k % 2 == 0 || k + 1 == rows.len(),
+                "tick {k}"
+            );
+            measured += usize::from(cf != NOT_MEASURED);
+        }
+        let last = rows[rows.len() - 1];
+        assert_eq!(
+            d.label_counterfactual[last], d.label_final[last],
+            "trial {t}"
+        );
+    }
+    assert!(measured > trials.len());
+    // Same config, same rows: the trials do not depend on the thread count.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (again, _) = one.install(|| from_sweep(&sweep, &cfg, None).unwrap());
+    assert_eq!(again, d);
+    let out = tmp.path().join("data");
+    let m = d.save(&out, &cfg, "sweep", Domain::Sim).unwrap();
+    assert!(
+        m.counts
+            .values()
+            .any(|c| !c.counterfactual_by_count.is_empty())
+    );
+    let (back, _) = Dataset::load(&out).unwrap();
+    assert_eq!(back, d);
 }

@@ -201,7 +201,7 @@ fn bad_inputs_give_clear_errors() {
         Path::new("data"),
         &TrainConfig {
             label: mogt_estimators::LabelKind::Counterfactual,
-            ..quick
+            ..quick.clone()
         },
         &dir,
         None,
@@ -209,5 +209,23 @@ fn bad_inputs_give_clear_errors() {
     )
     .unwrap_err()
     .to_string();
-    assert!(err.contains("not yet supported"), "{err}");
+    // The synthetic sweep's rows carry no counterfactual label (only synergy trials do).
+    assert!(err.contains("no rows with a counterfactual label"), "{err}");
+    // With one on every row, the same options train on it and say so.
+    let mut cf = d.clone();
+    cf.label_counterfactual = cf.label_final.clone();
+    let file = train_models(
+        &cf,
+        &m,
+        Path::new("data"),
+        &TrainConfig {
+            label: mogt_estimators::LabelKind::Counterfactual,
+            ..quick
+        },
+        &tmp.path().join("cf-models"),
+        None,
+        &mut Quiet(0),
+    )
+    .unwrap();
+    assert_eq!(file.label, mogt_estimators::LabelKind::Counterfactual);
 }

@@ -48,6 +48,19 @@ pub struct PyLearnedPolicy {
     inner: LearnedPolicy,
 }
 
+impl PyLearnedPolicy {
+    /// The observations as a slice, their row count and the action width.
+    fn rows<'a>(
+        &self,
+        obs: &'a PyReadonlyArrayDyn<'_, f32>,
+    ) -> PyResult<(&'a [f32], usize, usize)> {
+        let x = obs
+            .as_slice()
+            .map_err(|e| invalid_config(format!("obs: {e}")))?;
+        Ok((x, x.len() / self.obs_dim().max(1), self.action_width()))
+    }
+}
+
 #[pymethods]
 impl PyLearnedPolicy {
     /// Loads the POLICY_DIR at `path`.
@@ -81,35 +94,23 @@ impl PyLearnedPolicy {
         self.inner.action_width()
     }
 
-    /// Greedy discrete actions (int64, one per row) of C-contiguous float32 observations.
+    /// Greedy actions of C-contiguous float32 observations: int64 per row (Discrete) or
+    /// float32 `rows * action_width` row-major (Box, the Gaussian's mean clipped to the bounds).
     fn greedy<'py>(
         &self,
         py: Python<'py>,
         obs: PyReadonlyArrayDyn<'py, f32>,
-    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
-        let x = obs
-            .as_slice()
-            .map_err(|e| invalid_config(format!("obs: {e}")))?;
-        let rows = x.len() / self.obs_dim().max(1);
-        let mut out = vec![0i64; rows];
-        self.inner.greedy(x, &mut out).map_err(policy_err)?;
-        Ok(PyArray1::from_vec(py, out))
-    }
-
-    /// Greedy Box actions (float32, `rows * action_width`, row-major) of C-contiguous float32
-    /// observations, clipped to the env's bounds.
-    fn greedy_box<'py>(
-        &self,
-        py: Python<'py>,
-        obs: PyReadonlyArrayDyn<'py, f32>,
-    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let x = obs
-            .as_slice()
-            .map_err(|e| invalid_config(format!("obs: {e}")))?;
-        let rows = x.len() / self.obs_dim().max(1);
-        let mut out = vec![0f32; rows * self.action_width()];
-        self.inner.greedy_box(x, &mut out).map_err(policy_err)?;
-        Ok(PyArray1::from_vec(py, out))
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (x, rows, width) = self.rows(&obs)?;
+        Ok(if width == 0 {
+            let mut out = vec![0i64; rows];
+            self.inner.greedy(x, &mut out).map_err(policy_err)?;
+            PyArray1::from_vec(py, out).into_any()
+        } else {
+            let mut out = vec![0f32; rows * width];
+            self.inner.greedy_box(x, &mut out).map_err(policy_err)?;
+            PyArray1::from_vec(py, out).into_any()
+        })
     }
 
     /// Actions drawn from a PPO policy's distribution for C-contiguous float32 observations,
@@ -122,11 +123,7 @@ impl PyLearnedPolicy {
         seed: u64,
         draw: u64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let x = obs
-            .as_slice()
-            .map_err(|e| invalid_config(format!("obs: {e}")))?;
-        let rows = x.len() / self.obs_dim().max(1);
-        let width = self.action_width();
+        let (x, rows, width) = self.rows(&obs)?;
         let mut rng = rng_from_seed(substream(seed, draw));
         let (mut discrete, mut continuous) = if width == 0 {
             (vec![0i64; rows], Vec::new())

@@ -14,16 +14,21 @@ pub struct DatasetArgs {
     /// A whole (or merged) sweep directory with traces (`mogt sweep`).
     #[arg(long)]
     pub sweep: PathBuf,
-    /// grasps.json of `mogt select`, for new synergy trials (not yet supported).
+    /// grasps.json of `mogt select`: its types' synergies run the new synergy trials.
     #[arg(long)]
     pub grasps: Option<PathBuf>,
-    /// New synergy trials per selected grasp type (not yet supported).
+    /// New synergy trials per selected grasp type, on fresh piles of the sweep's scene (needs
+    /// --grasps).
     #[arg(long, default_value_t = 0)]
     pub synergy_trials: u32,
+    /// Counterfactual labels at every this many steps of a synergy trial (and its last).
+    #[arg(long, default_value_t = 1)]
+    pub counterfactual_every: u32,
     /// Domain the rows must come from (checked against the sweep's scene).
     #[arg(long)]
     pub domain: Option<Domain>,
-    /// final, counterfactual (not yet supported) or both (not yet supported).
+    /// final (the count after the trial's lift), counterfactual (the count a lift at that step
+    /// would hold: snapshot, lift, count, restore; synergy trials only) or both.
     #[arg(long, default_value = "final")]
     pub labels: LabelKind,
     /// The root seed.
@@ -42,17 +47,13 @@ pub struct DatasetArgs {
 /// # Errors
 /// Unsupported options, a bad sweep, I/O errors.
 pub fn run(args: &DatasetArgs) -> anyhow::Result<()> {
-    if args.grasps.is_some() {
-        anyhow::bail!(
-            "`--grasps` is not yet supported: synergy trials are not collected yet \
-             (docs/estimators.md); build the dataset from the sweep alone"
-        );
-    }
     let cfg = DatasetConfig {
         labels: args.labels,
         seed: args.root.seed,
         synergy_trials: args.synergy_trials,
         pregrasps: args.pregrasps.clone(),
+        grasps: args.grasps.as_ref().map(|p| p.display().to_string()),
+        counterfactual_every: args.counterfactual_every,
         ..DatasetConfig::default()
     };
     let start = Instant::now();

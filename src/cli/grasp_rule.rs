@@ -173,7 +173,8 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
     if let Some(path) = &args.render {
         world.write_png(path, 640, 480)?;
     }
-    let target_count = match target {
+    // The share is of the count this type votes for (`by_role`: k for CPPG-k).
+    let target_count = match target.for_role(Some(g.role)) {
         VoteTarget::Exactly(k) => Some(k),
         VoteTarget::Named(_) => None,
     };

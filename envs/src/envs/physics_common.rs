@@ -234,6 +234,19 @@ pub(crate) fn drive_until(
     routine: &mut dyn GraspRoutine,
     mut stop: impl FnMut(u32, &SensorFrame) -> bool,
 ) -> EnvResult<(u32, u32, bool)> {
+    drive_with(world, routine, |step, w| Ok(stop(step, w.sensors())))
+}
+
+/// [`drive_until`] whose `stop(step, world)` sees the whole world after each routine step (to
+/// record its sensors, or fork it and try a lift: [`GraspWorld::lift_if_now`]) and may fail.
+///
+/// # Errors
+/// A world that is not in the pile, or `stop`'s error.
+pub fn drive_with(
+    world: &mut GraspWorld,
+    routine: &mut dyn GraspRoutine,
+    mut stop: impl FnMut(u32, &mut GraspWorld) -> EnvResult<bool>,
+) -> EnvResult<(u32, u32, bool)> {
     let per_tick = tick_travel(world);
     let mut progressed = [true; 3];
     let (mut steps, mut ticks) = (0u32, 0u32);
@@ -245,8 +258,56 @@ pub(crate) fn drive_until(
         ticks += k;
         steps += 1;
         progressed = moved.map(|m| m > PROGRESS_EPS);
-        if stop(steps, world.sensors()) {
+        if stop(steps, world)? {
             return Ok((steps, ticks, true));
         }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::grasp::GraspTypes;
+    use crate::world::{FEATURE_LEN, SceneConfig};
+
+    /// One synergy trial of CPPG-2 on a 12-sphere pile: the features of every step and the
+    /// count of the final lift; with `try_lifts`, a lift is tried (and undone) at every step.
+    fn trial(try_lifts: bool) -> (Vec<[f32; FEATURE_LEN]>, Vec<usize>, usize, u64) {
+        let mut c = SceneConfig::default();
+        c.pile.count = 12;
+        c.pile.cache_size = 1;
+        let hand = c.hand.clone();
+        let g = GraspTypes::default().get("cppg2").cloned().unwrap();
+        let mut w = GraspWorld::new(c, 3).unwrap();
+        w.reset(1).unwrap();
+        w.approach(&g.pre_grasp(), None).unwrap();
+        let mut syn = g.synergy(&hand).unwrap();
+        let (mut feats, mut tried) = (Vec::new(), Vec::new());
+        drive_with(&mut w, &mut syn, |_, w| {
+            feats.push(w.sensors().features());
+            if try_lifts {
+                tried.push(w.lift_if_now()?);
+            }
+            Ok(false)
+        })
+        .unwrap();
+        let held = w.lift().unwrap().in_hand;
+        (feats, tried, held, w.total_steps())
+    }
+
+    #[test]
+    fn a_tried_and_undone_lift_leaves_the_trial_bit_identical() {
+        let (plain, none, held, steps) = trial(false);
+        let (forked, tried, held2, steps2) = trial(true);
+        assert!(none.is_empty() && plain.len() > 3);
+        assert_eq!(
+            plain, forked,
+            "every step's sensors are unchanged by the tried lifts"
+        );
+        assert_eq!((held, steps), (held2, steps2));
+        assert_eq!(tried.len(), plain.len());
+        // The lift tried after the last step is the trial's own lift: same state, same count.
+        assert_eq!(tried.last().copied(), Some(held));
     }
 }

@@ -9,6 +9,7 @@ mod actuation;
 mod aim;
 mod depth;
 mod drive;
+mod fork;
 mod pile;
 mod reports;
 mod retry;
@@ -24,6 +25,7 @@ use super::scene::{self, BinBox, HandBodies};
 use super::sensors::{NUM_TAXELS, SensorFrame};
 use crate::error::Result;
 pub use depth::HeightMap;
+pub use fork::WorldFork;
 use mogt_mdp::seed::{Rng, rng_from_seed, substream};
 use pile::Snapshot;
 pub use reports::{

@@ -15,7 +15,7 @@ pub use config::{
 };
 pub use grasp_world::{
     ApproachReport, CloseReport, FootprintAim, GraspWorld, LiftReport, ObjectCounts, Phase,
-    ReleaseReport, TickReport,
+    ReleaseReport, TickReport, WorldFork,
 };
 pub use hand::{
     HandConfig, HandPoses, JointLimits, LinkId, NUM_FINGERS, NUM_JOINTS, finger_poses,

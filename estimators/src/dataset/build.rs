@@ -1,4 +1,5 @@
-//! Building a dataset from a sweep directory's traces (the `final` labels).
+//! Building a dataset from a sweep directory's traces (the `final` labels), plus new synergy
+//! trials of the selected grasp types (`synergy.rs`: final and counterfactual labels).
 
 use std::path::Path;
 
@@ -7,8 +8,10 @@ use mogt_agents::sweep::SweepData;
 use mogt_agents::sweep::trace::{HEADER_LEN, TraceScale, decode_block};
 use mogt_envs::world::{Domain, FEATURE_LEN};
 
-use super::{Dataset, DatasetConfig, LabelKind, Routine, split_trials};
-use crate::error::{Error, Result, format_err, invalid, io};
+use mogt_envs::grasp::GraspTypes;
+
+use super::{Dataset, DatasetConfig, NOT_MEASURED, Routine, append_synergy_trials, split_trials};
+use crate::error::{Result, format_err, invalid, io};
 
 /// [`from_sweep_with`] with a progress bar on stderr.
 ///
@@ -47,20 +50,6 @@ pub fn from_sweep_with(
     progress: &dyn Fn(usize, usize),
 ) -> Result<(Dataset, Domain)> {
     config.validate()?;
-    if config.labels != LabelKind::Final {
-        return Err(Error::Unsupported {
-            option: "--labels counterfactual".into(),
-            reason: "counterfactual labels need the world snapshot (docs/estimators.md); \
-                     use --labels final"
-                .into(),
-        });
-    }
-    if config.synergy_trials > 0 {
-        return Err(Error::Unsupported {
-            option: "--synergy-trials".into(),
-            reason: "new synergy trials are not collected yet (docs/estimators.md)".into(),
-        });
-    }
     let data = SweepData::load(sweep)?;
     let sweep_domain = data.manifest.config.scene.domain;
     if let Some(d) = domain.filter(|&d| d != sweep_domain) {
@@ -117,11 +106,26 @@ pub fn from_sweep_with(
             d.routine.push(Routine::Sfr as u8);
             d.domain.push(domain_code);
             d.label_final.push(label);
+            d.label_counterfactual.push(NOT_MEASURED);
             d.split.push(splits[t] as u8);
         }
         if t % 64 == 63 || t + 1 == records.len() {
             progress(t + 1, records.len());
         }
+    }
+    if let Some(path) = &config.grasps {
+        let types = GraspTypes::load(Path::new(path))?;
+        append_synergy_trials(
+            &mut d,
+            &types,
+            &data.manifest.config.scene,
+            config.synergy_trials,
+            config.labels,
+            config.counterfactual_every,
+            config.split,
+            config.seed,
+            &|done, total| progress(records.len() + done, records.len() + total),
+        )?;
     }
     d.validate()?;
     Ok((d, sweep_domain))

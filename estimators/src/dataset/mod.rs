@@ -5,10 +5,12 @@
 mod build;
 mod split;
 mod store;
+mod synergy;
 
 pub use build::{from_sweep, from_sweep_with};
 pub use split::{Split, split_trials};
 pub use store::{COLUMNS, DatasetManifest, SplitCounts};
+pub use synergy::{NOT_MEASURED, SYNERGY_ID_BASE, append_synergy_trials};
 
 use mogt_envs::world::FEATURE_LEN;
 use serde::{Deserialize, Serialize};
@@ -59,6 +61,13 @@ pub struct DatasetConfig {
     pub synergy_trials: u32,
     /// Only the sweep's trials from these pre-grasp ids (empty: all). Default empty.
     pub pregrasps: Vec<u32>,
+    /// grasps.json of `mogt select` whose types the synergy trials run (needed when
+    /// `synergy_trials > 0`). Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grasps: Option<String>,
+    /// Counterfactual labels at every this many routine steps of a synergy trial (and its
+    /// last step). Default 1 (every step).
+    pub counterfactual_every: u32,
 }
 
 impl Default for DatasetConfig {
@@ -69,6 +78,8 @@ impl Default for DatasetConfig {
             split: [0.7, 0.15, 0.15],
             synergy_trials: 0,
             pregrasps: Vec::new(),
+            grasps: None,
+            counterfactual_every: 1,
         }
     }
 }
@@ -88,6 +99,22 @@ impl DatasetConfig {
         }
         if self.split[0] == 0.0 {
             return Err(invalid("split", "the train fraction must be > 0"));
+        }
+        if self.synergy_trials > 0 && self.grasps.is_none() {
+            return Err(invalid(
+                "grasps",
+                "synergy trials need the grasp types: give --grasps grasps.json",
+            ));
+        }
+        if self.labels != LabelKind::Final && self.synergy_trials == 0 {
+            return Err(invalid(
+                "labels",
+                "counterfactual labels are measured in new synergy trials (a sweep's traces \
+                 cannot be re-lifted): give --grasps and --synergy-trials N",
+            ));
+        }
+        if self.counterfactual_every == 0 {
+            return Err(invalid("counterfactual_every", "must be >= 1"));
         }
         Ok(())
     }
@@ -110,6 +137,9 @@ pub struct Dataset {
     pub domain: Vec<u8>,
     /// Objects held after the trial's lift.
     pub label_final: Vec<u8>,
+    /// Objects a lift at this step would hold ([`NOT_MEASURED`]: not measured, e.g. every row
+    /// read from a sweep's traces).
+    pub label_counterfactual: Vec<u8>,
     /// [`Split`] as `u8`.
     pub split: Vec<u8>,
 }
@@ -166,6 +196,7 @@ impl Dataset {
             ("routine", self.routine.len()),
             ("domain", self.domain.len()),
             ("label_final", self.label_final.len()),
+            ("label_counterfactual", self.label_counterfactual.len()),
             ("split", self.split.len()),
         ] {
             if len != n {

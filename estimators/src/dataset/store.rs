@@ -16,7 +16,7 @@ use crate::npy;
 pub const FORMAT_VERSION: u32 = 1;
 
 /// Column files of a dataset, in manifest order.
-pub const COLUMNS: [&str; 8] = [
+pub const COLUMNS: [&str; 9] = [
     "features",
     "trial",
     "tick",
@@ -24,6 +24,7 @@ pub const COLUMNS: [&str; 8] = [
     "routine",
     "domain",
     "label_final",
+    "label_counterfactual",
     "split",
 ];
 
@@ -51,6 +52,9 @@ pub struct SplitCounts {
     pub samples_by_count: BTreeMap<u8, usize>,
     /// Trials per `label_final` count.
     pub trials_by_count: BTreeMap<u8, usize>,
+    /// Rows per measured `label_counterfactual` count (rows without one are not counted).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub counterfactual_by_count: BTreeMap<u8, usize>,
 }
 
 /// `manifest.json` of a dataset directory.
@@ -90,6 +94,11 @@ fn counts(d: &Dataset) -> BTreeMap<String, SplitCounts> {
         let Some(c) = out.get_mut(name) else { continue };
         c.samples += 1;
         *c.samples_by_count.entry(d.label_final[i]).or_default() += 1;
+        if d.label_counterfactual[i] != super::NOT_MEASURED {
+            *c.counterfactual_by_count
+                .entry(d.label_counterfactual[i])
+                .or_default() += 1;
+        }
         if last_trial != Some(d.trial[i]) {
             c.trials += 1;
             *c.trials_by_count.entry(d.label_final[i]).or_default() += 1;
@@ -150,6 +159,7 @@ impl Dataset {
             ("routine", &self.routine),
             ("domain", &self.domain),
             ("label_final", &self.label_final),
+            ("label_counterfactual", &self.label_counterfactual),
             ("split", &self.split),
         ] {
             put(name, "|u1", vec![n], npy::encode(col, &[n]))?;
@@ -204,6 +214,12 @@ impl Dataset {
             routine: u8col("routine")?,
             domain: u8col("domain")?,
             label_final: u8col("label_final")?,
+            // Datasets written before the column existed hold final labels only.
+            label_counterfactual: if dir.join("label_counterfactual.npy").exists() {
+                u8col("label_counterfactual")?
+            } else {
+                vec![super::NOT_MEASURED; m.samples]
+            },
             split: u8col("split")?,
         };
         d.validate()?;

@@ -14,8 +14,8 @@ use burn::tensor::Device;
 use mogt_envs::grasp::estimator::EstimatorModel;
 use serde::{Deserialize, Serialize};
 
-use crate::dataset::{Dataset, DatasetManifest, LabelKind, Split};
-use crate::error::{Error, Result, format_err, invalid, io, write_atomic};
+use crate::dataset::{Dataset, DatasetManifest, LabelKind, NOT_MEASURED, Split};
+use crate::error::{Result, format_err, invalid, io, write_atomic};
 use crate::metrics::{choose_threshold, evaluate, pr_curve};
 use crate::model::{ClassifierConfig, MODEL_INPUT};
 use crate::models::{FORMAT_VERSION, ModelEntry, ModelsFile, load_model, read_record, save_model};
@@ -76,19 +76,24 @@ struct SplitRows {
 }
 
 impl SplitRows {
-    fn new(d: &Dataset, split: Split, norm: &Normaliser) -> Result<Self> {
-        let rows = d.rows_of(split);
+    fn new(d: &Dataset, split: Split, norm: &Normaliser, label: LabelKind) -> Result<Self> {
+        let column = label_column(d, label);
+        let mut rows = d.rows_of(split);
+        rows.retain(|&r| column[r] != NOT_MEASURED);
         if rows.is_empty() {
             return Err(invalid(
                 format!("{} split", split.name()),
-                "has no rows (too few trials in the dataset?)",
+                format!(
+                    "has no rows with a {} label (too few trials in the dataset?)",
+                    label.as_str()
+                ),
             ));
         }
         let mut x = Vec::new();
         norm.plan().extend(&d.features, &rows, &mut x);
         Ok(Self {
             x,
-            counts: rows.iter().map(|&r| d.label_final[r]).collect(),
+            counts: rows.iter().map(|&r| column[r]).collect(),
         })
     }
 
@@ -97,6 +102,15 @@ impl SplitRows {
             .iter()
             .map(|&c| m.is_positive(u32::from(c)))
             .collect()
+    }
+}
+
+/// The label column `label` names (`final` for `both`).
+#[must_use]
+pub fn label_column(d: &Dataset, label: LabelKind) -> &[u8] {
+    match label {
+        LabelKind::Counterfactual => &d.label_counterfactual,
+        LabelKind::Final | LabelKind::Both => &d.label_final,
     }
 }
 
@@ -135,15 +149,8 @@ pub fn train_models(
     finetune: Option<&Path>,
     progress: &mut dyn TrainProgress,
 ) -> Result<ModelsFile> {
-    match cfg.label {
-        LabelKind::Final => {}
-        LabelKind::Counterfactual => {
-            return Err(Error::Unsupported {
-                option: "--label counterfactual".into(),
-                reason: "datasets carry only final labels so far (docs/estimators.md)".into(),
-            });
-        }
-        LabelKind::Both => return Err(invalid("label", "train on `final` or `counterfactual`")),
+    if cfg.label == LabelKind::Both {
+        return Err(invalid("label", "train on `final` or `counterfactual`"));
     }
     if !(0.0..=1.0).contains(&cfg.min_recall) {
         return Err(invalid("min_recall", "must be in [0, 1]"));
@@ -157,9 +164,9 @@ pub fn train_models(
             cfg.arch,
         ),
     };
-    let train = SplitRows::new(data, Split::Train, &norm)?;
-    let val = SplitRows::new(data, Split::Val, &norm)?;
-    let test = SplitRows::new(data, Split::Test, &norm)?;
+    let train = SplitRows::new(data, Split::Train, &norm, cfg.label)?;
+    let val = SplitRows::new(data, Split::Val, &norm, cfg.label)?;
+    let test = SplitRows::new(data, Split::Test, &norm, cfg.label)?;
     std::fs::create_dir_all(out).map_err(io(out))?;
     let fingerprint = serde_json::to_string(&(cfg, manifest, &norm, finetune))
         .map_err(|e| invalid("config", e.to_string()))?;

@@ -93,10 +93,10 @@ class LearnedPolicy:
                 return int(drawn[0]) if single else drawn
             rows = drawn.reshape(-1, self.action_width)
             return rows[0] if single else rows
+        actions: NDArray[Any] = self._native.greedy(flat)
         if self.discrete:
-            actions: NDArray[Any] = self._native.greedy(flat)
             return int(actions[0]) if single else actions
-        box = self._native.greedy_box(flat).reshape(-1, self.action_width)
+        box = actions.reshape(-1, self.action_width)
         return box[0] if single else box
 
     def predict(
