@@ -11,7 +11,7 @@ use mogt_agents::sweep::{SweepConfig, SweepData};
 use mogt_envs::grasp::estimator::EstimatorModel;
 use mogt_envs::grasp::{AngleRange, GraspRole, GraspTypes, PreGraspGrid};
 use mogt_envs::world::Domain;
-use mogt_estimators::dataset::{DatasetConfig, from_sweep};
+use mogt_estimators::dataset::{DatasetConfig, LabelKind, from_sweep};
 use mogt_estimators::train::{Curve, TrainProgress};
 use mogt_estimators::{Dataset, ModelsFile, TrainConfig, train_models};
 use std::path::Path;
@@ -53,8 +53,9 @@ pub fn real_sweep_config(cfg: &ReproduceConfig, types: &GraspTypes) -> Result<Sw
     Ok(c)
 }
 
-/// The dataset stage: `dir/sim` (top pre-grasps of the sim sweep) and, when Real is
-/// reproduced, `dir/real_sweep` + `dir/real`.
+/// The dataset stage: `dir/sim` (top pre-grasps of the sim sweep plus synergy trials of the
+/// selected types, `dir/grasps.json`) and, when Real is reproduced, `dir/real_sweep` +
+/// `dir/real` (the Real sweep plus Real synergy trials).
 ///
 /// # Errors
 /// Sweep, dataset or I/O failures.
@@ -65,10 +66,20 @@ pub fn datasets(
     dir: &Path,
 ) -> Result<()> {
     let data = SweepData::load(sweep_dir)?;
+    std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
+    let grasps = dir.join("grasps.json");
+    types.save(&grasps)?;
+    // Synergy trials of the selected types, labelled both ways (Table II shows both).
+    let synergy = |trials: u32| DatasetConfig {
+        labels: LabelKind::Both,
+        synergy_trials: trials,
+        grasps: (trials > 0).then(|| grasps.display().to_string()),
+        ..DatasetConfig::default()
+    };
     let dcfg = DatasetConfig {
         seed: cfg.seed,
         pregrasps: top_pregrasps(&data, cfg.dataset.top_pregrasps),
-        ..DatasetConfig::default()
+        ..synergy(cfg.dataset.synergy_trials)
     };
     build_dataset(sweep_dir, &dcfg, Domain::Sim, &dir.join("sim"))?;
     if cfg.has(Domain::Real) {
@@ -77,7 +88,7 @@ pub fn datasets(
         sweep(&rs, &rdir, "dataset: real sweep")?;
         let rcfg = DatasetConfig {
             seed: cfg.seed.wrapping_add(1),
-            ..DatasetConfig::default()
+            ..synergy(cfg.dataset.real_synergy_trials)
         };
         build_dataset(&rdir, &rcfg, Domain::Real, &dir.join("real"))?;
     }

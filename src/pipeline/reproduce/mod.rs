@@ -30,6 +30,7 @@ use cache::{read_json, write_json};
 use mogt_envs::envs::LiftRule;
 use mogt_envs::grasp::{GraspRole, GraspTypes};
 use mogt_envs::world::{AimMode, Domain};
+use mogt_estimators::{LabelKind, TrainConfig};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -147,6 +148,9 @@ fn voting(cfg: &ReproduceConfig, models: &Path) -> LiftRule {
 }
 
 /// The models directory of `domain` (sim: trained; real: fine-tuned).
+/// The models directory beside `models` trained on counterfactual labels (train, finetune).
+pub const COUNTERFACTUAL_MODELS: &str = "models_counterfactual";
+
 fn models_dir(out: &Path, domain: Domain) -> PathBuf {
     match domain {
         Domain::Sim => out.join("train").join("models"),
@@ -230,17 +234,28 @@ fn run_stages(cfg: &ReproduceConfig, out: &Path, stop: Option<FanOut>) -> Result
         estimators::datasets(cfg, &sweep_data, &types, d)
     })?;
 
+    // `models` (final labels: what the voting rule of the `models` routine loads) and
+    // `models_counterfactual` (Table II's second label kind; docs/reproduce.md says why).
+    let cf = |t: &TrainConfig| TrainConfig {
+        label: LabelKind::Counterfactual,
+        ..t.clone()
+    };
     r.run(&plan.train, |d| {
         let data = plan.dataset.dir.join("sim");
-        estimators::train(&data, &cfg.train, &d.join("models"), None, "train (sim)").map(|_| ())
+        estimators::train(&data, &cfg.train, &d.join("models"), None, "train (sim)")?;
+        let cf_dir = d.join(COUNTERFACTUAL_MODELS);
+        estimators::train(&data, &cf(&cfg.train), &cf_dir, None, "train (sim, cf)").map(|_| ())
     })?;
     if cfg.has(Domain::Real) {
         r.run(&plan.finetune, |d| {
             let data = plan.dataset.dir.join("real");
             let base = models_dir(out, Domain::Sim);
             let dir = d.join("models");
-            estimators::train(&data, &cfg.finetune, &dir, Some(&base), "finetune (real)")
-                .map(|_| ())
+            estimators::train(&data, &cfg.finetune, &dir, Some(&base), "finetune (real)")?;
+            let cf_base = plan.train.dir.join(COUNTERFACTUAL_MODELS);
+            let cf_dir = d.join(COUNTERFACTUAL_MODELS);
+            let label = "finetune (real, cf)";
+            estimators::train(&data, &cf(&cfg.finetune), &cf_dir, Some(&cf_base), label).map(|_| ())
         })?;
     }
 

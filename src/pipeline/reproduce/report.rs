@@ -126,7 +126,8 @@ pub struct ReproduceReport {
     pub table1: BTreeMap<String, Table1Entry>,
     /// Table I per domain.
     pub table1_by_domain: BTreeMap<String, BTreeMap<String, Table1Entry>>,
-    /// Table II: `sim` (trained) and `real` (fine-tuned) models by `models.json` name.
+    /// Table II: `sim` (trained) and `real` (fine-tuned) models by `models.json` name, on final
+    /// labels; `sim_counterfactual` / `real_counterfactual`: the same on counterfactual labels.
     pub table2: BTreeMap<String, BTreeMap<String, Table2Entry>>,
     /// Table III rows.
     pub table3: Vec<Table3Row>,
@@ -216,6 +217,11 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         let models = super::models_dir(out, dom);
         let file = ModelsFile::load(&models).map_err(super::estimators::est)?;
         table2.insert(d.to_string(), table2_of(&file, d == "real"));
+        let cf = models.with_file_name(super::COUNTERFACTUAL_MODELS);
+        if cf.join("models.json").exists() {
+            let file = ModelsFile::load(&cf).map_err(super::estimators::est)?;
+            table2.insert(format!("{d}_counterfactual"), table2_of(&file, d == "real"));
+        }
         for routine in ROUTINES {
             let cell: SolvedCell =
                 read_json(&out.join("solve").join(format!("{d}_{routine}.json")))?;

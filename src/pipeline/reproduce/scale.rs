@@ -42,6 +42,11 @@ pub struct DatasetStage {
     pub real_trials: u32,
     /// F3 step between the Real sweep's three pre-grasps, degrees.
     pub real_f3_step_deg: f64,
+    /// New synergy trials per selected grasp type in the sim dataset, with final and
+    /// counterfactual labels (docs/estimators.md).
+    pub synergy_trials: u32,
+    /// The same in the Real dataset (kept small, like the paper's Real data).
+    pub real_synergy_trials: u32,
 }
 
 impl Default for DatasetStage {
@@ -50,6 +55,8 @@ impl Default for DatasetStage {
             top_pregrasps: 60,
             real_trials: 50,
             real_f3_step_deg: 18.0,
+            synergy_trials: 200,
+            real_synergy_trials: 50,
         }
     }
 }
@@ -191,6 +198,8 @@ impl ReproduceConfig {
                 train.fit.epochs = 1;
                 dataset.top_pregrasps = 30;
                 dataset.real_trials = 6;
+                dataset.synergy_trials = 2;
+                dataset.real_synergy_trials = 1;
                 transitions.trials = 4;
                 transitions.table1_trials = 4;
                 evaluation.episodes = 2;

@@ -152,10 +152,11 @@ pub fn markdown(r: &ReproduceReport) -> String {
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for (d, models) in &r.table2 {
-        let label = if d == "real" {
-            "real (fine-tuned)"
-        } else {
-            d.as_str()
+        let label = match d.as_str() {
+            "real" => "real (fine-tuned)",
+            "sim_counterfactual" => "sim, counterfactual labels",
+            "real_counterfactual" => "real (fine-tuned), counterfactual labels",
+            other => other,
         };
         for (m, e) in models {
             let rmse = |x: Option<f64>| x.map_or("NA".into(), |v| format!("{v:.2}"));
@@ -171,6 +172,15 @@ pub fn markdown(r: &ReproduceReport) -> String {
             );
         }
     }
+    let _ = writeln!(
+        s,
+        "\nFinal labels: the count held after each trial's own lift, on every row of the trial \
+         (the paper's labelling). Counterfactual labels: the count a lift at that step would \
+         hold, measured in the synergy trials by forking the world, lifting and going back; \
+         test rows are the labelled ones only. The voting rule of Table III's `models` routine \
+         uses the final-label models: they are the paper's, and with the counterfactual ones \
+         voting did not beat `routine_end` either (benchmarks/RESULTS.md)."
+    );
     let _ = writeln!(
         s,
         "\n### Table III: Algorithm 1 in physics, target {} (model expectation in parentheses)\n",
