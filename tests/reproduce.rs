@@ -69,7 +69,23 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
             "{m}: {e}"
         );
         assert!(e["rmse"].is_number() || e["rmse"].is_null(), "{m}: {e}");
+        // The second label kind, from the synergy trials' counterfactual labels.
+        let c = &v["table2"]["sim_counterfactual"][m];
+        assert!(c["precision"].is_number(), "{m}: {c}");
     }
+    // The voting rule loads the counterfactual models, and says so.
+    assert_eq!(v["vote_labels"], "counterfactual");
+    assert!(
+        stdout.contains("loads the counterfactual models"),
+        "{stdout}"
+    );
+    let ds = mogt_estimators::Dataset::load(&out.join("dataset").join("sim")).expect("dataset");
+    assert!(ds.0.routine.contains(&1), "synergy rows in the sim dataset");
+    assert!(
+        ds.0.label_counterfactual
+            .iter()
+            .any(|&c| c != mogt_estimators::dataset::NOT_MEASURED)
+    );
     let rows = v["table3"].as_array().expect("table3");
     let approaches: std::collections::BTreeSet<&str> =
         rows.iter().filter_map(|r| r["approach"].as_str()).collect();

@@ -138,7 +138,11 @@ fn env_scene(cfg: &ReproduceConfig, domain: Domain) -> mogt_envs::world::SceneCo
 }
 
 /// The voting rule on `models`.
-fn voting(cfg: &ReproduceConfig, models: &Path) -> LiftRule {
+fn voting(cfg: &ReproduceConfig, out: &Path, domain: Domain) -> LiftRule {
+    let mut models = models_dir(out, domain);
+    if cfg.transitions.vote_labels == LabelKind::Counterfactual {
+        models.set_file_name(COUNTERFACTUAL_MODELS);
+    }
     LiftRule::Voting {
         models: models.display().to_string(),
         target: cfg.transitions.vote_target,
@@ -147,9 +151,10 @@ fn voting(cfg: &ReproduceConfig, models: &Path) -> LiftRule {
     }
 }
 
-/// The models directory of `domain` (sim: trained; real: fine-tuned).
 /// The models directory beside `models` trained on counterfactual labels (train, finetune).
 pub const COUNTERFACTUAL_MODELS: &str = "models_counterfactual";
+
+/// The models directory of `domain` (sim: trained; real: fine-tuned), final labels.
 
 fn models_dir(out: &Path, domain: Domain) -> PathBuf {
     match domain {

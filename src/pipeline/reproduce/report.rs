@@ -129,6 +129,9 @@ pub struct ReproduceReport {
     /// Table II: `sim` (trained) and `real` (fine-tuned) models by `models.json` name, on final
     /// labels; `sim_counterfactual` / `real_counterfactual`: the same on counterfactual labels.
     pub table2: BTreeMap<String, BTreeMap<String, Table2Entry>>,
+    /// The label kind of the models the voting rule loaded (`final` or `counterfactual`).
+    #[serde(default)]
+    pub vote_labels: String,
     /// Table III rows.
     pub table3: Vec<Table3Row>,
     /// MDP-MOGT's reductions against single-object picking.
@@ -306,6 +309,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         table1,
         table1_by_domain,
         table2,
+        vote_labels: cfg.transitions.vote_labels.as_str().to_string(),
         table3,
         reductions,
         transitions,

@@ -8,7 +8,7 @@ use mogt_agents::sweep::SweepConfig;
 use mogt_envs::grasp::PreGraspGrid;
 use mogt_envs::grasp::voting::VoteTarget;
 use mogt_envs::world::Domain;
-use mogt_estimators::TrainConfig;
+use mogt_estimators::{LabelKind, TrainConfig};
 use serde::{Deserialize, Serialize};
 
 /// How much of the paper's experiment a run reproduces.
@@ -76,6 +76,9 @@ pub struct TransitionsStage {
     pub consecutive: u32,
     /// Re-grasps before lifting anyway.
     pub max_regrasps: u32,
+    /// Which models the voting rule loads: `counterfactual` (default) or `final` labels
+    /// (docs/reproduce.md, "Which labels the voting rule uses").
+    pub vote_labels: LabelKind,
 }
 
 impl Default for TransitionsStage {
@@ -86,6 +89,7 @@ impl Default for TransitionsStage {
             vote_target: VoteTarget::Named(mogt_envs::grasp::voting::TargetName::ByRole),
             consecutive: 3,
             max_regrasps: 2,
+            vote_labels: LabelKind::Counterfactual,
         }
     }
 }
@@ -282,6 +286,9 @@ impl ReproduceConfig {
         }
         if self.target == 0 || self.target as usize > self.sweep.scene.pile.count {
             return bad("target", "must be in 1 ..= the pile's object count");
+        }
+        if self.transitions.vote_labels == LabelKind::Both {
+            return bad("transitions.vote_labels", "must be final or counterfactual");
         }
         if self.transitions.trials == 0 || self.transitions.table1_trials == 0 {
             return bad("transitions.trials", "must be >= 1");

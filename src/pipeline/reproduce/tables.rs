@@ -178,8 +178,12 @@ pub fn markdown(r: &ReproduceReport) -> String {
          (the paper's labelling). Counterfactual labels: the count a lift at that step would \
          hold, measured in the synergy trials by forking the world, lifting and going back; \
          test rows are the labelled ones only. The voting rule of Table III's `models` routine \
-         uses the final-label models: they are the paper's, and with the counterfactual ones \
-         voting did not beat `routine_end` either (benchmarks/RESULTS.md)."
+         loads the {} models (`transitions.vote_labels`): the vote asks whether a lift now \
+         would hold the target, which is what a counterfactual label says and a final label \
+         (the same count on every step of a trial) does not; measured in the quick run, the \
+         final-label models made the `models` routine need more lifts than SFR \
+         (docs/reproduce.md).",
+        r.vote_labels
     );
     let _ = writeln!(
         s,
@@ -404,6 +408,7 @@ mod tests {
             table1: Default::default(),
             table1_by_domain: Default::default(),
             table2: Default::default(),
+            vote_labels: "counterfactual".into(),
             table3: vec![row("mdp", mdp_lifts, 6.0), row("naive", 7.0, 9.0)],
             reductions: Vec::new(),
             transitions: Default::default(),

@@ -7,7 +7,7 @@
 use super::cache::{Stage, read_json, write_json};
 use super::scale::{ReproduceConfig, domain_name};
 use super::solve::SolvedCell;
-use super::{ROUTINES, env_scene, evaluate, models_dir, transitions, voting};
+use super::{ROUTINES, env_scene, evaluate, transitions, voting};
 use crate::error::{Error, Result};
 use mogt_envs::envs::{LiftRule, PhysicsEnvConfig, TransferConfig};
 use mogt_envs::grasp::GraspTypes;
@@ -149,7 +149,7 @@ pub(super) fn run_in(
                 &env_scene(cfg, dom),
                 &transitions::mdp_types(&types),
                 &transitions::table1_types(&types),
-                &voting(cfg, &models_dir(out, dom)),
+                &voting(cfg, out, dom),
                 cfg.transitions.trials,
                 cfg.transitions.table1_trials,
                 mogt_mdp::seed::substream(cfg.seed, 200 + i as u64),
@@ -169,7 +169,7 @@ pub(super) fn run_in(
                 reason: format!("`{approach}` is not solved for {domain} {routine}"),
             })?;
             let lift_rule = match routine.as_str() {
-                "models" => voting(cfg, &models_dir(out, dom)),
+                "models" => voting(cfg, out, dom),
                 _ => LiftRule::RoutineEnd,
             };
             let single = approach == "single_measured";
