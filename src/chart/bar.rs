@@ -96,8 +96,12 @@ impl Chart for BarChart {
     }
 
     fn size(&self) -> (u32, u32) {
-        let width = 160 + 40 * self.series.len().max(1) * self.categories.len().max(1);
-        (width.clamp(640, 1600) as u32, 440)
+        // Each category gets room for its bars and for the longest category label (about 8 px
+        // a character at the axis font), so neighbouring labels do not overlap.
+        let longest = self.categories.iter().map(|c| c.chars().count()).max();
+        let per_category = (40 * self.series.len().max(1)).max(8 * longest.unwrap_or(0) + 16);
+        let width = 160 + per_category * self.categories.len().max(1);
+        (width.clamp(640, 2000) as u32, 440)
     }
 
     fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
