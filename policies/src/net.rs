@@ -176,7 +176,7 @@ pub fn tensor2(values: Vec<f32>, rows: usize, cols: usize, device: &Device) -> T
 ///
 /// # Errors
 /// A tensor that is not f32.
-pub fn host(t: Tensor<2>) -> Result<Vec<f32>> {
+pub fn host<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>> {
     t.into_data()
         .try_into_vec::<f32>()
         .map_err(|e| invalid("tensor", format!("{e:?}")))

@@ -6,119 +6,38 @@
 //! the discounted return (SB3's `VecNormalize`, which the goal reward makes necessary:
 //! docs/policies.md). A truncated episode's final value is folded into its last reward.
 
-use burn::module::{Module, Param, ParamId};
+use burn::module::Module;
 use burn::optim::grad_clipping::GradientClippingConfig;
 use burn::optim::{AdamConfig, GradientsParams};
-use burn::tensor::{Bytes, Device, Tensor, TensorData};
+use burn::tensor::Device;
 use rand::seq::SliceRandom as _;
-use serde::{Deserialize, Serialize};
 
 use crate::env_facts::EnvFacts;
 use crate::error::{Result, invalid, model_err};
 use crate::gae::gae;
-use crate::learned::Greedy;
-use crate::net::{Activation, Mlp, MlpShape, greedy_rows, host, load_optim, save_optim, tensor2};
+use crate::net::{Activation, MlpShape, host, load_optim, save_optim, tensor2};
 use crate::normalise::RunningNorm;
-use crate::policy_dir::{PolicyDir, PolicyFile, parse_section, parse_value, to_value};
+use crate::policy_dir::{PolicyDir, parse_section, to_value};
 use crate::rollout::Transitions;
 use crate::train::{ActionsOut, Learner};
 use mogt_mdp::seed::{Rng, rng_from_seed, substream};
 
+mod config;
+mod greedy;
 mod head;
+mod net;
+pub use config::PpoConfig;
+pub use greedy::load_greedy;
 pub use head::BoxBounds;
 use head::{categorical_logp_entropy, gaussian_logp_entropy, sample_categorical, sample_gaussian};
+pub use net::ActorCritic;
+use net::{CRITIC_IDS, NET_FILE, PpoState, action_head, load_net, log_std_param, parse_state};
 
 /// Default env steps of `--algo ppo`.
 pub const DEFAULT_STEPS: u64 = 500_000;
 /// Default envs of `--algo ppo`.
 pub const DEFAULT_ENVS: usize = 16;
-const NET_FILE: &str = "actor_critic.bpk";
 const OPTIM_FILE: &str = "ppo_adam.bpk";
-/// First parameter id of the critic (the actor's start at 0).
-const CRITIC_IDS: u64 = 1 << 20;
-/// Parameter id of the Gaussian head's log standard deviation.
-const LOG_STD_ID: u64 = 2 << 20;
-
-/// Hyper-parameters of PPO.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PpoConfig {
-    /// Hidden layer widths of the actor and of the critic. Default [64, 64].
-    pub hidden: Vec<usize>,
-    /// Vector steps per rollout. Default 64.
-    pub n_steps: usize,
-    /// Passes over each rollout. Default 4.
-    pub epochs: usize,
-    /// Minibatch size (transitions). Default 256.
-    pub minibatch: usize,
-    /// Adam learning rate at the start (linear decay to 0). Default 1e-3.
-    pub lr: f64,
-    /// GAE lambda. Default 0.95.
-    pub gae_lambda: f64,
-    /// Clipping range of the probability ratio. Default 0.2.
-    pub clip: f64,
-    /// Value-loss weight. Default 0.5.
-    pub vf_coef: f64,
-    /// Entropy bonus weight. Default 0.0.
-    pub ent_coef: f64,
-    /// Gradient-norm clip. Default 0.5.
-    pub max_grad_norm: f64,
-    /// Normalise observations with running statistics. Default true.
-    pub normalise_obs: bool,
-    /// Scale rewards by the running std of the discounted return. Default true.
-    pub normalise_reward: bool,
-    /// Clip of normalised observations and rewards. Default 10.
-    pub norm_clip: f64,
-    /// Seed of the weight initialisation stream. Default 0.
-    pub init_seed: u64,
-    /// Initial log standard deviation of the Gaussian head (Box envs). Default 0.
-    pub log_std_init: f64,
-}
-
-impl Default for PpoConfig {
-    fn default() -> Self {
-        Self {
-            hidden: vec![64, 64],
-            n_steps: 64,
-            epochs: 4,
-            minibatch: 256,
-            lr: 1e-3,
-            gae_lambda: 0.95,
-            clip: 0.2,
-            vf_coef: 0.5,
-            ent_coef: 0.0,
-            max_grad_norm: 0.5,
-            normalise_obs: true,
-            normalise_reward: true,
-            norm_clip: 10.0,
-            init_seed: 0,
-            log_std_init: 0.0,
-        }
-    }
-}
-
-/// The actor and critic, trained by one optimiser.
-#[derive(Module, Debug)]
-pub struct ActorCritic {
-    actor: Mlp,
-    critic: Mlp,
-    /// The Gaussian head's log standard deviation per action dimension (Box envs only).
-    log_std: Option<Param<Tensor<1>>>,
-}
-
-/// What PPO keeps in `policy.json` besides the weights.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PpoState {
-    actor: MlpShape,
-    critic: MlpShape,
-    obs_norm: Option<RunningNorm>,
-    ret_norm: RunningNorm,
-    updates: u64,
-    /// The action bounds of a Box env (absent: a Discrete env, the actor gives logits).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    gaussian: Option<BoxBounds>,
-}
 
 /// One rollout's storage, `[T x N]` row-major by step (allocated once).
 #[derive(Debug, Default)]
@@ -352,62 +271,6 @@ impl PpoLearner {
     }
 }
 
-fn parse_state(v: &serde_json::Value) -> Result<PpoState> {
-    parse_value("state", v)
-}
-
-/// The Gaussian head's bounds for a Box action space, None for a Discrete one.
-fn action_head(facts: &EnvFacts) -> Result<Option<BoxBounds>> {
-    match facts.action_space.as_box() {
-        Some(b) if facts.num_actions.is_none() => {
-            if b.size() == 0 {
-                return Err(invalid("action_space", "a Box of no dimensions"));
-            }
-            Ok(Some(BoxBounds {
-                low: b.low().to_vec(),
-                high: b.high().to_vec(),
-            }))
-        }
-        _ => Ok(None),
-    }
-}
-
-/// The log-standard-deviation parameter (fixed id, trained).
-fn log_std_param(values: Vec<f32>, device: &Device) -> Param<Tensor<1>> {
-    let n = values.len();
-    let t = Tensor::from_data(TensorData::new(values, [n]), device);
-    Param::initialized(ParamId::from(LOG_STD_ID), t).set_require_grad(true)
-}
-
-/// The host values of a 1-D tensor.
-fn host1(t: Tensor<1>) -> Result<Vec<f32>> {
-    t.into_data()
-        .try_into_vec::<f32>()
-        .map_err(|e| invalid("tensor", format!("{e:?}")))
-}
-
-/// A network of the recorded shapes (weights to be overwritten by a loaded record).
-fn shaped(st: &PpoState, device: &Device) -> Result<ActorCritic> {
-    let mut rng = rng_from_seed(0);
-    Ok(ActorCritic {
-        actor: st.actor.init(1.0, 0, &mut rng, device)?,
-        critic: st.critic.init(1.0, CRITIC_IDS, &mut rng, device)?,
-        log_std: st
-            .gaussian
-            .as_ref()
-            .map(|b| log_std_param(vec![0.0; b.width()], device)),
-    })
-}
-
-fn load_net(st: &PpoState, dir: &PolicyDir, device: &Device) -> Result<ActorCritic> {
-    let record =
-        burn::store::ModuleRecord::from_bytes(Bytes::from_bytes_vec(dir.read_bytes(NET_FILE)?))
-            .map_err(|e| model_err(NET_FILE, e))?;
-    shaped(st, device)?
-        .try_load_record(record)
-        .map_err(|e| model_err(NET_FILE, e))
-}
-
 impl Learner for PpoLearner {
     fn act(&mut self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()> {
         if let Some(n) = &mut self.obs_norm {
@@ -425,7 +288,7 @@ impl Learner for PpoLearner {
         self.last_value[..rows].copy_from_slice(&values[..rows]);
         match (&net.log_std, &self.state.gaussian) {
             (Some(ls), Some(bounds)) => {
-                let log_std = host1(ls.val())?;
+                let log_std = host(ls.val())?;
                 for i in 0..rows {
                     let raw = &mut self.last_act_c[i * a_n..(i + 1) * a_n];
                     let mean = &head[i * a_n..(i + 1) * a_n];
@@ -562,113 +425,4 @@ impl Learner for PpoLearner {
     fn action_width(&self) -> usize {
         self.state.gaussian.as_ref().map_or(0, BoxBounds::width)
     }
-}
-
-/// The greedy actor of a PPO POLICY_DIR: the argmax of the logits (Discrete) or the Gaussian's
-/// mean clipped to the bounds (Box).
-struct PpoGreedy {
-    actor: Mlp,
-    obs_norm: Option<RunningNorm>,
-    shape: MlpShape,
-    gaussian: Option<BoxBounds>,
-    /// The Gaussian head's log standard deviations (empty for a Discrete env).
-    log_std: Vec<f32>,
-    device: Device,
-}
-
-impl PpoGreedy {
-    fn normalised(&self, obs: &[f32]) -> Vec<f32> {
-        let mut x = Vec::with_capacity(obs.len());
-        match &self.obs_norm {
-            Some(n) => n.apply_into(obs, &mut x),
-            None => x.extend_from_slice(obs),
-        }
-        x
-    }
-}
-
-impl Greedy for PpoGreedy {
-    fn greedy(&self, obs: &[f32], out: &mut [i64]) -> Result<()> {
-        if self.gaussian.is_some() {
-            return Err(invalid(
-                "policy",
-                "a PPO policy of a Box env gives continuous actions (greedy_box)",
-            ));
-        }
-        greedy_rows(
-            &self.actor,
-            &self.shape,
-            self.normalised(obs),
-            &self.device,
-            out,
-        )
-    }
-
-    fn action_width(&self) -> usize {
-        self.gaussian.as_ref().map_or(0, BoxBounds::width)
-    }
-
-    fn greedy_box(&self, obs: &[f32], out: &mut [f32]) -> Result<()> {
-        let Some(bounds) = &self.gaussian else {
-            return Err(invalid(
-                "policy",
-                "a PPO policy of a Discrete env gives discrete actions (greedy)",
-            ));
-        };
-        let rows = out.len() / bounds.width().max(1);
-        let mean = host(self.actor.forward(
-            tensor2(self.normalised(obs), rows, self.shape.inputs, &self.device),
-            Activation::Tanh,
-        ))?;
-        bounds.clip_into(&mean, out);
-        Ok(())
-    }
-
-    fn sample(&self, obs: &[f32], rng: &mut Rng, out: ActionsOut<'_>) -> Result<()> {
-        let a_n = self.shape.outputs;
-        let rows = obs.len() / self.shape.inputs.max(1);
-        let head = host(self.actor.forward(
-            tensor2(self.normalised(obs), rows, self.shape.inputs, &self.device),
-            Activation::Tanh,
-        ))?;
-        match &self.gaussian {
-            Some(bounds) => {
-                let mut raw = vec![0f32; a_n];
-                for (i, o) in out.continuous.chunks_mut(a_n).enumerate().take(rows) {
-                    sample_gaussian(&head[i * a_n..(i + 1) * a_n], &self.log_std, rng, &mut raw);
-                    bounds.clip_into(&raw, o);
-                }
-            }
-            None => {
-                let mut probs = vec![0f32; a_n];
-                for (i, a) in out.discrete.iter_mut().enumerate().take(rows) {
-                    *a =
-                        sample_categorical(&head[i * a_n..(i + 1) * a_n], &mut probs, rng).0 as i64;
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Loads the actor of a PPO POLICY_DIR for greedy acting.
-///
-/// # Errors
-/// Missing files or a network of another shape.
-pub fn load_greedy(file: &PolicyFile, dir: &PolicyDir) -> Result<Box<dyn Greedy>> {
-    let st = parse_state(&file.state)?;
-    let device = Device::flex();
-    let net = load_net(&st, dir, &device)?;
-    let log_std = match &net.log_std {
-        Some(ls) => host1(ls.val())?,
-        None => Vec::new(),
-    };
-    Ok(Box::new(PpoGreedy {
-        actor: net.actor,
-        obs_norm: st.obs_norm,
-        shape: st.actor,
-        gaussian: st.gaussian,
-        log_std,
-        device,
-    }))
 }
