@@ -60,6 +60,18 @@ pub struct GraspWorld {
     destination: BinBox,
     base: Snapshot,
     cache: Vec<Option<Snapshot>>,
+    dead: [bool; NUM_TAXELS],
+    /// The overhead depth image of the source bin and the objects seen in it (`aim = depth`).
+    depth: HeightMap,
+    trial: TrialState,
+}
+
+/// What a trial's future depends on besides the rapier sets: the hand and its controller, the
+/// sensors, the world's random stream and the retry memory. One struct, so [`GraspWorld::fork`]
+/// copies all of it and a field added here is forked too. (The depth image is left out: only
+/// the next approach reads it, and it captures a new one.)
+#[derive(Clone)]
+struct TrialState {
     phase: Phase,
     q: HandConfig,
     /// Measured joints: `q` for kinematic links, the links' joint angles for motor links.
@@ -70,11 +82,8 @@ pub struct GraspWorld {
     forces: LinkForces,
     sensors: SensorFrame,
     rng: Rng,
-    dead: [bool; NUM_TAXELS],
     pile_top: f32,
     steps: u64,
-    /// The overhead depth image of the source bin and the objects seen in it (`aim = depth`).
-    depth: HeightMap,
     /// The planned approach point of the last approach (none for an explicit target).
     last_plan: Option<[f32; 2]>,
     /// Remembered failed approach points (the first `failed_len` are valid).
@@ -88,8 +97,8 @@ impl std::fmt::Debug for GraspWorld {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("GraspWorld")
             .field("seed", &self.seed)
-            .field("phase", &self.phase)
-            .field("q", &self.q)
+            .field("phase", &self.trial.phase)
+            .field("q", &self.trial.q)
             .finish_non_exhaustive()
     }
 }
@@ -136,28 +145,30 @@ impl GraspWorld {
             destination,
             base,
             cache,
-            phase: Phase::Parked,
-            q: HandConfig::default(),
-            qm: HandConfig::default(),
-            pregrasp: HandConfig::default(),
-            broke: [false; 3],
-            hand_pose: Pose::IDENTITY,
-            forces: LinkForces::default(),
-            sensors: SensorFrame::default(),
-            rng: rng_from_seed(substream(seed, 1)),
             dead,
-            pile_top: 0.0,
-            steps: 0,
             depth: HeightMap::default(),
-            last_plan: None,
-            failed: [[0.0; 2]; MAX_RETRY_MEMORY],
-            failed_len: 0,
-            fail_streak: 0,
+            trial: TrialState {
+                phase: Phase::Parked,
+                q: HandConfig::default(),
+                qm: HandConfig::default(),
+                pregrasp: HandConfig::default(),
+                broke: [false; 3],
+                hand_pose: Pose::IDENTITY,
+                forces: LinkForces::default(),
+                sensors: SensorFrame::default(),
+                rng: rng_from_seed(substream(seed, 1)),
+                pile_top: 0.0,
+                steps: 0,
+                last_plan: None,
+                failed: [[0.0; 2]; MAX_RETRY_MEMORY],
+                failed_len: 0,
+                fail_streak: 0,
+            },
         };
         w.depth = HeightMap::over(&w.source, w.cfg.motion.depth_cell, w.cfg.pile.count);
         if w.hand.motors.is_some() {
             // Dynamic links must start jointed, not heaped at the build position.
-            w.hand_pose = w.park_pose(w.source.centre);
+            w.trial.hand_pose = w.park_pose(w.source.centre);
             w.teleport_hand();
             w.base = Snapshot::of(&w.pw, 0.0);
         }
@@ -177,7 +188,7 @@ impl GraspWorld {
 
     /// Current phase of the grasp cycle.
     pub fn phase(&self) -> Phase {
-        self.phase
+        self.trial.phase
     }
 
     /// Physics step length, s.
@@ -187,7 +198,7 @@ impl GraspWorld {
 
     /// Total physics steps since construction (for throughput figures).
     pub fn total_steps(&self) -> u64 {
-        self.steps
+        self.trial.steps
     }
 
     /// Number of objects N.
@@ -218,22 +229,22 @@ impl GraspWorld {
 
     /// Current (true) joint configuration, rad. The noisy encoder read-out is in `sensors()`.
     pub fn hand_config(&self) -> HandConfig {
-        self.qm
+        self.trial.qm
     }
 
     /// World pose of the hand frame (palm face centre, +z out of the palm).
     pub fn hand_pose(&self) -> Pose {
-        self.hand_pose
+        self.trial.hand_pose
     }
 
     /// The latest sensor frame (updated after every tick and phase call; no allocation).
     pub fn sensors(&self) -> &SensorFrame {
-        &self.sensors
+        &self.trial.sensors
     }
 
     /// Whether each finger's proximal link has broken away.
     pub fn broke_away(&self) -> [bool; 3] {
-        self.broke
+        self.trial.broke
     }
 }
 

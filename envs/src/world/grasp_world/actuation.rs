@@ -15,7 +15,7 @@ impl GraspWorld {
 
     /// Sets every hand body exactly to its pose (no induced velocity).
     pub(super) fn teleport_hand(&mut self) {
-        let (h, p) = self.link_world_poses(&self.q, &self.hand_pose);
+        let (h, p) = self.link_world_poses(&self.trial.q, &self.trial.hand_pose);
         let hb = self.hand;
         let mut set = |b: RigidBodyHandle, pose: Pose| {
             let body = &mut self.pw.bodies[b];
@@ -38,10 +38,10 @@ impl GraspWorld {
                     body.set_angvel(Vector::ZERO, true);
                 }
             }
-            let q = self.q;
+            let q = self.trial.q;
             self.set_motor_targets(&q);
         }
-        self.qm = self.q;
+        self.trial.qm = self.trial.q;
     }
 
     /// Motor set-points of the finger joints (`drive = motor`; no-op otherwise).
@@ -64,9 +64,9 @@ impl GraspWorld {
     /// Joint angles of the motor-driven links (the encoders); `q` for kinematic links.
     pub(super) fn measured_joints(&self) -> HandConfig {
         let Some(motors) = self.hand.motors else {
-            return self.q;
+            return self.trial.q;
         };
-        let mut m = self.q;
+        let mut m = self.trial.q;
         for (k, pair) in motors.iter().enumerate() {
             let mut a = [0.0f32; 2];
             for (v, j) in a.iter_mut().zip(pair) {
@@ -93,7 +93,7 @@ impl GraspWorld {
         }
         let lead = self.cfg.hand.motor_lead;
         for k in 0..NUM_FINGERS {
-            let (p, d) = (self.qm.proximal[k], self.qm.distal[k]);
+            let (p, d) = (self.trial.qm.proximal[k], self.trial.qm.distal[k]);
             q.proximal[k] = q.proximal[k].clamp(p - lead, p + lead);
             q.distal[k] = q.distal[k].clamp(d - lead, d + lead);
         }
@@ -102,8 +102,8 @@ impl GraspWorld {
 
     /// One physics step moving the hand to (`q`, `hand_pose`) by the end of the step.
     pub(super) fn step_to(&mut self, q: HandConfig, hand_pose: Pose) {
-        self.q = q;
-        self.hand_pose = hand_pose;
+        self.trial.q = q;
+        self.trial.hand_pose = hand_pose;
         let (h, p) = self.link_world_poses(&q, &hand_pose);
         let hb = self.hand;
         let bodies = &mut self.pw.bodies;
@@ -120,9 +120,9 @@ impl GraspWorld {
             }
         }
         self.pw.step();
-        self.steps += 1;
-        self.qm = self.measured_joints();
-        self.forces = self.measure_forces();
+        self.trial.steps += 1;
+        self.trial.qm = self.measured_joints();
+        self.trial.forces = self.measure_forces();
     }
 
     pub(super) fn collider_force(&self, c: ColliderHandle) -> f32 {
@@ -155,6 +155,7 @@ impl GraspWorld {
         for (pose, len) in [(prox, spec.a2), (dist, spec.a3)] {
             for (y, z) in [(0.0, 0.0), (0.0, len), (-t, len), (-t, 0.0)] {
                 let w = self
+                    .trial
                     .hand_pose
                     .transform_point(pose.transform_point(Vector::new(0.0, y, z)));
                 low = low.min(w.z);
@@ -166,7 +167,7 @@ impl GraspWorld {
     pub(super) fn lowest_hand_z(&self, q: &HandConfig) -> f32 {
         (0..NUM_FINGERS)
             .map(|k| self.finger_lowest_z(q, k))
-            .fold(self.hand_pose.translation.z, f32::min)
+            .fold(self.trial.hand_pose.translation.z, f32::min)
     }
 }
 

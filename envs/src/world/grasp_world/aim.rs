@@ -34,7 +34,7 @@ impl GraspWorld {
             let m = &self.cfg.motion;
             (m.aim, m.aim_radius, m.target_jitter)
         };
-        self.last_plan = None;
+        self.trial.last_plan = None;
         let xy = match target_xy {
             Some(xy) => {
                 if !(xy[0].is_finite() && xy[1].is_finite()) {
@@ -57,10 +57,10 @@ impl GraspWorld {
                     AimMode::Densest if aim_radius > 0.0 => (self.densest_point(aim_radius), None),
                     AimMode::Densest => (self.source.centre, None),
                 };
-                self.last_plan = Some(c);
+                self.trial.last_plan = Some(c);
                 let xy = [
-                    c[0] + j * (2.0 * self.rng.random::<f32>() - 1.0),
-                    c[1] + j * (2.0 * self.rng.random::<f32>() - 1.0),
+                    c[0] + j * (2.0 * self.trial.rng.random::<f32>() - 1.0),
+                    c[1] + j * (2.0 * self.trial.rng.random::<f32>() - 1.0),
                 ];
                 if let Some(yaw) = yaw {
                     return self.approach_pose(pregrasp, xy, yaw);
@@ -69,7 +69,7 @@ impl GraspWorld {
             }
         };
         let yaw_jitter = self.cfg.motion.yaw_jitter_deg.to_radians();
-        let yaw = yaw_jitter * (2.0 * self.rng.random::<f32>() - 1.0);
+        let yaw = yaw_jitter * (2.0 * self.trial.rng.random::<f32>() - 1.0);
         self.approach_pose(pregrasp, xy, yaw)
     }
 
@@ -166,7 +166,7 @@ impl GraspWorld {
         at: impl Fn(usize) -> [f32; 3],
         avoid_failures: bool,
     ) -> Option<(u32, [f32; 3])> {
-        if !avoid_failures && self.failed_len == 0 {
+        if !avoid_failures && self.trial.failed_len == 0 {
             // Nothing was excluded: the first search already said no centre qualifies.
             return None;
         }
@@ -224,10 +224,10 @@ impl GraspWorld {
         xy: [f32; 2],
         yaw: f32,
     ) -> Result<ApproachReport> {
-        if self.phase != Phase::Parked {
+        if self.trial.phase != Phase::Parked {
             return Err(Error::InvalidPhase(format!(
                 "approach needs a parked hand, phase is {:?}",
-                self.phase
+                self.trial.phase
             )));
         }
         let pg = HandConfig::from_pregrasp(pregrasp);
@@ -238,8 +238,8 @@ impl GraspWorld {
         let mut xy = xy;
         if self.cfg.domain == Domain::Real {
             let s = self.cfg.real.approach_noise;
-            xy[0] += s * gauss(&mut self.rng);
-            xy[1] += s * gauss(&mut self.rng);
+            xy[0] += s * gauss(&mut self.trial.rng);
+            xy[1] += s * gauss(&mut self.trial.rng);
         }
         // Keep the palm centre well inside the bin so fingers do not rake the walls.
         let margin = self.cfg.motion.wall_margin;
@@ -248,15 +248,15 @@ impl GraspWorld {
             let hi = self.source.centre[a] + (self.source.half[a] - margin).max(0.0);
             *v = v.clamp(lo, hi);
         }
-        self.pregrasp = pg;
-        self.q = pg;
-        self.broke = [false; 3];
-        self.sensors.pregrasp = pg.to_array();
+        self.trial.pregrasp = pg;
+        self.trial.q = pg;
+        self.trial.broke = [false; 3];
+        self.trial.sensors.pregrasp = pg.to_array();
         // Start with the lowest hand point just above the pile top.
-        self.hand_pose = Self::down_pose(xy[0], xy[1], 0.0, yaw);
+        self.trial.hand_pose = Self::down_pose(xy[0], xy[1], 0.0, yaw);
         let low = self.lowest_hand_z(&pg);
-        let z0 = self.pile_top + 0.01 - low;
-        self.hand_pose = Self::down_pose(xy[0], xy[1], z0, yaw);
+        let z0 = self.trial.pile_top + 0.01 - low;
+        self.trial.hand_pose = Self::down_pose(xy[0], xy[1], z0, yaw);
         self.teleport_hand();
         let m = &self.cfg.motion;
         let (min_palm, floor, press_force) = (m.min_palm_height, m.floor_clearance, m.press_force);
@@ -265,7 +265,7 @@ impl GraspWorld {
         let mut pressed = false;
         let max_steps = ((z0 / dz).ceil() as u32 + 10).min(2000);
         while steps < max_steps {
-            let mut next = self.hand_pose;
+            let mut next = self.trial.hand_pose;
             next.translation.z -= dz;
             // The lowest point moves with the palm.
             let low = self.lowest_hand_z(&pg) - dz;
@@ -274,25 +274,26 @@ impl GraspWorld {
             }
             self.step_to(pg, next);
             steps += 1;
-            if self.forces.palm > press_force {
+            if self.trial.forces.palm > press_force {
                 pressed = true;
                 break;
             }
             let fmax = self
+                .trial
                 .forces
                 .proximal
                 .iter()
-                .chain(&self.forces.distal)
+                .chain(&self.trial.forces.distal)
                 .copied()
                 .fold(0.0, f32::max);
             if fmax > 3.0 * self.cfg.hand.breakaway_force {
                 break;
             }
         }
-        self.phase = Phase::InPile;
+        self.trial.phase = Phase::InPile;
         self.update_sensors();
         Ok(ApproachReport {
-            palm_height: self.hand_pose.translation.z,
+            palm_height: self.trial.hand_pose.translation.z,
             pressed,
             steps,
             target: [xy[0], xy[1], yaw],

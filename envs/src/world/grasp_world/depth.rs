@@ -157,7 +157,7 @@ impl GraspWorld {
         }
         if noise > 0.0 {
             for h in &mut self.depth.heights {
-                *h += noise * gauss(&mut self.rng);
+                *h += noise * gauss(&mut self.trial.rng);
             }
         }
         self.depth.smooth();
@@ -229,7 +229,7 @@ mod tests {
         let mut w = one_sphere(0.0, 0.0);
         let before = w.capture_depth().heights.clone();
         // Park the hand right above the sphere: the camera must not see it.
-        w.hand_pose = GraspWorld::down_pose(0.0, 0.0, 0.12, 0.0);
+        w.trial.hand_pose = GraspWorld::down_pose(0.0, 0.0, 0.12, 0.0);
         w.teleport_hand();
         w.step_idle(1);
         assert!(w.hand_pose().translation.z < 0.15);

@@ -17,19 +17,19 @@ pub(super) enum Drive {
 
 impl GraspWorld {
     pub(super) fn require(&self, phase: Phase, what: &str) -> Result<()> {
-        if self.phase == phase {
+        if self.trial.phase == phase {
             Ok(())
         } else {
             Err(Error::InvalidPhase(format!(
                 "{what} needs phase {phase:?}, phase is {:?}",
-                self.phase
+                self.trial.phase
             )))
         }
     }
 
     pub(super) fn actuation_scale(&mut self) -> f32 {
         if self.cfg.domain == Domain::Real {
-            (1.0 + self.cfg.real.actuation_noise * gauss(&mut self.rng)).max(0.0)
+            (1.0 + self.cfg.real.actuation_noise * gauss(&mut self.trial.rng)).max(0.0)
         } else {
             1.0
         }
@@ -83,7 +83,7 @@ impl GraspWorld {
         }
         Ok(CloseReport {
             ticks,
-            final_config: self.qm,
+            final_config: self.trial.qm,
         })
     }
 
@@ -95,7 +95,7 @@ impl GraspWorld {
         let vd = spec.distal_speed * self.dt;
         let vs = spec.spread_speed * self.dt;
         let n = self.cfg.physics.steps_per_tick;
-        let start = self.q;
+        let start = self.trial.q;
         let mut remaining = match drive {
             Drive::Flex(d) => d.map(|v| v.clamp(-vp * n as f32, vp * n as f32)),
             Drive::Targets(_) => [0.0; 3],
@@ -108,14 +108,14 @@ impl GraspWorld {
         let floor = self.cfg.motion.floor_clearance;
         let m = &self.cfg.motion;
         let (press, press_force, descend, min_palm) = (
-            m.press_while_closing && self.phase == Phase::InPile,
+            m.press_while_closing && self.trial.phase == Phase::InPile,
             m.press_force,
             m.descend_speed,
             m.min_palm_height,
         );
         for _ in 0..n {
-            let mut q = self.q;
-            let f = self.forces;
+            let mut q = self.trial.q;
+            let f = self.trial.forces;
             if let Drive::Targets(t) = drive {
                 q.spread += (t.spread - q.spread).clamp(-vs, vs);
             }
@@ -125,12 +125,12 @@ impl GraspWorld {
                     Drive::Targets(t) => {
                         dp = (t.proximal[k] - q.proximal[k]).clamp(-vp, vp);
                         dd = (t.distal[k] - q.distal[k]).clamp(-vd, vd);
-                        if dp > 0.0 && (self.broke[k] || f.proximal[k] > breakaway) {
-                            self.broke[k] = true;
+                        if dp > 0.0 && (self.trial.broke[k] || f.proximal[k] > breakaway) {
+                            self.trial.broke[k] = true;
                             dp = 0.0;
                         }
                         if dp < 0.0 {
-                            self.broke[k] = false;
+                            self.trial.broke[k] = false;
                         }
                         if dd > 0.0 && f.distal[k] > distal_stop {
                             dd = 0.0;
@@ -140,11 +140,11 @@ impl GraspWorld {
                         let s = remaining[k].clamp(-vp, vp);
                         remaining[k] -= s;
                         if s > 0.0 {
-                            if !self.broke[k] && f.proximal[k] > breakaway {
-                                self.broke[k] = true;
+                            if !self.trial.broke[k] && f.proximal[k] > breakaway {
+                                self.trial.broke[k] = true;
                             }
                             let distal_free = f.distal[k] <= distal_stop;
-                            if self.broke[k] {
+                            if self.trial.broke[k] {
                                 dp = 0.0;
                                 dd = if distal_free { s.min(vd) } else { 0.0 };
                             } else {
@@ -152,7 +152,7 @@ impl GraspWorld {
                                 dd = if distal_free { s / 3.0 } else { 0.0 };
                             }
                         } else if s < 0.0 {
-                            self.broke[k] = false;
+                            self.trial.broke[k] = false;
                             dp = s;
                             dd = s / 3.0;
                         } else {
@@ -175,7 +175,7 @@ impl GraspWorld {
                 }
                 q = cand;
             }
-            let mut pose = self.hand_pose;
+            let mut pose = self.trial.hand_pose;
             if press && f.palm < press_force {
                 let low = self.lowest_hand_z(&q);
                 let dz = (descend * self.dt)
@@ -189,17 +189,17 @@ impl GraspWorld {
         }
         self.update_sensors();
         let progress: [f32; 3] = std::array::from_fn(|k| {
-            (self.q.proximal[k] - start.proximal[k]).abs()
-                + (self.q.distal[k] - start.distal[k]).abs()
+            (self.trial.q.proximal[k] - start.proximal[k]).abs()
+                + (self.trial.q.distal[k] - start.distal[k]).abs()
         });
         let stalled =
-            progress.iter().all(|p| *p < 1e-6) && (self.q.spread - start.spread).abs() < 1e-6;
+            progress.iter().all(|p| *p < 1e-6) && (self.trial.q.spread - start.spread).abs() < 1e-6;
         TickReport {
             progress,
-            broke_away: self.broke,
-            proximal_force: self.forces.proximal,
-            distal_force: self.forces.distal,
-            palm_force: self.forces.palm,
+            broke_away: self.trial.broke,
+            proximal_force: self.trial.forces.proximal,
+            distal_force: self.trial.forces.distal,
+            palm_force: self.trial.forces.palm,
             stalled,
         }
     }
@@ -208,13 +208,14 @@ impl GraspWorld {
     /// the breakaway; returns the ticks taken.
     pub fn reopen(&mut self) -> Result<u32> {
         self.require(Phase::InPile, "reopen")?;
-        let target = self.pregrasp;
+        let target = self.trial.pregrasp;
         let mut ticks = 0;
-        self.broke = [false; 3];
+        self.trial.broke = [false; 3];
         while ticks < 200 {
             let r = self.tick(Drive::Targets(target));
             ticks += 1;
             let diff = self
+                .trial
                 .q
                 .to_array()
                 .iter()
@@ -225,7 +226,7 @@ impl GraspWorld {
                 break;
             }
         }
-        self.broke = [false; 3];
+        self.trial.broke = [false; 3];
         Ok(ticks)
     }
 
@@ -236,14 +237,14 @@ impl GraspWorld {
         let spec = &self.cfg.hand;
         let vp = spec.proximal_speed * self.dt;
         let vd = spec.distal_speed * self.dt;
-        let f = self.forces;
-        let mut q = self.q;
+        let f = self.trial.forces;
+        let mut q = self.trial.q;
         for k in 0..NUM_FINGERS {
-            if !self.broke[k] && f.proximal[k] > spec.breakaway_force {
-                self.broke[k] = true;
+            if !self.trial.broke[k] && f.proximal[k] > spec.breakaway_force {
+                self.trial.broke[k] = true;
             }
             let distal_free = f.distal[k] <= spec.distal_stop_force;
-            let (dp, dd) = if self.broke[k] {
+            let (dp, dd) = if self.trial.broke[k] {
                 (0.0, if distal_free { vd.min(vp) } else { 0.0 })
             } else {
                 (vp, if distal_free { vp / 3.0 } else { 0.0 })

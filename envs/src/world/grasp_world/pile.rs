@@ -94,9 +94,9 @@ impl GraspWorld {
         }
         for _ in 0..steps {
             self.pw.step();
-            self.steps += 1;
+            self.trial.steps += 1;
         }
-        self.phase = Phase::Parked;
+        self.trial.phase = Phase::Parked;
     }
 
     /// Runs `steps` bare physics steps with the hand held where it is (no breakaway rule, no
@@ -104,7 +104,7 @@ impl GraspWorld {
     pub fn step_idle(&mut self, steps: u32) {
         for _ in 0..steps {
             self.pw.step();
-            self.steps += 1;
+            self.trial.steps += 1;
         }
     }
 
@@ -133,22 +133,22 @@ impl GraspWorld {
         self.prepare_pile(index)?;
         if let Some(s) = &self.cache[index] {
             s.restore_into(&mut self.pw);
-            self.pile_top = s.top;
+            self.trial.pile_top = s.top;
         }
-        self.rng = rng_from_seed(substream(substream(self.seed, 1), pile_seed));
-        self.q = HandConfig::default();
-        self.pregrasp = HandConfig::default();
-        self.broke = [false; 3];
-        self.phase = Phase::Parked;
-        self.last_plan = None;
-        self.failed_len = 0;
-        self.fail_streak = 0;
-        self.hand_pose = self.park_pose(self.source.centre);
+        self.trial.rng = rng_from_seed(substream(substream(self.seed, 1), pile_seed));
+        self.trial.q = HandConfig::default();
+        self.trial.pregrasp = HandConfig::default();
+        self.trial.broke = [false; 3];
+        self.trial.phase = Phase::Parked;
+        self.trial.last_plan = None;
+        self.trial.failed_len = 0;
+        self.trial.fail_streak = 0;
+        self.trial.hand_pose = self.park_pose(self.source.centre);
         self.teleport_hand();
         if self.cfg.domain == Domain::Real {
             self.perturb_objects();
         }
-        self.forces = LinkForces::default();
+        self.trial.forces = LinkForces::default();
         self.update_sensors();
         Ok(())
     }
@@ -158,8 +158,8 @@ impl GraspWorld {
             (self.cfg.real.friction_jitter, self.cfg.real.mass_jitter);
         let (f0, m0) = (self.cfg.pile.friction, self.cfg.pile.mass);
         for i in 0..self.objects.len() {
-            let fj = 1.0 + friction_jitter * (2.0 * self.rng.random::<f32>() - 1.0);
-            let mj = 1.0 + mass_jitter * (2.0 * self.rng.random::<f32>() - 1.0);
+            let fj = 1.0 + friction_jitter * (2.0 * self.trial.rng.random::<f32>() - 1.0);
+            let mj = 1.0 + mass_jitter * (2.0 * self.trial.rng.random::<f32>() - 1.0);
             let c = &mut self.pw.colliders[self.objects[i].1];
             c.set_friction(f0 * fj);
             c.set_mass(m0 * mj);

@@ -19,45 +19,47 @@ impl GraspWorld {
     pub(super) fn note_lift(&mut self, held: usize) {
         let memory = self.cfg.motion.retry.memory;
         if held > 0 {
-            self.failed_len = 0;
-            self.fail_streak = 0;
+            self.trial.failed_len = 0;
+            self.trial.fail_streak = 0;
             return;
         }
-        self.fail_streak += 1;
-        let Some(p) = self.last_plan else { return };
+        self.trial.fail_streak += 1;
+        let Some(p) = self.trial.last_plan else {
+            return;
+        };
         if memory == 0 {
             return;
         }
-        if self.failed_len == memory {
-            self.failed.copy_within(1..memory, 0);
-            self.failed_len -= 1;
+        if self.trial.failed_len == memory {
+            self.trial.failed.copy_within(1..memory, 0);
+            self.trial.failed_len -= 1;
         }
-        self.failed[self.failed_len] = p;
-        self.failed_len += 1;
+        self.trial.failed[self.trial.failed_len] = p;
+        self.trial.failed_len += 1;
     }
 
     /// Whether `xy` lies within `retry.exclusion_radius` of a remembered failed approach.
     pub(super) fn near_failure(&self, xy: [f32; 2]) -> bool {
         let r = self.cfg.motion.retry.exclusion_radius;
-        self.failed[..self.failed_len]
+        self.trial.failed[..self.trial.failed_len]
             .iter()
             .any(|f| (f[0] - xy[0]).powi(2) + (f[1] - xy[1]).powi(2) <= r * r)
     }
 
     /// The planned approach point of the last approach (none for an explicit target).
     pub fn last_plan(&self) -> Option<[f32; 2]> {
-        self.last_plan
+        self.trial.last_plan
     }
 
     /// Consecutive lifts that held nothing.
     pub fn failed_streak(&self) -> u32 {
-        self.fail_streak
+        self.trial.fail_streak
     }
 
     /// Whether the empty lifts in a row call for a shake of the bin now.
     pub fn shake_due(&self) -> bool {
         let n = self.cfg.motion.retry.shake_after;
-        n > 0 && self.fail_streak >= n
+        n > 0 && self.trial.fail_streak >= n
     }
 
     /// Shakes the source bin with the hand parked: every object in it gets a seeded kick
@@ -71,9 +73,9 @@ impl GraspWorld {
         let rim = self.source.height;
         for i in 0..self.objects.len() {
             let (jx, jy, hop) = (
-                gauss(&mut self.rng),
-                gauss(&mut self.rng),
-                self.rng.random::<f32>(),
+                gauss(&mut self.trial.rng),
+                gauss(&mut self.trial.rng),
+                self.trial.rng.random::<f32>(),
             );
             let body = &mut self.pw.bodies[self.objects[i].0];
             let t = body.translation();
@@ -91,8 +93,8 @@ impl GraspWorld {
             body.set_linvel(vel, true);
         }
         let steps = self.settle(self.cfg.pile.max_settle_steps);
-        self.failed_len = 0;
-        self.fail_streak = 0;
+        self.trial.failed_len = 0;
+        self.trial.fail_streak = 0;
         self.refresh_pile_top();
         self.update_sensors();
         Ok(steps)
@@ -103,7 +105,7 @@ impl GraspWorld {
     fn settle(&mut self, max: u32) -> u32 {
         for i in 0..max {
             self.pw.step();
-            self.steps += 1;
+            self.trial.steps += 1;
             if i > 30
                 && i % 10 == 0
                 && self
@@ -131,7 +133,7 @@ impl GraspWorld {
         let r = (0..self.objects.len())
             .map(|i| scene::bounding_radius(&self.cfg.pile, scene::shape_of(&self.cfg.pile, i)))
             .fold(0.0, f32::max);
-        self.pile_top = top + r;
+        self.trial.pile_top = top + r;
     }
 
     /// Returns every object lying outside both bins to the source bin: each is set down at a
@@ -150,7 +152,10 @@ impl GraspWorld {
                 continue;
             }
             // Drawn only for a stray, so worlds without strays keep their random stream.
-            let (u, w) = (self.rng.random::<f32>(), self.rng.random::<f32>());
+            let (u, w) = (
+                self.trial.rng.random::<f32>(),
+                self.trial.rng.random::<f32>(),
+            );
             let body = &mut self.pw.bodies[b];
             let x = c[0] + (2.0 * u - 1.0) * (half[0] - margin).max(0.0);
             let y = c[1] + (2.0 * w - 1.0) * (half[1] - margin).max(0.0);

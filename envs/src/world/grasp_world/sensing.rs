@@ -75,7 +75,7 @@ impl GraspWorld {
         let (taxel_noise, encoder_noise) = (self.cfg.real.taxel_noise, self.cfg.real.encoder_noise);
         for (i, v) in taxels.iter_mut().enumerate() {
             if real {
-                *v += taxel_noise * gauss(&mut self.rng);
+                *v += taxel_noise * gauss(&mut self.trial.rng);
                 if self.dead[i] {
                     *v = 0.0;
                 }
@@ -85,16 +85,16 @@ impl GraspWorld {
         for s in strain.iter_mut() {
             *s = s.clamp(-maxt, maxt);
         }
-        let mut joints = self.qm.to_array();
+        let mut joints = self.trial.qm.to_array();
         if real {
             for j in joints.iter_mut() {
-                *j += encoder_noise * gauss(&mut self.rng);
+                *j += encoder_noise * gauss(&mut self.trial.rng);
             }
         }
-        self.sensors.taxels = taxels;
-        self.sensors.strain = strain;
-        self.sensors.joints = joints;
-        self.sensors.pregrasp = self.pregrasp.to_array();
+        self.trial.sensors.taxels = taxels;
+        self.trial.sensors.strain = strain;
+        self.trial.sensors.joints = joints;
+        self.trial.sensors.pregrasp = self.trial.pregrasp.to_array();
     }
 
     /// Every active contact on the palm and finger links: (link, object index, normal force N,
@@ -162,7 +162,13 @@ impl GraspWorld {
                 mix(v);
             }
         }
-        for v in self.q.to_array().into_iter().chain(self.qm.to_array()) {
+        for v in self
+            .trial
+            .q
+            .to_array()
+            .into_iter()
+            .chain(self.trial.qm.to_array())
+        {
             mix(v);
         }
         h

@@ -13,21 +13,29 @@ impl GraspWorld {
     /// for up to `hold` s, ending early once every object above the rim moves slower than
     /// `motion.held_speed`. Returns physics steps taken.
     pub(super) fn move_palm(&mut self, goal: Vector, speed: f32, hold: f32, squeeze: bool) -> u32 {
-        let start = self.hand_pose.translation;
+        let start = self.trial.hand_pose.translation;
         let dist = (goal - start).length();
         let n = (dist / (speed * self.dt)).ceil().max(1.0) as u32;
         for i in 1..=n {
-            let mut pose = self.hand_pose;
+            let mut pose = self.trial.hand_pose;
             pose.translation = start + (goal - start) * (i as f32 / n as f32);
-            let q = if squeeze { self.squeeze_q() } else { self.q };
+            let q = if squeeze {
+                self.squeeze_q()
+            } else {
+                self.trial.q
+            };
             self.step_to(q, pose);
         }
         let hold_steps = (hold / self.dt).ceil() as u32;
         let min_hold = (0.05 / self.dt).ceil() as u32;
         let mut steps = n;
         for i in 0..hold_steps {
-            let pose = self.hand_pose;
-            let q = if squeeze { self.squeeze_q() } else { self.q };
+            let pose = self.trial.hand_pose;
+            let q = if squeeze {
+                self.squeeze_q()
+            } else {
+                self.trial.q
+            };
             self.step_to(q, pose);
             steps += 1;
             if i + 1 >= min_hold && i % 3 == 2 && self.airborne_settled() {
@@ -50,12 +58,13 @@ impl GraspWorld {
     /// Lifts the hand `motion.lift_height` straight up, holds, and counts the objects held.
     pub fn lift(&mut self) -> Result<LiftReport> {
         self.require(Phase::InPile, "lift")?;
-        let goal = self.hand_pose.translation + Vector::new(0.0, 0.0, self.cfg.motion.lift_height);
+        let goal =
+            self.trial.hand_pose.translation + Vector::new(0.0, 0.0, self.cfg.motion.lift_height);
         let m = &self.cfg.motion;
         let (speed, hold) = (m.lift_speed, m.hold_time);
         let squeeze = self.cfg.motion.squeeze_while_lifting;
         let steps = self.move_palm(goal, speed, hold, squeeze);
-        self.phase = Phase::Lifted;
+        self.trial.phase = Phase::Lifted;
         self.update_sensors();
         let counts = self.counts();
         self.note_lift(counts.hand);
@@ -68,23 +77,23 @@ impl GraspWorld {
 
     pub(super) fn open_and_wait(&mut self) -> u32 {
         let target = HandConfig {
-            spread: self.q.spread,
+            spread: self.trial.q.spread,
             ..HandConfig::default()
         };
         let n = self.cfg.physics.steps_per_tick;
         let mut steps = 0;
-        self.broke = [false; 3];
+        self.trial.broke = [false; 3];
         for _ in 0..100 {
-            let before = self.q;
+            let before = self.trial.q;
             self.tick(Drive::Targets(target));
             steps += n;
-            if before == self.q {
+            if before == self.trial.q {
                 break;
             }
         }
         let hold = self.cfg.motion.release_time;
         let speed = self.cfg.motion.lift_speed;
-        let here = self.hand_pose.translation;
+        let here = self.trial.hand_pose.translation;
         steps += self.move_palm(here, speed, hold, false);
         steps
     }
@@ -97,7 +106,7 @@ impl GraspWorld {
         self.require(Phase::Lifted, "carry_and_release")?;
         let before = self.counts().destination;
         let rim = self.source.height;
-        let mut goal = self.hand_pose.translation;
+        let mut goal = self.trial.hand_pose.translation;
         goal.z = goal.z.max(rim + 0.2);
         let m = &self.cfg.motion;
         // Fingers that keep closing on a counted grasp squeeze spheres out of it.
@@ -122,9 +131,9 @@ impl GraspWorld {
     /// Parks the opened hand above the source bin and reports the release: `before` is the
     /// destination count before it, `steps` the physics steps it took.
     fn park_released(&mut self, before: usize, steps: u32) -> ReleaseReport {
-        self.phase = Phase::Parked;
-        self.hand_pose = self.park_pose(self.source.centre);
-        self.q = HandConfig::default();
+        self.trial.phase = Phase::Parked;
+        self.trial.hand_pose = self.park_pose(self.source.centre);
+        self.trial.q = HandConfig::default();
         self.teleport_hand();
         let (returned, back) = self.return_strays();
         self.update_sensors();
@@ -141,12 +150,12 @@ impl GraspWorld {
     pub fn counts(&self) -> ObjectCounts {
         let mut c = ObjectCounts::default();
         let rim = self.source.height;
-        let palm = self.hand_pose.translation;
+        let palm = self.trial.hand_pose.translation;
         let reach = self.cfg.hand.a1 + self.cfg.hand.a2 + self.cfg.hand.a3 + self.cfg.pile.size;
         for (b, _) in &self.objects {
             let t = self.pw.bodies[*b].translation();
             let near = (t - palm).length() <= reach;
-            if self.phase == Phase::Lifted && near && t.z > rim {
+            if self.trial.phase == Phase::Lifted && near && t.z > rim {
                 c.hand += 1;
             } else if self.source.contains_xy(t.x, t.y, 0.005) {
                 c.source += 1;
