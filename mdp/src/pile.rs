@@ -2,15 +2,16 @@
 //!
 //! What the pile adds over [`crate::MogtMdp`]: the outcome pmf may depend on how many objects
 //! are left (`by_source`), a lift can never take more than are left, objects can be dropped on
-//! the way (`drop_probability`, lost from both bins), and the task fails once too few objects
-//! are left to reach n. JSON form (unknown fields are errors; defaults as shown):
+//! the way (`drop_probability`: lost from both bins, or back in the source bin with
+//! `drops_return`), and the task fails once too few objects are left to reach n. JSON form
+//! (unknown fields are errors; defaults as shown):
 //!
 //! ```json
 //! {"n": 10, "source": 15,
 //!  "actions": [{"name": "BEPG", "probs": [0.06, 0.16, 0.16, 0.42, 0.20],
 //!               "by_source": [{"max_left": 3, "probs": [0.2, 0.5, 0.2, 0.1]}],
 //!               "drop_probability": 0.0, "cost": 0}],
-//!  "semantics": "return", "overshoot_reward": "penalty", "discount": 0.95,
+//!  "drops_return": false, "semantics": "return", "overshoot_reward": "penalty", "discount": 0.95,
 //!  "goal_reward": 100000, "overshoot_penalty": -1000, "exhausted_penalty": -1000}
 //! ```
 
@@ -66,6 +67,10 @@ pub struct PileModelSpec {
     pub source: u32,
     /// Grasp actions.
     pub actions: Vec<PileAction>,
+    /// Whether objects dropped on the way fall back into the source bin (a carry over the
+    /// source bin, a spill tray) instead of being lost (default false).
+    #[serde(default)]
+    pub drops_return: bool,
     /// Overshoot rule (default `return`).
     #[serde(default)]
     pub semantics: Semantics,
@@ -323,8 +328,18 @@ impl MdpView for PileMdp {
                 if pj == 0.0 {
                     continue;
                 }
+                if j == 0 && self.spec.drops_return {
+                    // Everything fell back into the source bin: the state does not change.
+                    sum.p_self += pj;
+                    sum.reward += pj * -f64::from(n - t);
+                    continue;
+                }
                 let t2 = t + u32::try_from(j).unwrap_or(0);
-                let m2 = m - k32;
+                let m2 = if self.spec.drops_return {
+                    m - u32::try_from(j).unwrap_or(0)
+                } else {
+                    m - k32
+                };
                 let transfers = j > 0;
                 if transfers {
                     sum.transfer_prob += pj;
@@ -401,6 +416,29 @@ mod tests {
         assert!((a.values[pile.start()] - b.values[0]).abs() < 1e-9);
         let v = solve(&pile, SolverKind::Vi, &o).unwrap();
         assert!((a.values[pile.start()] - v.values[pile.start()]).abs() < 1e-6);
+    }
+
+    #[test]
+    fn drops_that_return_to_the_source_only_cost_lifts() {
+        // Every lift takes one object and drops it with probability 1/2: back in the source
+        // bin, the task always succeeds in 2 lifts per object on average.
+        let text = |ret: bool| {
+            format!(
+                r#"{{"n": 2, "source": 3, "drops_return": {ret}, "actions": [{{"name": "one", "probs": [0.0, 1.0], "drop_probability": 0.5}}]}}"#
+            )
+        };
+        let back = PileMdp::from_json_str(&text(true)).unwrap();
+        let sol = solve(&back, SolverKind::Exact, &SolveOptions::default()).unwrap();
+        let r = PileSolutionReport::new(&back, &sol).unwrap();
+        assert!((r.success_probability - 1.0).abs() < 1e-12);
+        let stats = crate::policy_stats(&back, &sol.policy).unwrap();
+        assert!((stats.expected_lifts[back.start()] - 4.0).abs() < 1e-9);
+        assert!((stats.expected_transfers[back.start()] - 2.0).abs() < 1e-9);
+        // Lost instead, 3 objects may not be enough for 2.
+        let lost = PileMdp::from_json_str(&text(false)).unwrap();
+        let sol = solve(&lost, SolverKind::Exact, &SolveOptions::default()).unwrap();
+        let r = PileSolutionReport::new(&lost, &sol).unwrap();
+        assert!(r.success_probability < 0.9, "{}", r.success_probability);
     }
 
     #[test]

@@ -49,6 +49,7 @@ fn action() -> impl Strategy<Value = String> {
 /// The model document's keys, and one it must reject, as a regex strategy.
 const DOCUMENT_KEYS: &str = concat!(
     "n|actions|semantics|overshoot_reward|discount|goal_reward|overshoot_penalty|source|",
+    "drops_return|",
     "policy|extra"
 );
 

@@ -38,6 +38,10 @@ pub struct GraspArgs {
     /// Write a PNG of the scene after the last trial's lift.
     #[arg(long)]
     pub render: Option<PathBuf>,
+    /// Where the hand aims: depth (the overhead depth image, default), oracle or footprint
+    /// (the footprint planner on the exact positions) or densest.
+    #[arg(long, default_value = "depth")]
+    pub aim: String,
     /// The lift rule and its grasp type (`--lift routine_end|voting`).
     #[command(flatten)]
     pub rule: super::grasp_rule::RuleArgs,
@@ -174,6 +178,8 @@ pub(crate) fn world_of(args: &GraspArgs) -> anyhow::Result<GraspWorld> {
     let mut cfg = SceneConfig::default();
     cfg.pile.count = args.objects;
     cfg.domain = domain;
+    cfg.motion.aim = serde_json::from_value(serde_json::Value::String(args.aim.clone()))
+        .with_context(|| "--aim must be depth, oracle, footprint or densest".to_string())?;
     GraspWorld::new(cfg, args.root.seed).context("building the grasp world (--objects?)")
 }
 

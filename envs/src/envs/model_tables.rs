@@ -44,6 +44,8 @@ pub(crate) struct CompiledModel {
     pub keep_stride: usize,
     /// Whether any action drops objects.
     pub has_drops: bool,
+    /// Whether dropped objects fall back into the source bin (pile models' `drops_return`).
+    pub drops_return: bool,
     /// Per-state outcome tables.
     pub out: OutcomeTables,
 }
@@ -95,6 +97,8 @@ pub(crate) struct OutcomeTables {
     exhausted_penalty: f64,
     /// All ones when an overshoot ends the episode.
     over_ends: u64,
+    /// All ones when dropped objects fall back into the source bin (`drops_return`).
+    drops_return: u64,
 }
 
 impl OutcomeTables {
@@ -120,6 +124,7 @@ impl OutcomeTables {
             short: vec![u64::MAX; n as usize],
             exhausted_penalty: c.exhausted_penalty,
             over_ends: mask(c.over_terminal),
+            drops_return: mask(c.drops_return),
         };
         if !c.has_drops {
             // The documented transition with t + m = source (reset starts there, and without
@@ -158,7 +163,8 @@ impl OutcomeTables {
     pub fn with_drops(&self, t: u32, m: u32, k: u32, kept: u32) -> (u32, u32, f64, u32) {
         let over = self.over[(t + k) as usize];
         let t2 = alias::pick_u32(over, t, t + kept);
-        let m2 = alias::pick_u32(over, m, m - k);
+        let gone = alias::pick_u32(self.drops_return, kept, k);
+        let m2 = alias::pick_u32(over, m, m - gone);
         let (plain, goal) = self.at[t2 as usize];
         let short = self.short.get((t2 + m2) as usize).copied().unwrap_or(0);
         let exhausted = !goal & short;
@@ -242,6 +248,7 @@ impl CompiledModel {
             keep: Vec::new(),
             keep_stride: 0,
             has_drops: false,
+            drops_return: false,
             out: OutcomeTables::default(),
         };
         c.out = OutcomeTables::new(&c);
@@ -323,6 +330,7 @@ impl CompiledModel {
             keep,
             keep_stride,
             has_drops,
+            drops_return: spec.drops_return,
             out: OutcomeTables::default(),
         };
         c.out = OutcomeTables::new(&c);

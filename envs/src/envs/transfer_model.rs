@@ -8,7 +8,7 @@
 //! - Transition (Algorithm 1): k ~ pmf(a, m), clipped to m. If t + k > n the lift overshoots:
 //!   the objects go back to the source (`return` semantics, state unchanged) or the episode ends
 //!   (`terminal`). Otherwise each lifted object is kept with probability 1 - drop (pile models),
-//!   t += kept, m -= k.
+//!   t += kept, m -= k (m -= kept with `drops_return`: the dropped ones fall back).
 //! - Reward: eq. 1 on the new state (-(n - t'), goal reward at n, overshoot reward from the
 //!   model's `overshoot_reward` rule), minus the action's cost; pile models also end with
 //!   `exhausted_penalty` when fewer than n - t objects are left.
@@ -495,6 +495,17 @@ mod tests {
         assert_eq!(
             (s.obs, s.reward, s.terminated),
             ([0.0, 3.0, 1.0], -7.0, true)
+        );
+        // The same lift with `drops_return`: the dropped objects fall back, nothing is used up.
+        let mut env = env_with(
+            r#"{"n": 3, "source": 3, "exhausted_penalty": -7, "drops_return": true,
+                "actions": [{"name": "two", "probs": [0, 0, 1], "drop_probability": 1.0}]}"#,
+        );
+        env.reset(Some(0), None).unwrap();
+        let s = env.step(&0).unwrap();
+        assert_eq!(
+            (s.obs, s.reward, s.terminated),
+            ([0.0, 3.0, 3.0], -3.0, false)
         );
     }
 

@@ -38,6 +38,42 @@ pub struct MeasuredOutcome {
     pub probs: Vec<Estimate>,
     /// Mean count held with its 95 % normal interval.
     pub mean: Estimate,
+    /// Objects the trials carried to the receiving bin after the lift (0 when the trials
+    /// did not carry).
+    #[serde(default)]
+    pub carried: u32,
+    /// Of those, the objects that arrived (the rest fell out on the way).
+    #[serde(default)]
+    pub delivered: u32,
+}
+
+impl MeasuredOutcome {
+    /// The share of carried objects that fell out on the way (0 when none were carried).
+    #[must_use]
+    pub fn drop_probability(&self) -> f64 {
+        if self.carried == 0 {
+            return 0.0;
+        }
+        1.0 - f64::from(self.delivered.min(self.carried)) / f64::from(self.carried)
+    }
+}
+
+/// What one measured trial gave.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TrialCount {
+    /// Objects held after the lift.
+    pub held: usize,
+    /// Objects that arrived in the receiving bin when the trial carried them there.
+    pub delivered: Option<usize>,
+}
+
+impl From<usize> for TrialCount {
+    fn from(held: usize) -> Self {
+        Self {
+            held,
+            delivered: None,
+        }
+    }
 }
 
 /// Runs every grasp type of `types` `trials` times with `routine` on worlds of `scene` (world
@@ -70,15 +106,16 @@ pub fn measure_transitions(
                     run_sfr_trial(w, pre, &cfg, seeds, &mut |_| {})?
                 }
             };
-            Ok(trial.held)
+            Ok(trial.held.into())
         },
     )
 }
 
 /// Runs every grasp type of `types` `trials` times on worlds of `scene` (world seed `seed`):
-/// trial `t` calls `run(world, state, pre_grasp, synergy, t)`, which returns the count held,
-/// with one `state` from `init` per worker (a lift rule's estimator, say). Returns the outcome
-/// distributions in `types` order, independent of the thread count.
+/// trial `t` calls `run(world, state, pre_grasp, synergy, t)`, which returns the count held
+/// (and what arrived if it carried them), with one `state` from `init` per worker (a lift
+/// rule's estimator, say). Returns the outcome distributions in `types` order, independent of
+/// the thread count.
 ///
 /// # Errors
 /// `trials` = 0, an invalid scene or grasp type, `init`'s or a trial's error.
@@ -88,7 +125,7 @@ pub fn measure_with<S>(
     trials: u32,
     seed: u64,
     init: impl Fn() -> Result<S> + Sync + Send,
-    run: impl Fn(&mut GraspWorld, &mut S, &GraspType, &Synergy, u64) -> Result<usize> + Sync + Send,
+    run: impl Fn(&mut GraspWorld, &mut S, &GraspType, &Synergy, u64) -> Result<TrialCount> + Sync + Send,
 ) -> Result<Vec<MeasuredOutcome>> {
     if trials == 0 {
         return Err(Error::config("trials", "must be >= 1"));
@@ -97,11 +134,11 @@ pub fn measure_with<S>(
     let mut out = Vec::with_capacity(types.grasps.len());
     for g in &types.grasps {
         let synergy = g.synergy(&scene.hand)?;
-        let held: Vec<usize> = (0..trials)
+        let counts: Vec<TrialCount> = (0..trials)
             .into_par_iter()
             .map_init(
                 || (GraspWorld::new(scene.clone(), seed), init()),
-                |(w, state), t| -> Result<usize> {
+                |(w, state), t| -> Result<TrialCount> {
                     let w = w
                         .as_mut()
                         .map_err(|e| Error::config("scene", e.to_string()))?;
@@ -112,7 +149,15 @@ pub fn measure_with<S>(
                 },
             )
             .collect::<Result<_>>()?;
-        out.push(outcome_of(&g.name, &held));
+        let held: Vec<usize> = counts.iter().map(|c| c.held).collect();
+        let mut outcome = outcome_of(&g.name, &held);
+        for c in &counts {
+            if let Some(d) = c.delivered {
+                outcome.carried += u32::try_from(c.held).unwrap_or(u32::MAX);
+                outcome.delivered += u32::try_from(d.min(c.held)).unwrap_or(u32::MAX);
+            }
+        }
+        out.push(outcome);
     }
     Ok(out)
 }
@@ -137,6 +182,8 @@ pub fn outcome_of(name: &str, held: &[usize]) -> MeasuredOutcome {
             .collect(),
         counts,
         mean: Estimate::from_moments(sum, sum_sq, n),
+        carried: 0,
+        delivered: 0,
     }
 }
 

@@ -155,7 +155,6 @@ fn voting(cfg: &ReproduceConfig, out: &Path, domain: Domain) -> LiftRule {
 pub const COUNTERFACTUAL_MODELS: &str = "models_counterfactual";
 
 /// The models directory of `domain` (sim: trained; real: fine-tuned), final labels.
-
 fn models_dir(out: &Path, domain: Domain) -> PathBuf {
     match domain {
         Domain::Sim => out.join("train").join("models"),
@@ -287,8 +286,10 @@ fn run_stages(cfg: &ReproduceConfig, out: &Path, stop: Option<FanOut>) -> Result
             let name = domain_name(dom);
             let t: transitions::DomainTransitions =
                 read_json(&plan.trans.dir.join(format!("{name}.json")))?;
-            for (routine, outcomes) in [("sfr", &t.sfr), ("models", &t.models)] {
-                let c = solve::solve_cell(name, routine, outcomes, n, single)?;
+            let source = u32::try_from(cfg.sweep.scene.pile.count).unwrap_or(u32::MAX);
+            for routine in ROUTINES {
+                let (full, by_pile) = t.routine(routine);
+                let c = solve::solve_cell((name, routine), full, &by_pile, (n, source), single)?;
                 write_json(&d.join(format!("{name}_{routine}.json")), &c)?;
             }
         }

@@ -136,8 +136,11 @@ pub struct ReproduceReport {
     pub table3: Vec<Table3Row>,
     /// MDP-MOGT's reductions against single-object picking.
     pub reductions: Vec<Reduction>,
-    /// The measured pmfs of the MDP grasp types per `domain_routine`.
+    /// The measured pmfs of the MDP grasp types per `domain_routine` (full pile).
     pub transitions: BTreeMap<String, Vec<MeasuredOutcome>>,
+    /// The pile sizes (objects) the solved models' pmfs were measured on, full pile first.
+    #[serde(default)]
+    pub model_piles: Vec<u32>,
     /// Acceptance checks.
     pub checks: Vec<Check>,
 }
@@ -213,9 +216,16 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
     let mut table3 = Vec::new();
     let mut reductions = Vec::new();
     let mut transitions = BTreeMap::new();
+    let mut model_piles = Vec::new();
     for &dom in &cfg.domains {
         let d = domain_name(dom);
         let t: DomainTransitions = read_json(&out.join("transitions").join(format!("{d}.json")))?;
+        if model_piles.is_empty() {
+            let full = u32::try_from(cfg.sweep.scene.pile.count).unwrap_or(u32::MAX);
+            model_piles = std::iter::once(full)
+                .chain(t.by_pile.iter().map(|p| p.objects))
+                .collect();
+        }
         table1_by_domain.insert(d.to_string(), table1_of(&t));
         let models = super::models_dir(out, dom);
         let file = ModelsFile::load(&models).map_err(super::estimators::est)?;
@@ -313,6 +323,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         table3,
         reductions,
         transitions,
+        model_piles,
         checks: Vec::new(),
     };
     report.checks = super::tables::checks(&report, &types);

@@ -79,6 +79,14 @@ pub struct TransitionsStage {
     /// Which models the voting rule loads: `counterfactual` (default) or `final` labels
     /// (docs/reproduce.md, "Which labels the voting rule uses").
     pub vote_labels: LabelKind,
+    /// Smaller piles the MDP types are measured on as well, evenly spaced from the full pile
+    /// down to what is left at the target (default 2: 25 and 20 of 30 at target 10); the solve
+    /// stage's model takes each lift's pmf from the pile size nearest the objects left.
+    pub pile_steps: u32,
+    /// Whether the MDP types' trials carry what they lift to the receiving bin and count what
+    /// arrives (default true): the solve stage's model then drops each carried object with the
+    /// measured probability, back into the source bin as in `mogt/Transfer-v0`.
+    pub carry: bool,
 }
 
 impl Default for TransitionsStage {
@@ -90,6 +98,8 @@ impl Default for TransitionsStage {
             consecutive: 3,
             max_regrasps: 2,
             vote_labels: LabelKind::Counterfactual,
+            pile_steps: 2,
+            carry: true,
         }
     }
 }
@@ -183,9 +193,9 @@ impl ReproduceConfig {
                 select.eval_trials = 50;
                 dataset.top_pregrasps = 100;
                 train.fit.epochs = 6;
-                // 200 episodes per cell took 13.5 min in all (benchmarks/RESULTS.md): over the
-                // 10-minute budget, so quick runs 60 and `--episodes 200` gives the count.
-                evaluation.episodes = 60;
+                // The 200 episodes per cell: 192 s for all twelve cells of both domains
+                // with the pile-aware policies (benchmarks/RESULTS.md), inside the 10 minutes.
+                evaluation.episodes = 200;
                 evaluation.single_episodes = 10;
             }
             Scale::Test => {
@@ -206,6 +216,7 @@ impl ReproduceConfig {
                 dataset.real_synergy_trials = 1;
                 transitions.trials = 4;
                 transitions.table1_trials = 4;
+                transitions.pile_steps = 1;
                 evaluation.episodes = 2;
                 evaluation.single_episodes = 1;
                 evaluation.single_max_steps = 12;
@@ -292,6 +303,9 @@ impl ReproduceConfig {
         }
         if self.transitions.trials == 0 || self.transitions.table1_trials == 0 {
             return bad("transitions.trials", "must be >= 1");
+        }
+        if self.transitions.pile_steps > 64 {
+            return bad("transitions.pile_steps", "must be <= 64");
         }
         if self.evaluation.episodes == 0 || self.evaluation.single_episodes == 0 {
             return bad("evaluation.episodes", "must be >= 1");

@@ -1,13 +1,16 @@
-//! The solve stage of `mogt reproduce`: per (domain, routine) the MOGT model of the measured
-//! pmfs (`model_of`), its exact optimum (MDP-MOGT), the naive policy on the same pmfs and the
-//! single-object policy (CPPG-1 always), each tabulated over the states and evaluated exactly on
-//! the model: the expectations Table III puts beside the physics figures.
+//! The solve stage of `mogt reproduce`: per (domain, routine) the pile-aware MOGT model of the
+//! measured pmfs - each lift's pmf is the one measured on the pile size nearest the objects
+//! left in the source bin, since a grasp lifts less from a thin pile - its exact optimum
+//! (MDP-MOGT), the naive rule on the same pmfs and the single-object policy (CPPG-1 always), each tabulated
+//! over the states and evaluated exactly on that model: the expectations Table III puts beside
+//! the physics figures. Objects dropped in the carry fall back into the source bin, so the
+//! pile holds `source - transferred` objects and a policy is a table over `transferred`.
 
 use crate::error::{Error, Result};
 use mogt_envs::grasp::transitions::{MeasuredOutcome, model_of};
-use mogt_mdp::policy::tabulate;
 use mogt_mdp::{
-    EvaluateOptions, MogtMdp, NaivePolicy, Policy, TablePolicy, evaluate_policy, solve::exact,
+    GraspAction, MdpView, NaivePolicy, PileAction, PileMdp, PileModelSpec, PileTable, Policy,
+    StateKind, TransferState, policy_stats, policy_values, solve::exact,
 };
 use serde::{Deserialize, Serialize};
 
@@ -39,10 +42,29 @@ pub struct SolvedCell {
     pub routine: String,
     /// The grasp types (model actions) in order.
     pub actions: Vec<String>,
-    /// Their pmfs as measured.
+    /// Their pmfs as measured on the full pile.
     pub probs: Vec<Vec<f64>>,
+    /// Per action, the share of carried objects that fell out on the way (back into the
+    /// source bin), pooled over the measured piles.
+    #[serde(default)]
+    pub drop_probability: Vec<f64>,
+    /// The pmfs measured on smaller piles and where the model uses them, largest pile first.
+    #[serde(default)]
+    pub by_pile: Vec<PileProbs>,
     /// MDP-MOGT, naive and single-object.
     pub policies: Vec<SolvedPolicy>,
+}
+
+/// The actions' pmfs on one smaller pile, as the pile-aware model uses them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PileProbs {
+    /// Objects in the pile they were measured on.
+    pub objects: u32,
+    /// The model uses them while at most this many objects are left (and more than the next
+    /// smaller pile's bound).
+    pub max_left: u32,
+    /// One pmf per action, in `actions` order.
+    pub probs: Vec<Vec<f64>>,
 }
 
 impl SolvedCell {
@@ -53,65 +75,172 @@ impl SolvedCell {
     }
 }
 
-fn tabled(
-    model: &MogtMdp,
-    approach: &str,
-    policy: &dyn Policy,
-    opts: &EvaluateOptions,
-) -> Result<SolvedPolicy> {
-    let mut table = tabulate(model, policy)?;
-    table.truncate(model.n() as usize);
-    let as_table = TablePolicy::linear(approach, table.clone());
-    let r = evaluate_policy(model, &as_table, opts)?;
+/// The exact expectations of `table` (an action per `transferred` = 0 .. n-1) on `pile`.
+fn tabled(pile: &PileMdp, approach: &str, table: Vec<usize>) -> Result<SolvedPolicy> {
+    // Every state (t, left) acts by the table's t; only (t, source - t) is reachable.
+    let full: Vec<usize> = (0..pile.num_states())
+        .map(|s| match pile.kind(s) {
+            StateKind::Transient => table[pile.decode(s).0 as usize],
+            _ => 0,
+        })
+        .collect();
+    let stats = policy_stats(pile, &full)?;
+    let values = policy_values(pile, &full)?;
+    let s0 = pile.start();
     Ok(SolvedPolicy {
         approach: approach.into(),
         table,
-        expected_lifts: r.expected_lifts,
-        expected_transfers: r.expected_transfers,
-        success_probability: r.success_probability,
-        value: r.value,
+        expected_lifts: stats.expected_lifts[s0],
+        expected_transfers: stats.expected_transfers[s0],
+        success_probability: stats.success_probability[s0],
+        value: values[s0],
     })
 }
 
-/// Solves the model of `outcomes` (target `n`): the three approaches' tables and exact
-/// expectations. `single` is the action index of CPPG-1.
+fn means(outcomes: &[MeasuredOutcome]) -> Vec<Vec<f64>> {
+    outcomes
+        .iter()
+        .map(|o| o.probs.iter().map(|p| p.mean).collect())
+        .collect()
+}
+
+/// Where each smaller pile's pmfs apply: up to the midpoint between its size and the next
+/// larger measured one (the full pile, `source`, first).
+fn pile_probs(
+    names: &[String],
+    source: u32,
+    by_pile: &[(u32, &[MeasuredOutcome])],
+) -> Result<Vec<PileProbs>> {
+    let mut sorted: Vec<&(u32, &[MeasuredOutcome])> = by_pile.iter().collect();
+    sorted.sort_by_key(|p| std::cmp::Reverse(p.0));
+    let mut above = source;
+    let mut out = Vec::with_capacity(sorted.len());
+    for (objects, outcomes) in sorted {
+        let same =
+            outcomes.len() == names.len() && outcomes.iter().zip(names).all(|(o, n)| &o.name == n);
+        if !same || *objects >= above {
+            return Err(Error::Invalid {
+                field: "transitions.by_pile".into(),
+                reason: format!(
+                    "the pile of {objects} objects must be smaller than {above} and measure the \
+                     actions {names:?}"
+                ),
+            });
+        }
+        out.push(PileProbs {
+            objects: *objects,
+            max_left: (above + objects) / 2,
+            probs: means(outcomes),
+        });
+        above = *objects;
+    }
+    Ok(out)
+}
+
+/// The paper's naive rule in each state (t, source - t) on the pmfs of the pile the robot
+/// faces there: the max-quantity grasp while the remainder is at least its capacity, then the
+/// grasp most likely to lift exactly the remainder. On a thin pile that can be another type
+/// than on the full one (a 2-object grasp lifting one more often than the 1-object grasp).
+fn naive_on_piles(pile: &PileMdp) -> Result<Vec<usize>> {
+    let (n, source) = (pile.n(), pile.source());
+    (0..n)
+        .map(|t| {
+            let actions: Vec<GraspAction> = pile
+                .actions()
+                .iter()
+                .enumerate()
+                .map(|(a, x)| GraspAction::new(x.name.clone(), pile.pmf(a, source - t).to_vec()))
+                .collect();
+            Ok(NaivePolicy::new(&actions)?.act(&TransferState::new(t, n))?)
+        })
+        .collect()
+}
+
+/// Solves the pile-aware model (target `n`, `source` objects at the start) of `outcomes` (on
+/// the full pile) and `by_pile` ((objects, outcomes) on smaller piles, same actions): the three
+/// approaches' tables and exact expectations. `single` is the action index of CPPG-1.
 ///
 /// # Errors
-/// No outcomes, an invalid model, or a policy that cannot be built (no 1-object action).
+/// No outcomes, an invalid model, piles that do not match, or no 1-object action.
 pub fn solve_cell(
-    domain: &str,
-    routine: &str,
+    (domain, routine): (&str, &str),
     outcomes: &[MeasuredOutcome],
-    n: u32,
+    by_pile: &[(u32, &[MeasuredOutcome])],
+    (n, source): (u32, u32),
     single: usize,
 ) -> Result<SolvedCell> {
-    let model = model_of(outcomes, n)?;
-    let opts = EvaluateOptions {
-        episodes: 0,
-        ..EvaluateOptions::default()
-    };
-    let sol = exact(&model)?;
-    let optimal = TablePolicy::optimal(&model, &sol);
-    let naive = NaivePolicy::new(model.actions())?;
     if single >= outcomes.len() {
         return Err(Error::Invalid {
             field: "solve".into(),
             reason: "the selection has no CPPG-1".into(),
         });
     }
-    let single_p = TablePolicy::linear("single_measured", vec![single; n as usize]);
+    let plain = model_of(outcomes, n)?;
+    let names: Vec<String> = outcomes.iter().map(|o| o.name.clone()).collect();
+    let probs = means(outcomes);
+    let piles = pile_probs(&names, source, by_pile)?;
+    // Carry drops per type, pooled over the piles (carried objects are few per pile).
+    let drops: Vec<f64> = (0..names.len())
+        .map(|a| {
+            let all = std::iter::once(&outcomes[a]).chain(by_pile.iter().map(|(_, o)| &o[a]));
+            let (carried, delivered) = all.fold((0u64, 0u64), |(c, d), o| {
+                (
+                    c + u64::from(o.carried),
+                    d + u64::from(o.delivered.min(o.carried)),
+                )
+            });
+            if carried == 0 {
+                0.0
+            } else {
+                1.0 - delivered as f64 / carried as f64
+            }
+        })
+        .collect();
+    let spec = plain.spec();
+    let pile = PileMdp::new(PileModelSpec {
+        n,
+        source,
+        actions: names
+            .iter()
+            .enumerate()
+            .map(|(a, name)| PileAction {
+                name: name.clone(),
+                probs: probs[a].clone(),
+                by_source: piles
+                    .iter()
+                    .map(|p| PileTable {
+                        max_left: p.max_left,
+                        probs: p.probs[a].clone(),
+                    })
+                    .collect(),
+                drop_probability: drops[a],
+                cost: 0.0,
+            })
+            .collect(),
+        drops_return: true,
+        semantics: spec.semantics,
+        overshoot_reward: spec.overshoot_reward,
+        discount: spec.discount,
+        goal_reward: spec.goal_reward,
+        overshoot_penalty: spec.overshoot_penalty,
+        exhausted_penalty: spec.overshoot_penalty,
+    })?;
+    let sol = exact(&pile)?;
+    let optimal: Vec<usize> = (0..n)
+        .map(|t| sol.policy[pile.index(t, source - t)])
+        .collect();
+    let naive_table = naive_on_piles(&pile)?;
     Ok(SolvedCell {
         domain: domain.into(),
         routine: routine.into(),
-        actions: outcomes.iter().map(|o| o.name.clone()).collect(),
-        probs: outcomes
-            .iter()
-            .map(|o| o.probs.iter().map(|p| p.mean).collect())
-            .collect(),
+        actions: names,
+        probs,
+        drop_probability: drops,
+        by_pile: piles,
         policies: vec![
-            tabled(&model, "mdp", &optimal, &opts)?,
-            tabled(&model, "naive", &naive, &opts)?,
-            tabled(&model, "single_measured", &single_p, &opts)?,
+            tabled(&pile, "mdp", optimal)?,
+            tabled(&pile, "naive", naive_table)?,
+            tabled(&pile, "single_measured", vec![single; n as usize])?,
         ],
     })
 }
@@ -145,12 +274,88 @@ mod tests {
             outcome_of("cppg1", &[1, 1, 1, 0, 2, 1, 1, 0]),
             outcome_of("cppg2", &[2, 2, 1, 3, 2, 2, 0, 2]),
         ];
-        let c = solve_cell("sim", "sfr", &outcomes, 10, 1).unwrap();
+        let c = solve_cell(("sim", "sfr"), &outcomes, &[], (10, 30), 1).unwrap();
         let get = |a: &str| c.policy(a).unwrap();
         assert_eq!(get("mdp").table.len(), 10);
         assert!(get("single_measured").table.iter().all(|&a| a == 1));
         assert!(get("mdp").value >= get("naive").value - 1e-6);
         assert!(get("mdp").expected_lifts < get("single_measured").expected_lifts);
-        assert!(solve_cell("sim", "sfr", &outcomes, 10, 7).is_err());
+        assert!(solve_cell(("sim", "sfr"), &outcomes, &[], (10, 30), 7).is_err());
+    }
+
+    #[test]
+    fn a_large_pile_without_smaller_piles_solves_as_the_plain_model() {
+        let outcomes = vec![
+            outcome_of("bepg", &[1, 2, 3, 3, 4, 2, 3, 0]),
+            outcome_of("cppg1", &[1, 1, 1, 0, 2, 1, 1, 0]),
+        ];
+        let c = solve_cell(("sim", "sfr"), &outcomes, &[], (6, 60), 1).unwrap();
+        let plain = model_of(&outcomes, 6).unwrap();
+        let opts = mogt_mdp::EvaluateOptions {
+            episodes: 0,
+            ..mogt_mdp::EvaluateOptions::default()
+        };
+        let sol = exact(&plain).unwrap();
+        let r =
+            mogt_mdp::evaluate_policy(&plain, &mogt_mdp::TablePolicy::optimal(&plain, &sol), &opts)
+                .unwrap();
+        let mdp = c.policy("mdp").unwrap();
+        assert!((mdp.expected_lifts - r.expected_lifts).abs() < 1e-9);
+        assert!((mdp.expected_transfers - r.expected_transfers).abs() < 1e-9);
+        assert!((mdp.value - r.value).abs() < 1e-6);
+    }
+
+    #[test]
+    fn carry_drops_are_pooled_over_piles_and_cost_lifts() {
+        let mut full = vec![outcome_of("cppg1", &[1, 1, 1, 1])];
+        let mut thin = vec![outcome_of("cppg1", &[1, 1, 1, 1])];
+        let base = solve_cell(("sim", "sfr"), &full, &[(8, &thin)], (3, 10), 0).unwrap();
+        assert_eq!(base.drop_probability, vec![0.0]);
+        // 4 of 8 carried objects fell out: each lift transfers with probability 1/2.
+        (full[0].carried, full[0].delivered) = (4, 1);
+        (thin[0].carried, thin[0].delivered) = (4, 3);
+        let c = solve_cell(("sim", "sfr"), &full, &[(8, &thin)], (3, 10), 0).unwrap();
+        assert!((c.drop_probability[0] - 0.5).abs() < 1e-12);
+        let lifts = |c: &SolvedCell| c.policy("mdp").unwrap().expected_lifts;
+        assert!((lifts(&base) - 3.0).abs() < 1e-9);
+        assert!((lifts(&c) - 6.0).abs() < 1e-9, "{}", lifts(&c));
+        assert!((c.policy("mdp").unwrap().success_probability - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_optimum_switches_grasps_where_a_thin_pile_changes_them() {
+        // On the full pile CPPG-1 lifts one object; on a thin pile it mostly lifts none while
+        // CPPG-2 then lifts exactly one half the time.
+        let full = vec![
+            outcome_of("bepg", &[3, 3, 4, 2, 3, 3, 4, 3]),
+            outcome_of("cppg1", &[1, 1, 1, 1, 1, 1, 1, 0]),
+            outcome_of("cppg2", &[2, 2, 2, 1, 2, 3, 2, 2]),
+        ];
+        let thin = vec![
+            outcome_of("bepg", &[2, 3, 3, 2, 1, 3, 2, 3]),
+            outcome_of("cppg1", &[0, 0, 0, 0, 0, 0, 0, 1]),
+            outcome_of("cppg2", &[1, 0, 1, 2, 1, 0, 1, 2]),
+        ];
+        let c = solve_cell(("sim", "sfr"), &full, &[(10, &thin)], (4, 12), 1).unwrap();
+        assert_eq!(c.by_pile.len(), 1);
+        assert_eq!(c.by_pile[0].max_left, 11);
+        let mdp = c.policy("mdp").unwrap();
+        // Transferred 3 leaves 9 (thin): one more is needed and CPPG-2 is the better bet.
+        assert_eq!(mdp.table[3], 2, "{:?}", mdp.table);
+        // The naive rule, on the thin pile's pmfs, takes the grasp most likely to lift one
+        // there; on the full pile (t = 0, 4 needed) the max-quantity grasp.
+        let naive = c.policy("naive").unwrap();
+        assert_eq!(
+            (naive.table[0], naive.table[3]),
+            (0, 2),
+            "{:?}",
+            naive.table
+        );
+        let single = c.policy("single_measured").unwrap();
+        assert!(mdp.expected_lifts < single.expected_lifts);
+        assert!(mdp.value >= naive.value - 1e-6);
+        // Piles must be smaller than the full one and measure the same actions.
+        assert!(solve_cell(("sim", "sfr"), &full, &[(12, &thin)], (4, 12), 1).is_err());
+        assert!(solve_cell(("sim", "sfr"), &full, &[(10, &thin[..1])], (4, 12), 1).is_err());
     }
 }

@@ -132,11 +132,16 @@ pub fn markdown(r: &ReproduceReport) -> String {
             .map(|x| x.outcome.episodes)
             .max()
             .unwrap_or(0);
+        let asks = if eps >= 200 {
+            "the issue's >= 200"
+        } else {
+            "the issue asks >= 200"
+        };
         let _ = writeln!(
             s,
-            "\n**Not the paper scale**: at most {eps} physics episodes per Table III cell (the issue \
-             asks >= 200, `--scale paper` runs 1,000), fewer trials per grasp type and a smaller \
-             sweep. Intervals are correspondingly wide."
+            "\n**Not the paper scale**: at most {eps} physics episodes per Table III cell ({asks}, \
+             `--scale paper` runs 1,000), fewer trials per grasp type and a smaller sweep. \
+             Intervals are correspondingly wide."
         );
     }
     for (d, t) in &r.table1_by_domain {
@@ -189,6 +194,13 @@ pub fn markdown(r: &ReproduceReport) -> String {
         s,
         "\n### Table III: Algorithm 1 in physics, target {} (model expectation in parentheses)\n",
         r.target
+    );
+    let piles: Vec<String> = r.model_piles.iter().map(u32::to_string).collect();
+    let _ = writeln!(
+        s,
+        "The model: MOGT over (transferred, objects left), each lift's pmf the one measured on \
+         the nearest of the fresh piles of {} objects (docs/reproduce.md).\n",
+        piles.join(", ")
     );
     let _ = writeln!(
         s,
@@ -311,8 +323,9 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             ok,
             format!(
                 "gap lifts {:+.2}, transfers {:+.2} (physics - model); in physics {:.2} objects \
-                 per episode fell out in the carry and the bin was shaken {:.2} times, which the \
-                 model of isolated trials on full piles does not know",
+                 per episode fell out in the carry (the model has each type's measured drop \
+                 share) and the bin was shaken {:.2} times; the model's pmfs come from isolated \
+                 trials on fresh piles, not from the pile an episode leaves behind",
                 x.outcome.lifts.mean - x.model_expected_lifts,
                 x.outcome.transfers.mean - x.model_expected_transfers,
                 x.dropped_per_episode.unwrap_or(0.0),
@@ -357,11 +370,16 @@ fn at_or_below(a: &Table3Row, b: &Table3Row) -> (bool, String) {
         a.outcome.lifts.mean <= b.outcome.lifts.mean
             && a.outcome.transfers.mean <= b.outcome.transfers.mean,
         format!(
-            "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}",
+            "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}; the model expects lifts {:.2} vs \
+             {:.2}, transfers {:.2} vs {:.2}",
             a.outcome.lifts.mean,
             b.outcome.lifts.mean,
             a.outcome.transfers.mean,
-            b.outcome.transfers.mean
+            b.outcome.transfers.mean,
+            a.model_expected_lifts,
+            b.model_expected_lifts,
+            a.model_expected_transfers,
+            b.model_expected_transfers
         ),
     )
 }
@@ -412,6 +430,7 @@ mod tests {
             table3: vec![row("mdp", mdp_lifts, 6.0), row("naive", 7.0, 9.0)],
             reductions: Vec::new(),
             transitions: Default::default(),
+            model_piles: vec![30, 25, 20],
             checks: Vec::new(),
         }
     }
@@ -442,5 +461,6 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("Not the paper scale"), "{md}");
+        assert!(md.contains("fresh piles of 30, 25, 20 objects"), "{md}");
     }
 }

@@ -144,15 +144,29 @@ pub(super) fn run_in(
         WorkUnit::Transitions { domain } => {
             let (i, dom) = domain_index(cfg, domain)?;
             let types = GraspTypes::load(&out.join("select").join("grasps.json"))?;
-            let m = transitions::measure_domain(
-                domain,
-                &env_scene(cfg, dom),
+            let scene = env_scene(cfg, dom);
+            let plan = transitions::DomainPlan {
+                trials: cfg.transitions.trials,
+                table1_trials: cfg.transitions.table1_trials,
+                pile_sizes: transitions::pile_sizes(
+                    u32::try_from(scene.pile.count).unwrap_or(u32::MAX),
+                    cfg.target,
+                    cfg.transitions.pile_steps,
+                ),
+                carry: cfg.transitions.carry,
+            };
+            let types = (
                 &transitions::mdp_types(&types),
                 &transitions::table1_types(&types),
+            );
+            let seed = mogt_mdp::seed::substream(cfg.seed, 200 + i as u64);
+            let m = transitions::measure_domain(
+                domain,
+                &scene,
+                types,
                 &voting(cfg, out, dom),
-                cfg.transitions.trials,
-                cfg.transitions.table1_trials,
-                mogt_mdp::seed::substream(cfg.seed, 200 + i as u64),
+                &plan,
+                seed,
             )?;
             write_json(&path, &m)?;
         }
