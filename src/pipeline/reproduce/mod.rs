@@ -11,6 +11,7 @@ pub mod estimators;
 pub mod evaluate;
 pub mod figures;
 pub mod grasps;
+pub mod in_episode;
 pub mod paper;
 pub mod progress;
 pub mod report;
@@ -289,7 +290,13 @@ fn run_stages(cfg: &ReproduceConfig, out: &Path, stop: Option<FanOut>) -> Result
             let source = u32::try_from(cfg.sweep.scene.pile.count).unwrap_or(u32::MAX);
             for routine in ROUTINES {
                 let (full, by_pile) = t.routine(routine);
-                let c = solve::solve_cell((name, routine), full, &by_pile, (n, source), single)?;
+                let inputs = solve::CellInputs {
+                    full,
+                    by_pile: &by_pile,
+                    samples: t.samples(routine),
+                    min_samples: cfg.transitions.min_samples,
+                };
+                let c = solve::solve_cell((name, routine), inputs, (n, source), single)?;
                 write_json(&d.join(format!("{name}_{routine}.json")), &c)?;
             }
         }

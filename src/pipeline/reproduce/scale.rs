@@ -87,6 +87,13 @@ pub struct TransitionsStage {
     /// arrives (default true): the solve stage's model then drops each carried object with the
     /// measured probability, back into the source bin as in `mogt/Transfer-v0`.
     pub carry: bool,
+    /// Algorithm 1 episodes per routine with random grasp types whose lifts the solve stage's
+    /// model uses where a type has `min_samples` of them in a pile-size bin (0: fresh-pile
+    /// trials only). Default 150.
+    pub episodes: u32,
+    /// Fewest in-episode lifts of a type in a bin for them to replace the fresh trials there.
+    /// Default 30.
+    pub min_samples: u32,
 }
 
 impl Default for TransitionsStage {
@@ -100,6 +107,8 @@ impl Default for TransitionsStage {
             vote_labels: LabelKind::Counterfactual,
             pile_steps: 2,
             carry: true,
+            episodes: 150,
+            min_samples: 30,
         }
     }
 }
@@ -217,6 +226,8 @@ impl ReproduceConfig {
                 transitions.trials = 4;
                 transitions.table1_trials = 4;
                 transitions.pile_steps = 1;
+                transitions.episodes = 2;
+                transitions.min_samples = 1;
                 evaluation.episodes = 2;
                 evaluation.single_episodes = 1;
                 evaluation.single_max_steps = 12;

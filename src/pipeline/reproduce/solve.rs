@@ -6,6 +6,7 @@
 //! the physics figures. Objects dropped in the carry fall back into the source bin, so the
 //! pile holds `source - transferred` objects and a policy is a table over `transferred`.
 
+use super::in_episode::{LiftSample, outcome_in};
 use crate::error::{Error, Result};
 use mogt_envs::grasp::transitions::{MeasuredOutcome, model_of};
 use mogt_mdp::{
@@ -51,6 +52,10 @@ pub struct SolvedCell {
     /// The pmfs measured on smaller piles and where the model uses them, largest pile first.
     #[serde(default)]
     pub by_pile: Vec<PileProbs>,
+    /// Per pile-size bin (the full pile's first, then `by_pile`'s) and action, the in-episode
+    /// samples its pmf came from (0: the fresh-pile trials).
+    #[serde(default)]
+    pub from_episodes: Vec<Vec<u32>>,
     /// MDP-MOGT, naive and single-object.
     pub policies: Vec<SolvedPolicy>,
 }
@@ -156,19 +161,47 @@ fn naive_on_piles(pile: &PileMdp) -> Result<Vec<usize>> {
         .collect()
 }
 
-/// Solves the pile-aware model (target `n`, `source` objects at the start) of `outcomes` (on
-/// the full pile) and `by_pile` ((objects, outcomes) on smaller piles, same actions): the three
-/// approaches' tables and exact expectations. `single` is the action index of CPPG-1.
+/// What one (domain, routine) cell is solved from.
+#[derive(Debug, Clone, Copy)]
+pub struct CellInputs<'a> {
+    /// Outcomes on the full pile (fresh trials), one per action.
+    pub full: &'a [MeasuredOutcome],
+    /// (objects, outcomes) on smaller fresh piles, same actions.
+    pub by_pile: &'a [(u32, &'a [MeasuredOutcome])],
+    /// Lifts sampled inside episodes (may be empty).
+    pub samples: &'a [LiftSample],
+    /// Fewest samples of a grasp type in a pile-size bin for them to replace that bin's
+    /// fresh-pile outcome.
+    pub min_samples: u32,
+}
+
+impl<'a> CellInputs<'a> {
+    /// Fresh-pile outcomes only.
+    #[must_use]
+    pub fn fresh(full: &'a [MeasuredOutcome], by_pile: &'a [(u32, &'a [MeasuredOutcome])]) -> Self {
+        Self {
+            full,
+            by_pile,
+            samples: &[],
+            min_samples: 0,
+        }
+    }
+}
+
+/// Solves the pile-aware model (target `n`, `source` objects at the start) of `inputs`: each
+/// pile-size bin's pmf from the in-episode samples where a type has `min_samples` of them, else
+/// from the fresh-pile trials; the three approaches' tables and exact expectations. `single` is
+/// the action index of CPPG-1.
 ///
 /// # Errors
 /// No outcomes, an invalid model, piles that do not match, or no 1-object action.
 pub fn solve_cell(
     (domain, routine): (&str, &str),
-    outcomes: &[MeasuredOutcome],
-    by_pile: &[(u32, &[MeasuredOutcome])],
+    inputs: CellInputs<'_>,
     (n, source): (u32, u32),
     single: usize,
 ) -> Result<SolvedCell> {
+    let outcomes = inputs.full;
     if single >= outcomes.len() {
         return Err(Error::Invalid {
             field: "solve".into(),
@@ -177,13 +210,54 @@ pub fn solve_cell(
     }
     let plain = model_of(outcomes, n)?;
     let names: Vec<String> = outcomes.iter().map(|o| o.name.clone()).collect();
-    let probs = means(outcomes);
-    let piles = pile_probs(&names, source, by_pile)?;
-    // Carry drops per type, pooled over the piles (carried objects are few per pile).
+    let mut sorted: Vec<(u32, &[MeasuredOutcome])> = inputs.by_pile.to_vec();
+    sorted.sort_by_key(|p| std::cmp::Reverse(p.0));
+    let mut piles = pile_probs(&names, source, &sorted)?;
+    // Bin b covers the objects left from `lo(b)` to `hi(b)`: bin 0 the full pile's.
+    let hi = |b: usize| {
+        if b == 0 {
+            source
+        } else {
+            piles[b - 1].max_left
+        }
+    };
+    let lo = |b: usize| piles.get(b).map_or(0, |p| p.max_left + 1);
+    let mut chosen: Vec<Vec<MeasuredOutcome>> = Vec::with_capacity(piles.len() + 1);
+    let mut from_episodes = Vec::with_capacity(piles.len() + 1);
+    for b in 0..=piles.len() {
+        let fresh = if b == 0 { outcomes } else { sorted[b - 1].1 };
+        let mut row = Vec::with_capacity(names.len());
+        let mut used = Vec::with_capacity(names.len());
+        for (a, name) in names.iter().enumerate() {
+            let key = (u32::try_from(a).unwrap_or(u32::MAX), name.as_str());
+            match outcome_in(
+                inputs.samples,
+                key,
+                (lo(b), hi(b)),
+                inputs.min_samples.max(1),
+            ) {
+                Some(o) => {
+                    used.push(o.trials);
+                    row.push(o);
+                }
+                None => {
+                    used.push(0);
+                    row.push(fresh[a].clone());
+                }
+            }
+        }
+        chosen.push(row);
+        from_episodes.push(used);
+    }
+    let probs = means(&chosen[0]);
+    for (b, p) in piles.iter_mut().enumerate() {
+        p.probs = means(&chosen[b + 1]);
+    }
+    // Carry drops per type, pooled over the bins (carried objects are few per bin).
     let drops: Vec<f64> = (0..names.len())
         .map(|a| {
-            let all = std::iter::once(&outcomes[a]).chain(by_pile.iter().map(|(_, o)| &o[a]));
-            let (carried, delivered) = all.fold((0u64, 0u64), |(c, d), o| {
+            let (carried, delivered) = chosen.iter().fold((0u64, 0u64), |(c, d), row| {
+                let o = &row[a];
                 (
                     c + u64::from(o.carried),
                     d + u64::from(o.delivered.min(o.carried)),
@@ -237,6 +311,7 @@ pub fn solve_cell(
         probs,
         drop_probability: drops,
         by_pile: piles,
+        from_episodes,
         policies: vec![
             tabled(&pile, "mdp", optimal)?,
             tabled(&pile, "naive", naive_table)?,
@@ -274,13 +349,27 @@ mod tests {
             outcome_of("cppg1", &[1, 1, 1, 0, 2, 1, 1, 0]),
             outcome_of("cppg2", &[2, 2, 1, 3, 2, 2, 0, 2]),
         ];
-        let c = solve_cell(("sim", "sfr"), &outcomes, &[], (10, 30), 1).unwrap();
+        let c = solve_cell(
+            ("sim", "sfr"),
+            CellInputs::fresh(&outcomes, &[]),
+            (10, 30),
+            1,
+        )
+        .unwrap();
         let get = |a: &str| c.policy(a).unwrap();
         assert_eq!(get("mdp").table.len(), 10);
         assert!(get("single_measured").table.iter().all(|&a| a == 1));
         assert!(get("mdp").value >= get("naive").value - 1e-6);
         assert!(get("mdp").expected_lifts < get("single_measured").expected_lifts);
-        assert!(solve_cell(("sim", "sfr"), &outcomes, &[], (10, 30), 7).is_err());
+        assert!(
+            solve_cell(
+                ("sim", "sfr"),
+                CellInputs::fresh(&outcomes, &[]),
+                (10, 30),
+                7
+            )
+            .is_err()
+        );
     }
 
     #[test]
@@ -289,7 +378,13 @@ mod tests {
             outcome_of("bepg", &[1, 2, 3, 3, 4, 2, 3, 0]),
             outcome_of("cppg1", &[1, 1, 1, 0, 2, 1, 1, 0]),
         ];
-        let c = solve_cell(("sim", "sfr"), &outcomes, &[], (6, 60), 1).unwrap();
+        let c = solve_cell(
+            ("sim", "sfr"),
+            CellInputs::fresh(&outcomes, &[]),
+            (6, 60),
+            1,
+        )
+        .unwrap();
         let plain = model_of(&outcomes, 6).unwrap();
         let opts = mogt_mdp::EvaluateOptions {
             episodes: 0,
@@ -306,15 +401,78 @@ mod tests {
     }
 
     #[test]
+    fn in_episode_samples_replace_a_bin_where_a_type_has_enough() {
+        use super::super::in_episode::LiftSample;
+        let full = vec![
+            outcome_of("one", &[1, 1, 1, 1]),
+            outcome_of("two", &[2, 2, 2, 2]),
+        ];
+        let thin = vec![
+            outcome_of("one", &[1, 1, 1, 1]),
+            outcome_of("two", &[2, 2, 2, 2]),
+        ];
+        let piles = [(8, thin.as_slice())];
+        // Inside episodes, `one` lifts nothing half the time on the thin pile (left <= 9).
+        let lift = |left, action, held| LiftSample {
+            left,
+            action,
+            held,
+            delivered: (held > 0).then_some(held),
+        };
+        let samples = [
+            lift(9, 0, 0),
+            lift(8, 0, 1),
+            lift(7, 0, 0),
+            lift(9, 0, 1),
+            lift(10, 1, 2),
+        ];
+        let inputs = CellInputs {
+            full: &full,
+            by_pile: &piles,
+            samples: &samples,
+            min_samples: 4,
+        };
+        let c = solve_cell(("sim", "sfr"), inputs, (3, 10), 0).unwrap();
+        assert_eq!(c.from_episodes, vec![vec![0, 0], vec![4, 0]]);
+        assert_eq!(c.by_pile[0].probs[0], vec![0.5, 0.5]);
+        assert_eq!(
+            c.probs[0],
+            vec![0.0, 1.0],
+            "the full pile keeps its fresh trials"
+        );
+        let fresh = solve_cell(("sim", "sfr"), CellInputs::fresh(&full, &piles), (3, 10), 0);
+        assert!(
+            c.policy("single_measured").unwrap().expected_lifts
+                > fresh
+                    .unwrap()
+                    .policy("single_measured")
+                    .unwrap()
+                    .expected_lifts
+        );
+    }
+
+    #[test]
     fn carry_drops_are_pooled_over_piles_and_cost_lifts() {
         let mut full = vec![outcome_of("cppg1", &[1, 1, 1, 1])];
         let mut thin = vec![outcome_of("cppg1", &[1, 1, 1, 1])];
-        let base = solve_cell(("sim", "sfr"), &full, &[(8, &thin)], (3, 10), 0).unwrap();
+        let base = solve_cell(
+            ("sim", "sfr"),
+            CellInputs::fresh(&full, &[(8, &thin)]),
+            (3, 10),
+            0,
+        )
+        .unwrap();
         assert_eq!(base.drop_probability, vec![0.0]);
         // 4 of 8 carried objects fell out: each lift transfers with probability 1/2.
         (full[0].carried, full[0].delivered) = (4, 1);
         (thin[0].carried, thin[0].delivered) = (4, 3);
-        let c = solve_cell(("sim", "sfr"), &full, &[(8, &thin)], (3, 10), 0).unwrap();
+        let c = solve_cell(
+            ("sim", "sfr"),
+            CellInputs::fresh(&full, &[(8, &thin)]),
+            (3, 10),
+            0,
+        )
+        .unwrap();
         assert!((c.drop_probability[0] - 0.5).abs() < 1e-12);
         let lifts = |c: &SolvedCell| c.policy("mdp").unwrap().expected_lifts;
         assert!((lifts(&base) - 3.0).abs() < 1e-9);
@@ -336,7 +494,13 @@ mod tests {
             outcome_of("cppg1", &[0, 0, 0, 0, 0, 0, 0, 1]),
             outcome_of("cppg2", &[1, 0, 1, 2, 1, 0, 1, 2]),
         ];
-        let c = solve_cell(("sim", "sfr"), &full, &[(10, &thin)], (4, 12), 1).unwrap();
+        let c = solve_cell(
+            ("sim", "sfr"),
+            CellInputs::fresh(&full, &[(10, &thin)]),
+            (4, 12),
+            1,
+        )
+        .unwrap();
         assert_eq!(c.by_pile.len(), 1);
         assert_eq!(c.by_pile[0].max_left, 11);
         let mdp = c.policy("mdp").unwrap();
@@ -355,7 +519,23 @@ mod tests {
         assert!(mdp.expected_lifts < single.expected_lifts);
         assert!(mdp.value >= naive.value - 1e-6);
         // Piles must be smaller than the full one and measure the same actions.
-        assert!(solve_cell(("sim", "sfr"), &full, &[(12, &thin)], (4, 12), 1).is_err());
-        assert!(solve_cell(("sim", "sfr"), &full, &[(10, &thin[..1])], (4, 12), 1).is_err());
+        assert!(
+            solve_cell(
+                ("sim", "sfr"),
+                CellInputs::fresh(&full, &[(12, &thin)]),
+                (4, 12),
+                1
+            )
+            .is_err()
+        );
+        assert!(
+            solve_cell(
+                ("sim", "sfr"),
+                CellInputs::fresh(&full, &[(10, &thin[..1])]),
+                (4, 12),
+                1
+            )
+            .is_err()
+        );
     }
 }

@@ -5,6 +5,7 @@
 //! BEPG and MCPG by SFR under the depth aim and the oracle aim. Trial `t` runs on settled pile
 //! `t`; results do not depend on the thread count.
 
+use super::in_episode::LiftSample;
 use crate::error::Result;
 use mogt_envs::envs::{LiftRule, Lifter};
 use mogt_envs::grasp::transitions::{
@@ -31,6 +32,18 @@ pub struct DomainTransitions {
     /// source bin shrinks as objects are transferred, and a grasp lifts less from a thin pile.
     #[serde(default)]
     pub by_pile: Vec<PileOutcomes>,
+    /// Lifts sampled inside Algorithm 1 episodes with random grasp types, per routine.
+    #[serde(default)]
+    pub in_episodes: EpisodeLifts,
+}
+
+/// Lifts sampled inside episodes ([`super::in_episode`]), per routine.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeLifts {
+    /// Routine `sfr`.
+    pub sfr: Vec<LiftSample>,
+    /// Routine `models`.
+    pub models: Vec<LiftSample>,
 }
 
 /// Both routines' outcomes of the MDP grasp types on fresh piles of `objects` objects.
@@ -48,6 +61,16 @@ pub struct PileOutcomes {
 pub type PileSlices<'a> = Vec<(u32, &'a [MeasuredOutcome])>;
 
 impl DomainTransitions {
+    /// The lifts sampled inside episodes under `routine`.
+    #[must_use]
+    pub fn samples(&self, routine: &str) -> &[LiftSample] {
+        if routine == "models" {
+            &self.in_episodes.models
+        } else {
+            &self.in_episodes.sfr
+        }
+    }
+
     /// The outcomes of `routine` (`sfr` or `models`): on the full pile, then (objects,
     /// outcomes) per smaller pile, largest first.
     #[must_use]
@@ -191,6 +214,7 @@ pub fn measure_domain(
         });
     }
     Ok(DomainTransitions {
+        in_episodes: EpisodeLifts::default(),
         by_pile,
         domain: domain.into(),
         sfr: measure_rule(&depth, mdp, &LiftRule::RoutineEnd, run, seed)?,

@@ -7,7 +7,7 @@
 use super::cache::{Stage, read_json, write_json};
 use super::scale::{ReproduceConfig, domain_name};
 use super::solve::SolvedCell;
-use super::{ROUTINES, env_scene, evaluate, transitions, voting};
+use super::{ROUTINES, env_scene, evaluate, in_episode, transitions, voting};
 use crate::error::{Error, Result};
 use mogt_envs::envs::{LiftRule, PhysicsEnvConfig, TransferConfig};
 use mogt_envs::grasp::GraspTypes;
@@ -125,6 +125,34 @@ pub(super) fn pending(stage: &Stage, units: Vec<WorkUnit>) -> Vec<WorkUnit> {
         .collect()
 }
 
+/// The `mogt/Transfer-v0` config of routine `routine` in domain `dom`: the run's scene and
+/// seed, the transitions stage's MDP grasp types, the routine's lift rule.
+fn transfer_config(
+    cfg: &ReproduceConfig,
+    out: &Path,
+    dom: Domain,
+    routine: &str,
+    max_steps: u32,
+) -> TransferConfig {
+    let lift_rule = match routine {
+        "models" => voting(cfg, out, dom),
+        _ => LiftRule::RoutineEnd,
+    };
+    let grasps = out.join("transitions").join("mdp_grasps.json");
+    TransferConfig {
+        physics: PhysicsEnvConfig {
+            scene: env_scene(cfg, dom),
+            world_seed: cfg.seed,
+            grasps_path: Some(grasps.display().to_string()),
+            ..PhysicsEnvConfig::default()
+        },
+        target: cfg.target,
+        lift_rule,
+        max_steps,
+        ..TransferConfig::default()
+    }
+}
+
 /// Runs `unit` of the run `cfg` in `out` into its file under the stage directory `dir` (kept
 /// if it exists), reading the earlier stages' outputs under `out`.
 ///
@@ -160,7 +188,7 @@ pub(super) fn run_in(
                 &transitions::table1_types(&types),
             );
             let seed = mogt_mdp::seed::substream(cfg.seed, 200 + i as u64);
-            let m = transitions::measure_domain(
+            let mut m = transitions::measure_domain(
                 domain,
                 &scene,
                 types,
@@ -168,6 +196,16 @@ pub(super) fn run_in(
                 &plan,
                 seed,
             )?;
+            let episodes = cfg.transitions.episodes;
+            if episodes > 0 {
+                let lifts = |routine: &str, k: u64| {
+                    let env = transfer_config(cfg, out, dom, routine, cfg.evaluation.max_steps);
+                    let seed = mogt_mdp::seed::substream(cfg.seed, 250 + 2 * i as u64 + k);
+                    in_episode::sample_lifts(&env, episodes, seed)
+                };
+                m.in_episodes.sfr = lifts("sfr", 0)?;
+                m.in_episodes.models = lifts("models", 1)?;
+            }
             write_json(&path, &m)?;
         }
         WorkUnit::Evaluate {
@@ -182,28 +220,13 @@ pub(super) fn run_in(
                 field: "approach".into(),
                 reason: format!("`{approach}` is not solved for {domain} {routine}"),
             })?;
-            let lift_rule = match routine.as_str() {
-                "models" => voting(cfg, out, dom),
-                _ => LiftRule::RoutineEnd,
-            };
             let single = approach == "single_measured";
-            let grasps = out.join("transitions").join("mdp_grasps.json");
-            let env = TransferConfig {
-                physics: PhysicsEnvConfig {
-                    scene: env_scene(cfg, dom),
-                    world_seed: cfg.seed,
-                    grasps_path: Some(grasps.display().to_string()),
-                    ..PhysicsEnvConfig::default()
-                },
-                target: cfg.target,
-                lift_rule,
-                max_steps: if single {
-                    cfg.evaluation.single_max_steps
-                } else {
-                    cfg.evaluation.max_steps
-                },
-                ..TransferConfig::default()
+            let max_steps = if single {
+                cfg.evaluation.single_max_steps
+            } else {
+                cfg.evaluation.max_steps
             };
+            let env = transfer_config(cfg, out, dom, routine, max_steps);
             let episodes = if single {
                 cfg.evaluation.single_episodes
             } else {
