@@ -123,7 +123,13 @@ def test_reproduce_units_as_ray_tasks_write_the_serial_run(cluster, tmp_path: Pa
     assert status["transitions"] == "cached" and status["evaluate"] == "computed"
     assert (out / "report.json").read_bytes() == (tmp_path / "serial" / "report.json").read_bytes()
     timed = same_run(tmp_path / "serial", out)
-    allowed = ("stage.json", "evaluate/", "models/", "models_counterfactual/")
+    allowed = (
+        "stage.json",
+        "evaluate/",
+        "models/",
+        "models_counterfactual/",
+        "models_real_only/",
+    )
     assert all(any(a in t for a in allowed) for t in timed), timed
     # A rerun finds every unit done.
     again = mogt.ray.reproduce(out, scale="test", domain="both", seed=5)

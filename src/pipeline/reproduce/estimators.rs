@@ -147,3 +147,39 @@ pub fn train(
     crate::pipeline::train_plots::write_all(&file, out)?;
     Ok(file)
 }
+
+/// The sim -> "real" transfer comparison (`finetune/transfer.json` and `transfer.md`): the
+/// sim-only, Real-only and fine-tuned models (final labels), each at its own thresholds, on
+/// the Real test split; per set, the `models.json` names with their test metrics.
+pub type TransferComparison = std::collections::BTreeMap<
+    String,
+    std::collections::BTreeMap<String, mogt_estimators::metrics::Metrics>,
+>;
+
+/// The names of the three sets in [`TransferComparison`], in report order.
+pub const TRANSFER_SETS: [&str; 3] = ["sim_only", "real_only", "fine_tuned"];
+
+/// Scores `sets` (name, models directory) on the test split of the dataset in `data_dir` and
+/// writes `transfer.json` and `transfer.md` into `out`.
+///
+/// # Errors
+/// Missing or corrupt models or dataset, I/O failures.
+pub fn transfer(data_dir: &Path, sets: &[(&str, &Path)], out: &Path) -> Result<()> {
+    use mogt_estimators::Split;
+    use mogt_estimators::transfer::{evaluate_dir, transfer_table};
+    let (data, _): (Dataset, _) = Dataset::load(data_dir).map_err(est)?;
+    let mut all = TransferComparison::new();
+    for (name, dir) in sets {
+        all.insert(
+            (*name).to_string(),
+            evaluate_dir(dir, &data, Split::Test).map_err(est)?,
+        );
+    }
+    let refs: Vec<(&str, _)> = sets
+        .iter()
+        .filter_map(|(n, _)| all.get(*n).map(|m| (*n, m)))
+        .collect();
+    let md = transfer_table("Sim -> real transfer on the Real test split", &refs);
+    crate::report::write_atomic(&out.join("transfer.md"), md.as_bytes())?;
+    super::cache::write_json(&out.join("transfer.json"), &all)
+}

@@ -155,6 +155,9 @@ fn voting(cfg: &ReproduceConfig, out: &Path, domain: Domain) -> LiftRule {
 /// The models directory beside `models` trained on counterfactual labels (train, finetune).
 pub const COUNTERFACTUAL_MODELS: &str = "models_counterfactual";
 
+/// The finetune stage's models trained from scratch on the Real set alone (final labels).
+pub const REAL_ONLY_MODELS: &str = "models_real_only";
+
 /// The models directory of `domain` (sim: trained; real: fine-tuned), final labels.
 fn models_dir(out: &Path, domain: Domain) -> PathBuf {
     match domain {
@@ -260,7 +263,16 @@ fn run_stages(cfg: &ReproduceConfig, out: &Path, stop: Option<FanOut>) -> Result
             let cf_base = plan.train.dir.join(COUNTERFACTUAL_MODELS);
             let cf_dir = d.join(COUNTERFACTUAL_MODELS);
             let label = "finetune (real, cf)";
-            estimators::train(&data, &cf(&cfg.finetune), &cf_dir, Some(&cf_base), label).map(|_| ())
+            estimators::train(&data, &cf(&cfg.finetune), &cf_dir, Some(&cf_base), label)?;
+            // The paper's comparison: the same small Real set trained from scratch.
+            let scratch = d.join(REAL_ONLY_MODELS);
+            estimators::train(&data, &cfg.finetune, &scratch, None, "train (real only)")?;
+            let sets = [
+                (estimators::TRANSFER_SETS[0], base.as_path()),
+                (estimators::TRANSFER_SETS[1], scratch.as_path()),
+                (estimators::TRANSFER_SETS[2], dir.as_path()),
+            ];
+            estimators::transfer(&data, &sets, d)
         })?;
     }
 

@@ -129,6 +129,10 @@ pub struct ReproduceReport {
     /// Table II: `sim` (trained) and `real` (fine-tuned) models by `models.json` name, on final
     /// labels; `sim_counterfactual` / `real_counterfactual`: the same on counterfactual labels.
     pub table2: BTreeMap<String, BTreeMap<String, Table2Entry>>,
+    /// Sim -> "real" transfer on the Real test split: `sim_only`, `real_only`, `fine_tuned`,
+    /// each by `models.json` name (final labels; empty without the Real domain).
+    #[serde(default)]
+    pub transfer: super::estimators::TransferComparison,
     /// The label kind of the models the voting rule loaded (`final` or `counterfactual`).
     #[serde(default)]
     pub vote_labels: String,
@@ -319,6 +323,14 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         table1,
         table1_by_domain,
         table2,
+        transfer: {
+            let path = out.join("finetune").join("transfer.json");
+            if path.exists() {
+                read_json(&path)?
+            } else {
+                Default::default()
+            }
+        },
         vote_labels: cfg.transitions.vote_labels.as_str().to_string(),
         table3,
         reductions,

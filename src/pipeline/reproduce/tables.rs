@@ -1,8 +1,10 @@
 //! `report.md` of `mogt reproduce`: Tables I, II and III, each cell ours [95 % CI] beside the
 //! paper's value, the reductions against single-object picking, and the acceptance checks.
 
+use super::estimators::TRANSFER_SETS;
 use super::report::{Check, ReproduceReport, Table1Entry, Table3Row};
 use super::scale::Scale;
+use mogt_envs::grasp::estimator::EstimatorModel;
 use mogt_envs::grasp::{GraspRole, GraspTypes};
 use mogt_mdp::Estimate;
 use std::fmt::Write as _;
@@ -190,6 +192,7 @@ pub fn markdown(r: &ReproduceReport) -> String {
          (docs/reproduce.md).",
         r.vote_labels
     );
+    transfer_table(&mut s, r);
     let _ = writeln!(
         s,
         "\n### Table III: Algorithm 1 in physics, target {} (model expectation in parentheses)\n",
@@ -248,6 +251,45 @@ fn row<'a>(r: &'a ReproduceReport, a: &str, routine: &str, d: &str) -> Option<&'
         .find(|x| x.outcome.approach == a && x.outcome.routine == routine && x.outcome.domain == d)
 }
 
+/// The sim -> real transfer comparison, when the run has one.
+fn transfer_table(s: &mut String, r: &ReproduceReport) {
+    if r.transfer.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "\n### Sim -> real transfer: the three model sets on the Real test split (final labels)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| model | sim-only [95 % CI] | Real-only | fine-tuned | paper real |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for m in EstimatorModel::ALL {
+        let cell = |set: &str| {
+            r.transfer
+                .get(set)
+                .and_then(|x| x.get(m.name()))
+                .map_or("-".to_string(), |t| {
+                    format!(
+                        "{} (recall {:.2})",
+                        pct_ci(t.precision, t.precision_ci95),
+                        t.recall
+                    )
+                })
+        };
+        let (_, paper, _, _) = mogt_estimators::table::paper(m);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {paper:.2} % |",
+            m.name(),
+            cell(TRANSFER_SETS[0]),
+            cell(TRANSFER_SETS[1]),
+            cell(TRANSFER_SETS[2])
+        );
+    }
+}
+
 /// The acceptance checks that this run's figures can decide.
 #[must_use]
 pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
@@ -259,6 +301,26 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             detail,
         });
     };
+    if let [Some(sim), Some(real), Some(tuned)] = TRANSFER_SETS.map(|k| r.transfer.get(k)) {
+        let mut wins = Vec::new();
+        for m in EstimatorModel::ALL {
+            let p = |set: &std::collections::BTreeMap<String, _>| {
+                set.get(m.name())
+                    .map_or(f64::NAN, |t: &mogt_estimators::metrics::Metrics| {
+                        t.precision
+                    })
+            };
+            if p(tuned) > p(sim) && p(tuned) > p(real) {
+                wins.push(m.name());
+            }
+        }
+        push(
+            "fine-tuned models beat sim-only and Real-only in precision for >= 4 of 5 (Real test split)"
+                .into(),
+            wins.len() >= 4,
+            format!("{} of 5: {}", wins.len(), wins.join(", ")),
+        );
+    }
     let bepg = types.grasps.iter().find(|g| g.role == GraspRole::Bepg);
     if let Some(b) = bepg {
         let best = types
@@ -426,6 +488,7 @@ mod tests {
             table1: Default::default(),
             table1_by_domain: Default::default(),
             table2: Default::default(),
+            transfer: Default::default(),
             vote_labels: "counterfactual".into(),
             table3: vec![row("mdp", mdp_lifts, 6.0), row("naive", 7.0, 9.0)],
             reductions: Vec::new(),
