@@ -13,7 +13,7 @@ from conftest import ALL_IDS, MODEL_ID, make_kwargs
 # The truncation limits of the default configs (docs/env-api.md).
 DEFAULT_LIMITS = {
     "mogt/TransferModel-v0": 100,
-    "mogt/Transfer-v0": 20,
+    "mogt/Transfer-v0": 30,
     "mogt/Grasp-v0": 300,
     "mogt/Lift-v0": 200,
 }

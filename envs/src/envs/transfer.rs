@@ -12,7 +12,7 @@
 //! - Reward eq. 1 on the new count: -(n - t'), `goal_reward` at n, `overshoot_penalty` when the
 //!   lift overshoots (objects dropped back) or stray objects push the count past n.
 //! - Terminated: t' = n, t' > n (stray objects), or fewer objects left than still needed
-//!   (`exhausted_penalty`). Truncated: after `max_steps` actions (default 20).
+//!   (`exhausted_penalty`). Truncated: after `max_steps` actions (default 30).
 //! - Info: `lifted`, `kept` (objects that reached the receiving bin), `overshoot`, `lifts`,
 //!   `transfers`, `success`, `ticks` (synergy ticks of this action), `regrasps`, `dropped`
 //!   (lifted but fell out during the carry: back in the source bin), `returned` (objects
@@ -54,7 +54,9 @@ pub struct TransferConfig {
     pub overshoot_penalty: f64,
     /// Reward of a step that leaves too few objects to reach n. Default -1000.
     pub exhausted_penalty: f64,
-    /// Actions after which the episode is truncated (>= 1). Default 20.
+    /// Actions after which the episode is truncated (>= 1). Default 30: the action budget of
+    /// Algorithm 1 at the default target 10 (docs/algorithm1.md; at 20 the paper's naive rule
+    /// by grasp roles was truncated in 12 of 100 episodes, at 30 in none).
     pub max_steps: u32,
 }
 
@@ -67,7 +69,7 @@ impl Default for TransferConfig {
             goal_reward: 100_000.0,
             overshoot_penalty: -1000.0,
             exhausted_penalty: -1000.0,
-            max_steps: 20,
+            max_steps: 30,
         }
     }
 }
