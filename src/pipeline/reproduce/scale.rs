@@ -196,6 +196,7 @@ impl ReproduceConfig {
                 select.eval_trials = 100;
                 dataset.top_pregrasps = 200;
                 transitions.trials = 100;
+                transitions.episodes = 500;
             }
             Scale::Quick => {
                 sweep.trials = 6;
