@@ -55,8 +55,8 @@ pub struct TransferConfig {
     /// Reward of a step that leaves too few objects to reach n. Default -1000.
     pub exhausted_penalty: f64,
     /// Actions after which the episode is truncated (>= 1). Default 30: the action budget of
-    /// Algorithm 1 at the default target 10 (docs/algorithm1.md; at 20 the paper's naive rule
-    /// by grasp roles was truncated in 12 of 100 episodes, at 30 in none).
+    /// Algorithm 1 at the default target 10 (docs/algorithm1.md; the paper's naive rule by
+    /// grasp roles was truncated in 12 of 100 episodes at 20, in 4 of 100 at 30).
     pub max_steps: u32,
 }
 
