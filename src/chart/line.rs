@@ -57,7 +57,19 @@ pub struct LineChart {
 /// The colour of markers.
 pub(crate) const MARKER: RGBColor = RGBColor(178, 24, 43);
 
+fn whole(x: f64) -> bool {
+    (x - x.round()).abs() < 1e-9
+}
+
 impl LineChart {
+    /// Whether every finite x is a whole number (epochs, steps).
+    fn counts_on_x(&self) -> bool {
+        self.series
+            .iter()
+            .flat_map(|s| &s.points)
+            .all(|p| !p.0.is_finite() || whole(p.0))
+    }
+
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
         let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
         let pts = self
@@ -95,7 +107,16 @@ impl Chart for LineChart {
             .caption(&self.labels.title, font(22.0))
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(drawing)?;
-        axes(&mut chart, &self.labels, &|v| tick(*v), Grid::BOTH)?;
+        // Counts on x (epochs, steps): no ticks between whole numbers.
+        let counts = self.counts_on_x();
+        let x_tick = |v: &f64| {
+            if counts && !whole(*v) {
+                String::new()
+            } else {
+                tick(*v)
+            }
+        };
+        axes(&mut chart, &self.labels, &x_tick, Grid::BOTH)?;
         for (s, series) in self.series.iter().enumerate() {
             let c = colour(s);
             if series.band.is_some() {
@@ -182,6 +203,17 @@ mod tests {
             p != [255, 255, 255] && p != [c0.0, c0.1, c0.2] && p[2] > p[0] && p[0] > 150
         });
         assert!(shade, "no light-blue band");
+    }
+
+    #[test]
+    fn whole_number_x_values_are_counts() {
+        let mut c = chart();
+        for s in &mut c.series {
+            s.points = vec![(1.0, 0.5), (2.0, 0.4), (f64::NAN, 0.3)];
+        }
+        assert!(c.counts_on_x());
+        c.series[0].points.push((1.5, 0.2));
+        assert!(!c.counts_on_x());
     }
 
     #[test]

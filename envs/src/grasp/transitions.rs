@@ -51,11 +51,18 @@ impl MeasuredOutcome {
     /// The share of carried objects that fell out on the way (0 when none were carried).
     #[must_use]
     pub fn drop_probability(&self) -> f64 {
-        if self.carried == 0 {
-            return 0.0;
-        }
-        1.0 - f64::from(self.delivered.min(self.carried)) / f64::from(self.carried)
+        drop_share(u64::from(self.carried), u64::from(self.delivered))
     }
+}
+
+/// The share of `carried` objects that did not arrive (`delivered` of them did); 0 when none
+/// were carried.
+#[must_use]
+pub fn drop_share(carried: u64, delivered: u64) -> f64 {
+    if carried == 0 {
+        return 0.0;
+    }
+    1.0 - delivered.min(carried) as f64 / carried as f64
 }
 
 /// What one measured trial gave.
@@ -149,17 +156,24 @@ pub fn measure_with<S>(
                 },
             )
             .collect::<Result<_>>()?;
-        let held: Vec<usize> = counts.iter().map(|c| c.held).collect();
-        let mut outcome = outcome_of(&g.name, &held);
-        for c in &counts {
-            if let Some(d) = c.delivered {
-                outcome.carried += u32::try_from(c.held).unwrap_or(u32::MAX);
-                outcome.delivered += u32::try_from(d.min(c.held)).unwrap_or(u32::MAX);
-            }
-        }
-        out.push(outcome);
+        out.push(outcome_of_trials(&g.name, &counts));
     }
     Ok(out)
+}
+
+/// The distribution of the counts held in `trials` of grasp type `name`, with what the
+/// carried ones delivered.
+#[must_use]
+pub fn outcome_of_trials(name: &str, trials: &[TrialCount]) -> MeasuredOutcome {
+    let held: Vec<usize> = trials.iter().map(|c| c.held).collect();
+    let mut outcome = outcome_of(name, &held);
+    for c in trials {
+        if let Some(d) = c.delivered {
+            outcome.carried += u32::try_from(c.held).unwrap_or(u32::MAX);
+            outcome.delivered += u32::try_from(d.min(c.held)).unwrap_or(u32::MAX);
+        }
+    }
+    outcome
 }
 
 /// The distribution of the counts `held` (one per trial) of grasp type `name`.

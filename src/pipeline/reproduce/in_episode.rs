@@ -10,7 +10,7 @@
 use crate::error::Result;
 use mogt_envs::api::Env;
 use mogt_envs::envs::{TransferConfig, TransferEnv};
-use mogt_envs::grasp::transitions::{MeasuredOutcome, outcome_of};
+use mogt_envs::grasp::transitions::{MeasuredOutcome, TrialCount, outcome_of_trials};
 use mogt_mdp::seed::substream;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -87,22 +87,18 @@ pub fn outcome_in(
     (lo, hi): (u32, u32),
     min: u32,
 ) -> Option<MeasuredOutcome> {
-    let mine: Vec<&LiftSample> = samples
+    let mine: Vec<TrialCount> = samples
         .iter()
         .filter(|s| s.action == action && (lo..=hi).contains(&s.left))
+        .map(|s| TrialCount {
+            held: s.held as usize,
+            delivered: s.delivered.map(|d| d as usize),
+        })
         .collect();
     if mine.is_empty() || (mine.len() as u64) < u64::from(min) {
         return None;
     }
-    let held: Vec<usize> = mine.iter().map(|s| s.held as usize).collect();
-    let mut o = outcome_of(name, &held);
-    for s in &mine {
-        if let Some(d) = s.delivered {
-            o.carried += s.held;
-            o.delivered += d.min(s.held);
-        }
-    }
-    Some(o)
+    Some(outcome_of_trials(name, &mine))
 }
 
 #[cfg(test)]

@@ -145,6 +145,10 @@ pub struct ReproduceReport {
     /// The pile sizes (objects) the solved models' pmfs were measured on, full pile first.
     #[serde(default)]
     pub model_piles: Vec<u32>,
+    /// Of the solved models' pmfs (pile-size bin x grasp type x cell), how many came from
+    /// lifts inside episodes, and how many there are.
+    #[serde(default)]
+    pub episode_pmfs: [u32; 2],
     /// Acceptance checks.
     pub checks: Vec<Check>,
 }
@@ -221,6 +225,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
     let mut reductions = Vec::new();
     let mut transitions = BTreeMap::new();
     let mut model_piles = Vec::new();
+    let mut episode_pmfs = [0u32; 2];
     for &dom in &cfg.domains {
         let d = domain_name(dom);
         let t: DomainTransitions = read_json(&out.join("transitions").join(format!("{d}.json")))?;
@@ -242,6 +247,10 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         for routine in ROUTINES {
             let cell: SolvedCell =
                 read_json(&out.join("solve").join(format!("{d}_{routine}.json")))?;
+            for used in cell.from_episodes.iter().flatten() {
+                episode_pmfs[0] += u32::from(*used > 0);
+                episode_pmfs[1] += 1;
+            }
             let measured = if routine == "sfr" { &t.sfr } else { &t.models };
             transitions.insert(format!("{d}_{routine}"), measured.clone());
             let n = f64::from(cfg.target);
@@ -336,6 +345,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         reductions,
         transitions,
         model_piles,
+        episode_pmfs,
         checks: Vec::new(),
     };
     report.checks = super::tables::checks(&report, &types);

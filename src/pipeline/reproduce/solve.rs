@@ -8,7 +8,7 @@
 
 use super::in_episode::{LiftSample, outcome_in};
 use crate::error::{Error, Result};
-use mogt_envs::grasp::transitions::{MeasuredOutcome, model_of};
+use mogt_envs::grasp::transitions::{MeasuredOutcome, drop_share, model_of};
 use mogt_mdp::{
     GraspAction, MdpView, NaivePolicy, PileAction, PileMdp, PileModelSpec, PileTable, Policy,
     StateKind, TransferState, policy_stats, policy_values, solve::exact,
@@ -109,18 +109,17 @@ fn means(outcomes: &[MeasuredOutcome]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Where each smaller pile's pmfs apply: up to the midpoint between its size and the next
-/// larger measured one (the full pile, `source`, first).
-fn pile_probs(
+/// The smaller piles of `by_pile` (largest first) and where their pmfs apply: up to the
+/// midpoint between a pile's size and the next larger one (the full pile, `source`, first).
+/// The pmfs are left empty for the caller.
+fn pile_bins(
     names: &[String],
     source: u32,
     by_pile: &[(u32, &[MeasuredOutcome])],
 ) -> Result<Vec<PileProbs>> {
-    let mut sorted: Vec<&(u32, &[MeasuredOutcome])> = by_pile.iter().collect();
-    sorted.sort_by_key(|p| std::cmp::Reverse(p.0));
     let mut above = source;
-    let mut out = Vec::with_capacity(sorted.len());
-    for (objects, outcomes) in sorted {
+    let mut out = Vec::with_capacity(by_pile.len());
+    for (objects, outcomes) in by_pile {
         let same =
             outcomes.len() == names.len() && outcomes.iter().zip(names).all(|(o, n)| &o.name == n);
         if !same || *objects >= above {
@@ -135,7 +134,7 @@ fn pile_probs(
         out.push(PileProbs {
             objects: *objects,
             max_left: (above + objects) / 2,
-            probs: means(outcomes),
+            probs: Vec::new(),
         });
         above = *objects;
     }
@@ -212,7 +211,7 @@ pub fn solve_cell(
     let names: Vec<String> = outcomes.iter().map(|o| o.name.clone()).collect();
     let mut sorted: Vec<(u32, &[MeasuredOutcome])> = inputs.by_pile.to_vec();
     sorted.sort_by_key(|p| std::cmp::Reverse(p.0));
-    let mut piles = pile_probs(&names, source, &sorted)?;
+    let mut piles = pile_bins(&names, source, &sorted)?;
     // Bin b covers the objects left from `lo(b)` to `hi(b)`: bin 0 the full pile's.
     let hi = |b: usize| {
         if b == 0 {
@@ -263,11 +262,7 @@ pub fn solve_cell(
                     d + u64::from(o.delivered.min(o.carried)),
                 )
             });
-            if carried == 0 {
-                0.0
-            } else {
-                1.0 - delivered as f64 / carried as f64
-            }
+            drop_share(carried, delivered)
         })
         .collect();
     let spec = plain.spec();

@@ -199,6 +199,15 @@ pub fn markdown(r: &ReproduceReport) -> String {
         r.target
     );
     let piles: Vec<String> = r.model_piles.iter().map(u32::to_string).collect();
+    let [from_episodes, pmfs] = r.episode_pmfs;
+    let _ = writeln!(
+        s,
+        "The model: MOGT over (transferred, objects left), each lift's pmf and carry drops those \
+         of the nearest pile-size bin ({} objects); {from_episodes} of its {pmfs} bin x grasp \
+         type pmfs come from lifts inside random-type episodes, the others from fresh piles \
+         (docs/reproduce.md).\n",
+        piles.join(", ")
+    );
     let _ = writeln!(
         s,
         "The model: MOGT over (transferred, objects left), each lift's pmf the one measured on \
@@ -494,6 +503,7 @@ mod tests {
             reductions: Vec::new(),
             transitions: Default::default(),
             model_piles: vec![30, 25, 20],
+            episode_pmfs: [46, 48],
             checks: Vec::new(),
         }
     }
@@ -524,6 +534,10 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("Not the paper scale"), "{md}");
-        assert!(md.contains("fresh piles of 30, 25, 20 objects"), "{md}");
+        assert!(
+            md.contains("nearest pile-size bin (30, 25, 20 objects)"),
+            "{md}"
+        );
+        assert!(md.contains("46 of its 48 bin x grasp type pmfs"), "{md}");
     }
 }
