@@ -102,6 +102,8 @@ fn voting_trial(c: &mut Criterion) {
         target: VoteTarget::Exactly(2),
         consecutive: 3,
         max_regrasps: 2,
+        regrasp: Default::default(),
+        vote_from: Default::default(),
     };
     let est = Box::new(Estimators::load(&dir).expect("models"));
     let mut rules = [

@@ -32,6 +32,8 @@ def test_voting_config_reaches_the_model_files(tmp_path: Path) -> None:
 def test_bad_voting_parameters_name_the_field(tmp_path: Path) -> None:
     with pytest.raises(mogt.InvalidConfig, match="consecutive"):
         gym.make(ENV_ID, **voting_kwargs(str(tmp_path), consecutive=0))
+    with pytest.raises(mogt.InvalidConfig, match="relocate"):
+        gym.make(ENV_ID, **voting_kwargs(str(tmp_path), regrasp="elsewhere"))
 
 
 @pytest.mark.skipif(

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use mogt_envs::envs::{LiftRule, Lifter};
+use mogt_envs::envs::{LiftRule, Lifter, Regrasp, VoteFrom};
 use mogt_envs::grasp::GraspTypes;
 use mogt_envs::grasp::voting::{TargetName, VoteTarget};
 use serde::Serialize;
@@ -41,6 +41,13 @@ pub struct RuleArgs {
     /// Re-grasps before lifting regardless.
     #[arg(long, default_value_t = 2)]
     pub max_regrasps: u32,
+    /// Where a voting re-grasp happens: relocate (withdraw and aim elsewhere) or in_place.
+    #[arg(long, default_value = "relocate")]
+    pub regrasp: String,
+    /// When a vote that holds lifts: start (as soon as it holds) or routine_end (judged at the
+    /// routine's end; no vote there re-grasps).
+    #[arg(long, default_value = "start")]
+    pub vote_from: String,
 }
 
 impl RuleArgs {
@@ -144,6 +151,8 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
                 target,
                 consecutive: r.consecutive,
                 max_regrasps: r.max_regrasps,
+                regrasp: parse_regrasp(&r.regrasp)?,
+                vote_from: parse_vote_from(&r.vote_from)?,
             }
         }
         other => anyhow::bail!("--lift must be close, routine_end or voting, got `{other}`"),
@@ -199,4 +208,22 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
         ms_per_trial: wall * 1e3 / n as f64,
         results,
     })
+}
+
+/// `--regrasp relocate|in_place`.
+fn parse_regrasp(s: &str) -> anyhow::Result<Regrasp> {
+    match s {
+        "relocate" => Ok(Regrasp::Relocate),
+        "in_place" | "in-place" => Ok(Regrasp::InPlace),
+        other => anyhow::bail!("--regrasp must be relocate or in_place, got `{other}`"),
+    }
+}
+
+/// `--vote-from start|routine_end`.
+fn parse_vote_from(s: &str) -> anyhow::Result<VoteFrom> {
+    match s {
+        "start" => Ok(VoteFrom::Start),
+        "routine_end" => Ok(VoteFrom::RoutineEnd),
+        other => anyhow::bail!("--vote-from must be start or routine_end, got `{other}`"),
+    }
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::physics_common::{LiftRule, active_taxels, drive_until};
+use super::physics_common::{LiftRule, Regrasp, VoteFrom, active_taxels, drive_until};
 use crate::api::EnvResult;
 use crate::grasp::estimator::{QuantityEstimator, load_estimator};
 use crate::grasp::voting::{VoteAction, Voter};
@@ -29,6 +29,9 @@ pub struct Grasped {
     pub regrasps: u32,
     /// Whether the rule decided the lift (`false`: the routine ended, or re-grasps ran out).
     pub decided: bool,
+    /// Re-grasps that withdrew the hand and approached a new aim (of `regrasps`).
+    #[serde(default)]
+    pub relocations: u32,
 }
 
 /// One trial under a rule: [`Grasped`] and the lift's count.
@@ -124,6 +127,7 @@ impl Lifter {
             ticks: 0,
             regrasps: 0,
             decided: false,
+            relocations: 0,
         };
         loop {
             let mut syn = synergy.clone();
@@ -151,10 +155,15 @@ impl Lifter {
                         run >= *consecutive
                     })?
                 }
-                (LiftRule::Voting { .. }, Some(voter), Some(vote)) => {
+                (LiftRule::Voting { vote_from, .. }, Some(voter), Some(vote)) => {
+                    let first = match vote_from {
+                        VoteFrom::Start => 0,
+                        VoteFrom::RoutineEnd => u32::MAX,
+                    };
                     let mut failed = None;
-                    let r = drive_until(world, &mut syn, |_, s| match voter.tick(vote, s) {
-                        Ok(a) => a == VoteAction::Lift,
+                    // Every step is voted on; a vote that holds lifts once `first` is passed.
+                    let r = drive_until(world, &mut syn, |step, s| match voter.tick(vote, s) {
+                        Ok(a) => a == VoteAction::Lift && step > first,
                         Err(e) => {
                             failed = Some(e);
                             true
@@ -168,7 +177,13 @@ impl Lifter {
                 _ => drive_until(world, &mut syn, |_, _| false)?,
             };
             g.ticks += t;
-            g.decided = early;
+            // A vote judged at the routine's end decides if it holds on the last steps.
+            g.decided = early
+                || matches!(
+                    (&self.rule, vote.as_ref()),
+                    (LiftRule::Voting { vote_from: VoteFrom::RoutineEnd, .. }, Some(v)) if v.holds()
+                );
+            let early = g.decided;
             let regrasp = match vote.as_mut() {
                 Some(v) if !early => v.routine_ended() == VoteAction::Regrasp,
                 Some(_) => false,
@@ -181,7 +196,17 @@ impl Lifter {
             if !regrasp {
                 return Ok(g);
             }
-            g.ticks += world.reopen()?;
+            match self.rule {
+                LiftRule::Voting {
+                    regrasp: Regrasp::Relocate,
+                    ..
+                } => {
+                    let (t, _) = world.relocate()?;
+                    g.ticks += t;
+                    g.relocations += 1;
+                }
+                _ => g.ticks += world.reopen()?,
+            }
             g.regrasps += 1;
         }
     }
@@ -248,6 +273,8 @@ mod tests {
             target: VoteTarget::Exactly(2),
             consecutive: 3,
             max_regrasps,
+            regrasp: Default::default(),
+            vote_from: Default::default(),
         }
     }
 
@@ -302,6 +329,77 @@ mod tests {
     }
 
     #[test]
+    fn a_relocating_regrasp_moves_the_hand_and_an_in_place_one_does_not() {
+        let (t, _, _, _, _) = voting_trial(0.1);
+        assert_eq!((t.grasp.regrasps, t.grasp.relocations), (2, 2));
+        let (mut w, pre, syn) = setup();
+        let rule = |regrasp| LiftRule::Voting {
+            models: "unused".into(),
+            target: VoteTarget::Exactly(2),
+            consecutive: 3,
+            max_regrasps: 1,
+            regrasp,
+            vote_from: VoteFrom::Start,
+        };
+        let est = || {
+            Box::new(Fixed {
+                p: 0.1,
+                calls: Arc::default(),
+            })
+        };
+        let mut plans = Vec::new();
+        for mode in [Regrasp::InPlace, Regrasp::Relocate] {
+            let mut l = Lifter::with_estimator(&rule(mode), est()).unwrap();
+            w.reset(5).unwrap();
+            w.approach(&pre, None).unwrap();
+            let first = w.last_plan().unwrap();
+            let g = l.grasp(&mut w, &syn, None).unwrap();
+            assert_eq!(g.regrasps, 1);
+            plans.push((first, w.last_plan().unwrap(), g.relocations));
+        }
+        let (a, b, n) = plans[0];
+        assert_eq!((a, n), (b, 0), "in place: same spot, no relocation");
+        let (a, b, n) = plans[1];
+        assert_eq!(n, 1);
+        assert_ne!(a, b, "relocated to a new aim");
+    }
+
+    #[test]
+    fn a_vote_judged_at_the_routine_end_never_cuts_the_hold_short() {
+        let rule = |p: f32| {
+            let r = LiftRule::Voting {
+                models: "unused".into(),
+                target: VoteTarget::Exactly(2),
+                consecutive: 3,
+                max_regrasps: 1,
+                regrasp: Regrasp::InPlace,
+                vote_from: VoteFrom::RoutineEnd,
+            };
+            let est = Box::new(Fixed {
+                p,
+                calls: Arc::default(),
+            });
+            Lifter::with_estimator(&r, est).unwrap()
+        };
+        let (mut w, pre, syn) = setup();
+        let plain = Lifter::new(&LiftRule::RoutineEnd)
+            .unwrap()
+            .run_trial(&mut w, &pre, &syn, None, 5)
+            .unwrap();
+        let yes = rule(0.9).run_trial(&mut w, &pre, &syn, None, 5).unwrap();
+        assert!(yes.grasp.decided, "{yes:?}");
+        assert_eq!(yes.grasp.regrasps, 0);
+        assert_eq!(
+            yes.grasp.ticks, plain.grasp.ticks,
+            "lifted where routine_end lifts"
+        );
+        assert_eq!(yes.held, plain.held);
+        let no = rule(0.1).run_trial(&mut w, &pre, &syn, None, 5).unwrap();
+        assert!(!no.grasp.decided);
+        assert_eq!(no.grasp.regrasps, 1);
+    }
+
+    #[test]
     fn voting_without_a_loader_or_estimator_is_a_clear_error() {
         let e = Lifter::new(&voting(1)).unwrap_err().to_string();
         assert!(e.contains("lift.models") && e.contains("loader"), "{e}");
@@ -310,6 +408,8 @@ mod tests {
             target: VoteTarget::Exactly(4),
             consecutive: 3,
             max_regrasps: 0,
+            regrasp: Default::default(),
+            vote_from: Default::default(),
         };
         let est = Box::new(Fixed {
             p: 0.9,
@@ -327,7 +427,9 @@ mod tests {
                 models: "d".into(),
                 target: VoteTarget::Named(crate::grasp::voting::TargetName::AtLeastTwo),
                 consecutive: 3,
-                max_regrasps: 2
+                max_regrasps: 2,
+                regrasp: Regrasp::Relocate,
+                vote_from: VoteFrom::Start,
             }
         );
         let cfg = serde_json::json!({"lift": {"kind": "voting", "models": "d", "target": 1}});

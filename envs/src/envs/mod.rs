@@ -76,7 +76,7 @@ pub use algorithm1::{
 pub use grasp_env::{GraspConfig, GraspEnv};
 pub use lift::{LiftConfig, LiftEnv, TickRewards};
 pub use lifter::{Grasped, Lifter, RuleTrial};
-pub use physics_common::{LiftRule, PhysicsEnvConfig};
+pub use physics_common::{LiftRule, PhysicsEnvConfig, Regrasp, VoteFrom};
 pub use registry::{EnvSpec, RegisteredEnv, make, make_vec, registered_ids};
 pub use transfer::{TransferConfig, TransferEnv};
 pub use transfer_model::{TransferModelConfig, TransferModelEnv, transfer_state_of};

@@ -174,7 +174,40 @@ pub enum LiftRule {
         /// Re-grasps before lifting regardless. Default 2.
         #[serde(default = "default_max_regrasps")]
         max_regrasps: u32,
+        /// Where a re-grasp happens. Default `relocate`.
+        #[serde(default)]
+        regrasp: Regrasp,
+        /// When a vote that holds lifts. Default `start` (the paper's: as soon as it holds).
+        #[serde(default)]
+        vote_from: VoteFrom,
     },
+}
+
+/// When the voting rule lets a vote that holds lift (every step is voted on either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VoteFrom {
+    /// At the first step it holds, while the synergy runs (the paper's rule).
+    #[default]
+    Start,
+    /// Only when the routine ends: a vote that holds on the last steps lifts, else the hand
+    /// re-grasps. The grasp is judged once complete, so the synergy's hold is never cut short
+    /// (docs/estimators.md, "When a vote lifts").
+    RoutineEnd,
+}
+
+/// Where the voting rule re-grasps when the routine ends without a vote.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Regrasp {
+    /// Withdraw, remember the spot as rejected, and approach the next aim (the default: in
+    /// this simulation re-closing in place almost never changes the outcome, so a re-grasp
+    /// must move; docs/estimators.md).
+    #[default]
+    Relocate,
+    /// Re-open to the pre-grasp and close again where the hand is (the paper's "open and close
+    /// the hand in the pile").
+    InPlace,
 }
 
 fn default_consecutive() -> u32 {
@@ -194,6 +227,7 @@ impl LiftRule {
                 target,
                 consecutive,
                 max_regrasps,
+                ..
             } => {
                 if models.is_empty() {
                     return Err(EnvError::config(

@@ -148,6 +148,13 @@ impl Vote {
         }
     }
 
+    /// Whether the vote holds now: `consecutive` non-zero steps in a row ending at the last
+    /// one, with a yes of the target's model among them.
+    #[must_use]
+    pub fn holds(&self) -> bool {
+        self.streak >= self.consecutive && self.target_in_streak
+    }
+
     /// Re-grasps so far.
     #[must_use]
     pub fn regrasps(&self) -> u32 {

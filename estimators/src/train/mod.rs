@@ -34,8 +34,9 @@ pub struct TrainConfig {
     pub fit: FitConfig,
     /// Class balancing of the training split.
     pub smote: SmoteConfig,
-    /// Lowest validation recall a chosen threshold may have. Default 0.6 (a margin over the 0.5
-    /// the acceptance asks of the test split).
+    /// Lowest validation recall a chosen threshold may have. Default 0.5, the recall Table II
+    /// asks of the test split: the threshold of highest precision that still finds half of
+    /// the positives (the voting rule re-grasps where a model says no, so it wants precision).
     pub min_recall: f64,
     /// Layer sizes (ignored when fine-tuning: the base models' are used).
     pub arch: ClassifierConfig,
@@ -48,7 +49,7 @@ impl Default for TrainConfig {
             seed: 0,
             fit: FitConfig::default(),
             smote: SmoteConfig::default(),
-            min_recall: 0.6,
+            min_recall: 0.5,
             arch: ClassifierConfig::default(),
         }
     }

@@ -149,6 +149,8 @@ fn voting(cfg: &ReproduceConfig, out: &Path, domain: Domain) -> LiftRule {
         target: cfg.transitions.vote_target,
         consecutive: cfg.transitions.consecutive,
         max_regrasps: cfg.transitions.max_regrasps,
+        regrasp: cfg.transitions.regrasp,
+        vote_from: cfg.transitions.vote_from,
     }
 }
 

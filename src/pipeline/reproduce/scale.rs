@@ -5,6 +5,7 @@
 use crate::error::{Error, Result};
 use mogt_agents::select::SelectConfig;
 use mogt_agents::sweep::SweepConfig;
+use mogt_envs::envs::{Regrasp, VoteFrom};
 use mogt_envs::grasp::PreGraspGrid;
 use mogt_envs::grasp::voting::VoteTarget;
 use mogt_envs::world::Domain;
@@ -55,7 +56,7 @@ impl Default for DatasetStage {
             top_pregrasps: 60,
             real_trials: 50,
             real_f3_step_deg: 18.0,
-            synergy_trials: 200,
+            synergy_trials: 400,
             real_synergy_trials: 50,
         }
     }
@@ -76,6 +77,11 @@ pub struct TransitionsStage {
     pub consecutive: u32,
     /// Re-grasps before lifting anyway.
     pub max_regrasps: u32,
+    /// Where the voting rule re-grasps: `relocate` (default: a new aim) or `in_place`.
+    pub regrasp: Regrasp,
+    /// When a vote that holds lifts: `routine_end` (default here: the grasp is judged once
+    /// complete, measured better for every type; docs/estimators.md) or `start`.
+    pub vote_from: VoteFrom,
     /// Which models the voting rule loads: `counterfactual` (default) or `final` labels
     /// (docs/reproduce.md, "Which labels the voting rule uses").
     pub vote_labels: LabelKind,
@@ -104,6 +110,8 @@ impl Default for TransitionsStage {
             vote_target: VoteTarget::Named(mogt_envs::grasp::voting::TargetName::ByRole),
             consecutive: 3,
             max_regrasps: 2,
+            regrasp: Regrasp::Relocate,
+            vote_from: VoteFrom::RoutineEnd,
             vote_labels: LabelKind::Counterfactual,
             pile_steps: 2,
             carry: true,
@@ -199,6 +207,10 @@ impl ReproduceConfig {
                 transitions.episodes = 500;
             }
             Scale::Quick => {
+                // The paper's 20-degree spread steps on the small grid's finger angles: the
+                // small grid's 60-degree steps miss the 80-degree spread of the best CPPG-1
+                // (P(1) under its synergy 0.48 at spread 0 vs 0.68 at 80; docs/reproduce.md).
+                sweep.grid.spread = mogt_envs::grasp::AngleRange::new(0.0, 180.0, 20.0);
                 sweep.trials = 6;
                 select.eval_trials = 50;
                 dataset.top_pregrasps = 100;

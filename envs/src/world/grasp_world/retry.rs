@@ -8,8 +8,9 @@
 use rand::Rng as _;
 use rapier3d::prelude::*;
 
-use super::{GraspWorld, Phase, gauss};
+use super::{ApproachReport, GraspWorld, Phase, gauss};
 use crate::error::Result;
+use crate::grasp::PreGrasp;
 use crate::world::scene;
 
 impl GraspWorld {
@@ -17,13 +18,18 @@ impl GraspWorld {
     /// approach point to the remembered failures (oldest dropped first), one that held
     /// something clears them.
     pub(super) fn note_lift(&mut self, held: usize) {
-        let memory = self.cfg.motion.retry.memory;
         if held > 0 {
             self.trial.failed_len = 0;
             self.trial.fail_streak = 0;
             return;
         }
         self.trial.fail_streak += 1;
+        self.remember_last_plan();
+    }
+
+    /// Adds the last planned approach point to the remembered failures (oldest dropped first).
+    fn remember_last_plan(&mut self) {
+        let memory = self.cfg.motion.retry.memory;
         let Some(p) = self.trial.last_plan else {
             return;
         };
@@ -36,6 +42,32 @@ impl GraspWorld {
         }
         self.trial.failed[self.trial.failed_len] = p;
         self.trial.failed_len += 1;
+    }
+
+    /// Re-grasp elsewhere (the voting rule's `relocate` re-grasps, docs/estimators.md): opens
+    /// the fingers to the trial's pre-grasp, withdraws the hand straight up out of the pile
+    /// (what it held falls back into the source bin), remembers this approach point as
+    /// rejected so the planner aims elsewhere, and approaches the next aim with the same
+    /// pre-grasp. Unlike an empty lift it does not count towards a shake. Returns the control
+    /// ticks of the re-opening and the new approach.
+    pub fn relocate(&mut self) -> Result<(u32, ApproachReport)> {
+        self.require(Phase::InPile, "relocate")?;
+        let ticks = self.reopen()?;
+        let up = Vector::new(0.0, 0.0, self.cfg.motion.lift_height);
+        let goal = self.trial.hand_pose.translation + up;
+        self.move_palm(goal, self.cfg.motion.lift_speed, 0.0, false);
+        self.trial.phase = Phase::Lifted;
+        self.drop_back()?;
+        self.remember_last_plan();
+        let pg = self.trial.pregrasp;
+        let pregrasp = PreGrasp {
+            id: 0,
+            spread: f64::from(pg.spread),
+            f12: f64::from(pg.proximal[0]),
+            f3: f64::from(pg.proximal[2]),
+        };
+        let approach = self.approach(&pregrasp, None)?;
+        Ok((ticks, approach))
     }
 
     /// Whether `xy` lies within `retry.exclusion_radius` of a remembered failed approach.
@@ -213,6 +245,44 @@ mod tests {
         assert_eq!(w.failed_streak(), 0);
         assert_eq!(w.counts().source, 12, "the shake keeps the pile in its bin");
         assert_eq!(w.phase(), Phase::Parked);
+    }
+
+    #[test]
+    fn a_relocation_withdraws_and_approaches_away_from_the_rejected_spot() {
+        let mut w = test_world(12);
+        w.reset(0).unwrap();
+        let pg = PreGrasp::from_degrees(0.0, 40.0, 40.0);
+        w.approach(&pg, None).unwrap();
+        let first = w.last_plan().unwrap();
+        w.close_to_stop(10).unwrap();
+        let before = w.failed_streak();
+        let (ticks, r) = w.relocate().unwrap();
+        assert!(ticks > 0, "the fingers re-opened");
+        assert_eq!(w.phase(), Phase::InPile, "back in the pile at the new aim");
+        let second = w.last_plan().unwrap();
+        let d = ((first[0] - second[0]).powi(2) + (first[1] - second[1]).powi(2)).sqrt();
+        let ex = w.config().motion.retry.exclusion_radius;
+        assert!(d > ex, "re-aimed {d} m from the rejected spot");
+        let t = [r.target[0] - second[0], r.target[1] - second[1]];
+        let jitter = w.config().motion.target_jitter * 2f32.sqrt();
+        assert!(
+            t[0].hypot(t[1]) <= jitter + 1e-6,
+            "approached the new plan: {r:?}"
+        );
+        assert_eq!(
+            w.failed_streak(),
+            before,
+            "a relocation is not an empty lift"
+        );
+        let c = w.counts();
+        assert_eq!(
+            (c.destination, c.spilled),
+            (0, 0),
+            "nothing left the source bin: {c:?}"
+        );
+        // Only a hand in the pile can relocate.
+        w.lift().unwrap();
+        assert!(w.relocate().is_err());
     }
 
     #[test]
