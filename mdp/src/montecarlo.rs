@@ -24,6 +24,17 @@ pub struct Estimate {
 }
 
 impl Estimate {
+    /// A share as `"12.3 % [10.1, 14.6]"` (percent, one decimal).
+    #[must_use]
+    pub fn percent(&self) -> String {
+        format!(
+            "{:.1} % [{:.1}, {:.1}]",
+            100.0 * self.mean,
+            100.0 * self.ci_low,
+            100.0 * self.ci_high
+        )
+    }
+
     /// Normal-approximation interval mean +- z s / sqrt(N) from a sum and a sum of squares.
     #[must_use]
     pub fn from_moments(sum: f64, sum_sq: f64, count: u64) -> Self {
@@ -166,6 +177,20 @@ pub fn simulate<M: MdpView>(
 #[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn percent_writes_the_share_and_its_interval() {
+        let e = Estimate::wilson(1, 4);
+        assert_eq!(
+            e.percent(),
+            format!("25.0 % [{:.1}, {:.1}]", 100.0 * e.ci_low, 100.0 * e.ci_high)
+        );
+        assert!(
+            e.percent().starts_with("25.0 % [4.6, 69."),
+            "{}",
+            e.percent()
+        );
+    }
 
     #[test]
     fn wilson_is_inside_unit_interval_and_contains_p() {

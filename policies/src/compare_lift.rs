@@ -315,14 +315,7 @@ pub fn markdown(r: &LiftCompareReport) -> String {
     use std::fmt::Write as _;
     let ci =
         |e: &Estimate, d: usize| format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.ci_low, e.ci_high);
-    let pct = |e: &Estimate| {
-        format!(
-            "{:.1} % [{:.1}, {:.1}]",
-            100.0 * e.mean,
-            100.0 * e.ci_low,
-            100.0 * e.ci_high
-        )
-    };
+    let pct = Estimate::percent;
     let mut s = format!(
         "{} episodes per decider on {LIFT_ENV} (target {} objects), seed {}\n\n\
          | decider | P(exactly {}) per lift | lifts / episode | ticks / lift | re-grasps / episode | success | lifts |\n\

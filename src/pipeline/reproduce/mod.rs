@@ -20,6 +20,7 @@ pub mod solve;
 pub mod tables;
 pub mod transitions;
 pub mod units;
+pub mod vote_check;
 
 pub use cache::{Stage, StageRecord, StageStatus};
 pub use report::ReproduceReport;

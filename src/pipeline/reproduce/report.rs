@@ -149,6 +149,9 @@ pub struct ReproduceReport {
     /// lifts inside episodes, and how many there are.
     #[serde(default)]
     pub episode_pmfs: [u32; 2],
+    /// CPPG-k under `routine_end` and under the voting rule, per domain.
+    #[serde(default)]
+    pub vote_check: BTreeMap<String, Vec<super::vote_check::VoteCheck>>,
     /// Acceptance checks.
     pub checks: Vec<Check>,
 }
@@ -226,6 +229,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
     let mut transitions = BTreeMap::new();
     let mut model_piles = Vec::new();
     let mut episode_pmfs = [0u32; 2];
+    let mut vote_check = BTreeMap::new();
     for &dom in &cfg.domains {
         let d = domain_name(dom);
         let t: DomainTransitions = read_json(&out.join("transitions").join(format!("{d}.json")))?;
@@ -236,6 +240,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
                 .collect();
         }
         table1_by_domain.insert(d.to_string(), table1_of(&t));
+        vote_check.insert(d.to_string(), t.vote_check.clone());
         let models = super::models_dir(out, dom);
         let file = ModelsFile::load(&models).map_err(super::estimators::est)?;
         table2.insert(d.to_string(), table2_of(&file, d == "real"));
@@ -346,6 +351,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         transitions,
         model_piles,
         episode_pmfs,
+        vote_check,
         checks: Vec::new(),
     };
     report.checks = super::tables::checks(&report, &types);

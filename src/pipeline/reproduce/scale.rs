@@ -100,6 +100,9 @@ pub struct TransitionsStage {
     /// Fewest in-episode lifts of a type in a bin for them to replace the fresh trials there.
     /// Default 30.
     pub min_samples: u32,
+    /// Trials per CPPG-k and rule of the voting-vs-`routine_end` check (0: none). Default 400
+    /// (the issue asks >= 200; 400 narrows the intervals to about +-5 points).
+    pub vote_check_trials: u32,
 }
 
 impl Default for TransitionsStage {
@@ -117,6 +120,7 @@ impl Default for TransitionsStage {
             carry: true,
             episodes: 150,
             min_samples: 30,
+            vote_check_trials: 400,
         }
     }
 }
@@ -241,6 +245,7 @@ impl ReproduceConfig {
                 transitions.pile_steps = 1;
                 transitions.episodes = 2;
                 transitions.min_samples = 1;
+                transitions.vote_check_trials = 2;
                 evaluation.episodes = 2;
                 evaluation.single_episodes = 1;
                 evaluation.single_max_steps = 12;

@@ -193,6 +193,7 @@ pub fn markdown(r: &ReproduceReport) -> String {
         r.vote_labels
     );
     transfer_table(&mut s, r);
+    super::vote_check::markdown(&mut s, &r.vote_check);
     let _ = writeln!(
         s,
         "\n### Table III: Algorithm 1 in physics, target {} (model expectation in parentheses)\n",
@@ -329,6 +330,9 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             wins.len() >= 4,
             format!("{} of 5: {}", wins.len(), wins.join(", ")),
         );
+    }
+    if let Some((name, passed, detail)) = super::vote_check::acceptance(&r.vote_check) {
+        push(name, passed, detail);
     }
     let bepg = types.grasps.iter().find(|g| g.role == GraspRole::Bepg);
     if let Some(b) = bepg {
@@ -504,6 +508,7 @@ mod tests {
             transitions: Default::default(),
             model_piles: vec![30, 25, 20],
             episode_pmfs: [46, 48],
+            vote_check: Default::default(),
             checks: Vec::new(),
         }
     }

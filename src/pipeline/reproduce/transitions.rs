@@ -7,12 +7,12 @@
 
 use super::in_episode::LiftSample;
 use crate::error::Result;
-use mogt_envs::envs::{LiftRule, Lifter};
+use mogt_envs::envs::{LiftRule, Lifter, RuleTrial};
 use mogt_envs::grasp::transitions::{
     MeasuredOutcome, Routine, TrialCount, measure_transitions, measure_with,
 };
 use mogt_envs::grasp::{GraspRole, GraspTypes};
-use mogt_envs::world::{AimMode, SceneConfig};
+use mogt_envs::world::{AimMode, GraspWorld, SceneConfig};
 use serde::{Deserialize, Serialize};
 
 /// What the stage measured in one domain (`DIR/transitions/<domain>.json`).
@@ -35,6 +35,9 @@ pub struct DomainTransitions {
     /// Lifts sampled inside Algorithm 1 episodes with random grasp types, per routine.
     #[serde(default)]
     pub in_episodes: EpisodeLifts,
+    /// CPPG-k under `routine_end` and under the voting rule, on the same piles.
+    #[serde(default)]
+    pub vote_check: Vec<super::vote_check::VoteCheck>,
 }
 
 /// Lifts sampled inside episodes ([`super::in_episode`]), per routine.
@@ -150,6 +153,28 @@ pub fn measure_rule(
     (trials, carry): (u32, bool),
     seed: u64,
 ) -> Result<Vec<MeasuredOutcome>> {
+    measure_rule_then(scene, types, rule, trials, seed, |w, t| {
+        Ok(if carry && t.held > 0 {
+            Some(w.carry_and_release()?.transferred)
+        } else {
+            None
+        })
+    })
+}
+
+/// [`measure_rule`] whose `after(world, trial)` sees each trial after its lift and returns what
+/// a carry delivered (`None`: not carried).
+///
+/// # Errors
+/// As [`measure_rule`], or `after`'s.
+pub fn measure_rule_then(
+    scene: &SceneConfig,
+    types: &GraspTypes,
+    rule: &LiftRule,
+    trials: u32,
+    seed: u64,
+    after: impl Fn(&mut GraspWorld, &RuleTrial) -> mogt_envs::Result<Option<usize>> + Sync + Send,
+) -> Result<Vec<MeasuredOutcome>> {
     // Checked (and the models loaded) once up front, so a bad directory fails before any trial.
     Lifter::new(rule)?;
     Ok(measure_with(
@@ -159,15 +184,12 @@ pub fn measure_rule(
         seed,
         || Lifter::new(rule),
         |w, lifter, g, synergy, pile| {
-            let held = lifter
-                .run_trial(w, &g.pre_grasp(), synergy, Some(g.role), pile)?
-                .held;
-            let delivered = if carry && held > 0 {
-                Some(w.carry_and_release()?.transferred)
-            } else {
-                None
-            };
-            Ok(TrialCount { held, delivered })
+            let t = lifter.run_trial(w, &g.pre_grasp(), synergy, Some(g.role), pile)?;
+            let delivered = after(w, &t)?;
+            Ok(TrialCount {
+                held: t.held,
+                delivered,
+            })
         },
     )?)
 }
@@ -215,6 +237,7 @@ pub fn measure_domain(
     }
     Ok(DomainTransitions {
         in_episodes: EpisodeLifts::default(),
+        vote_check: Vec::new(),
         by_pile,
         domain: domain.into(),
         sfr: measure_rule(&depth, mdp, &LiftRule::RoutineEnd, run, seed)?,

@@ -11,7 +11,7 @@ use super::{ROUTINES, env_scene, evaluate, in_episode, transitions, voting};
 use crate::error::{Error, Result};
 use mogt_envs::envs::{LiftRule, PhysicsEnvConfig, TransferConfig};
 use mogt_envs::grasp::GraspTypes;
-use mogt_envs::world::Domain;
+use mogt_envs::world::{AimMode, Domain};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -196,6 +196,18 @@ pub(super) fn run_in(
                 &plan,
                 seed,
             )?;
+            let checks = cfg.transitions.vote_check_trials;
+            if checks > 0 {
+                let seed = mogt_mdp::seed::substream(cfg.seed, 270 + i as u64);
+                let scene = transitions::trial_scene(&scene, AimMode::Depth, checks);
+                m.vote_check = super::vote_check::measure(
+                    &scene,
+                    types.0,
+                    &voting(cfg, out, dom),
+                    checks,
+                    seed,
+                )?;
+            }
             let episodes = cfg.transitions.episodes;
             if episodes > 0 {
                 let lifts = |routine: &str, k: u64| {
