@@ -83,8 +83,10 @@ fn inference(c: &mut Criterion) {
     g.finish();
 }
 
-/// One grasp trial (30 spheres, built-in cppg2, the same pile seeds) under `routine_end` and
-/// under the voting rule with the models: the vote's inference against the physics.
+/// One grasp trial (30 spheres, built-in cppg2, the same pile seeds) under `routine_end`, under
+/// the voting rule judged at the routine's end with no re-grasp (`voting_scored`: the same
+/// physics, every step scored by the five models: the vote's inference against the physics),
+/// and under the default voting rule (`voting`: its re-grasps' physics too).
 fn voting_trial(c: &mut Criterion) {
     use mogt_envs::envs::{LiftRule, Lifter};
     use mogt_envs::grasp::GraspTypes;
@@ -105,11 +107,24 @@ fn voting_trial(c: &mut Criterion) {
         regrasp: Default::default(),
         vote_from: Default::default(),
     };
+    let scored = LiftRule::Voting {
+        models: dir.display().to_string(),
+        target: VoteTarget::Exactly(2),
+        consecutive: 3,
+        max_regrasps: 0,
+        regrasp: Default::default(),
+        vote_from: mogt_envs::envs::VoteFrom::RoutineEnd,
+    };
     let est = Box::new(Estimators::load(&dir).expect("models"));
+    let est2 = Box::new(Estimators::load(&dir).expect("models"));
     let mut rules = [
         (
             "routine_end",
             Lifter::new(&LiftRule::RoutineEnd).expect("rule"),
+        ),
+        (
+            "voting_scored",
+            Lifter::with_estimator(&scored, est2).expect("rule"),
         ),
         (
             "voting",

@@ -9,10 +9,11 @@ use std::path::Path;
 use mogt_envs::grasp::estimator::{EstimatorModel, NUM_ESTIMATORS, QuantityEstimator};
 use mogt_envs::world::FEATURE_LEN;
 
-use crate::dataset::{Dataset, Split};
+use crate::dataset::{Dataset, LabelKind, NOT_MEASURED, Split};
 use crate::error::{Result, invalid};
 use crate::infer::Estimators;
 use crate::metrics::{Metrics, evaluate};
+use crate::train::label_column;
 
 /// Rows scored per inference call.
 const CHUNK: usize = 4096;
@@ -27,11 +28,26 @@ pub fn evaluate_dir(
     data: &Dataset,
     split: Split,
 ) -> Result<BTreeMap<String, Metrics>> {
-    let rows = data.rows_of(split);
+    evaluate_dir_on(models, data, split, LabelKind::Final)
+}
+
+/// [`evaluate_dir`] on `label`'s column (counterfactual: the rows that have one).
+///
+/// # Errors
+/// Missing or corrupt models, a split with no row of that label.
+pub fn evaluate_dir_on(
+    models: &Path,
+    data: &Dataset,
+    split: Split,
+    label: LabelKind,
+) -> Result<BTreeMap<String, Metrics>> {
+    let column = label_column(data, label);
+    let mut rows = data.rows_of(split);
+    rows.retain(|&r| column[r] != NOT_MEASURED);
     if rows.is_empty() {
         return Err(invalid(
             format!("{} split", split.name()),
-            "has no rows to evaluate on",
+            format!("has no rows with a {} label to evaluate on", label.as_str()),
         ));
     }
     let mut est = Estimators::load(models)?;
@@ -45,7 +61,7 @@ pub fn evaluate_dir(
         let at = c * CHUNK * NUM_ESTIMATORS;
         est.predict_batch(&feats, &mut probs[at..at + chunk.len() * NUM_ESTIMATORS])?;
     }
-    let counts: Vec<u8> = rows.iter().map(|&r| data.label_final[r]).collect();
+    let counts: Vec<u8> = rows.iter().map(|&r| column[r]).collect();
     let mut out = BTreeMap::new();
     for m in EstimatorModel::ALL {
         let p: Vec<f32> = probs

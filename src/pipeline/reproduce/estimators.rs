@@ -159,27 +159,40 @@ pub type TransferComparison = std::collections::BTreeMap<
 /// The names of the three sets in [`TransferComparison`], in report order.
 pub const TRANSFER_SETS: [&str; 3] = ["sim_only", "real_only", "fine_tuned"];
 
-/// Scores `sets` (name, models directory) on the test split of the dataset in `data_dir` and
-/// writes `transfer.json` and `transfer.md` into `out`.
+/// Scores `sets` (name, models directory) on the test split of the dataset in `data_dir` on
+/// `label`'s column and writes `transfer.json` / `transfer.md` (final labels) or
+/// `transfer_counterfactual.json` / `.md` into `out`.
 ///
 /// # Errors
 /// Missing or corrupt models or dataset, I/O failures.
-pub fn transfer(data_dir: &Path, sets: &[(&str, &Path)], out: &Path) -> Result<()> {
+pub fn transfer(
+    data_dir: &Path,
+    sets: &[(&str, &Path)],
+    out: &Path,
+    label: LabelKind,
+) -> Result<()> {
     use mogt_estimators::Split;
-    use mogt_estimators::transfer::{evaluate_dir, transfer_table};
+    use mogt_estimators::transfer::{evaluate_dir_on, transfer_table};
     let (data, _): (Dataset, _) = Dataset::load(data_dir).map_err(est)?;
     let mut all = TransferComparison::new();
     for (name, dir) in sets {
         all.insert(
             (*name).to_string(),
-            evaluate_dir(dir, &data, Split::Test).map_err(est)?,
+            evaluate_dir_on(dir, &data, Split::Test, label).map_err(est)?,
         );
     }
     let refs: Vec<(&str, _)> = sets
         .iter()
         .filter_map(|(n, _)| all.get(*n).map(|m| (*n, m)))
         .collect();
-    let md = transfer_table("Sim -> real transfer on the Real test split", &refs);
-    crate::report::write_atomic(&out.join("transfer.md"), md.as_bytes())?;
-    super::cache::write_json(&out.join("transfer.json"), &all)
+    let (title, stem) = match label {
+        LabelKind::Counterfactual => (
+            "Sim -> real transfer on the Real test split (counterfactual labels)",
+            "transfer_counterfactual",
+        ),
+        _ => ("Sim -> real transfer on the Real test split", "transfer"),
+    };
+    let md = transfer_table(title, &refs);
+    crate::report::write_atomic(&out.join(format!("{stem}.md")), md.as_bytes())?;
+    super::cache::write_json(&out.join(format!("{stem}.json")), &all)
 }

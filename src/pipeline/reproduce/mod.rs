@@ -161,6 +161,9 @@ pub const COUNTERFACTUAL_MODELS: &str = "models_counterfactual";
 /// The finetune stage's models trained from scratch on the Real set alone (final labels).
 pub const REAL_ONLY_MODELS: &str = "models_real_only";
 
+/// The same on counterfactual labels.
+pub const REAL_ONLY_COUNTERFACTUAL_MODELS: &str = "models_real_only_counterfactual";
+
 /// The models directory of `domain` (sim: trained; real: fine-tuned), final labels.
 fn models_dir(out: &Path, domain: Domain) -> PathBuf {
     match domain {
@@ -275,7 +278,17 @@ fn run_stages(cfg: &ReproduceConfig, out: &Path, stop: Option<FanOut>) -> Result
                 (estimators::TRANSFER_SETS[1], scratch.as_path()),
                 (estimators::TRANSFER_SETS[2], dir.as_path()),
             ];
-            estimators::transfer(&data, &sets, d)
+            estimators::transfer(&data, &sets, d, LabelKind::Final)?;
+            // The same comparison on the labels the voting rule's models learn.
+            let scratch_cf = d.join(REAL_ONLY_COUNTERFACTUAL_MODELS);
+            let label = "train (real only, cf)";
+            estimators::train(&data, &cf(&cfg.finetune), &scratch_cf, None, label)?;
+            let sets = [
+                (estimators::TRANSFER_SETS[0], cf_base.as_path()),
+                (estimators::TRANSFER_SETS[1], scratch_cf.as_path()),
+                (estimators::TRANSFER_SETS[2], cf_dir.as_path()),
+            ];
+            estimators::transfer(&data, &sets, d, LabelKind::Counterfactual)
         })?;
     }
 

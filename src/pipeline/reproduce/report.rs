@@ -133,6 +133,9 @@ pub struct ReproduceReport {
     /// each by `models.json` name (final labels; empty without the Real domain).
     #[serde(default)]
     pub transfer: super::estimators::TransferComparison,
+    /// The same comparison on counterfactual labels (the voting rule's models).
+    #[serde(default)]
+    pub transfer_counterfactual: super::estimators::TransferComparison,
     /// The label kind of the models the voting rule loaded (`final` or `counterfactual`).
     #[serde(default)]
     pub vote_labels: String,
@@ -337,14 +340,10 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         table1,
         table1_by_domain,
         table2,
-        transfer: {
-            let path = out.join("finetune").join("transfer.json");
-            if path.exists() {
-                read_json(&path)?
-            } else {
-                Default::default()
-            }
-        },
+        transfer: read_if_exists(&out.join("finetune").join("transfer.json"))?,
+        transfer_counterfactual: read_if_exists(
+            &out.join("finetune").join("transfer_counterfactual.json"),
+        )?,
         vote_labels: cfg.transitions.vote_labels.as_str().to_string(),
         table3,
         reductions,
@@ -356,6 +355,15 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
     };
     report.checks = super::tables::checks(&report, &types);
     Ok(report)
+}
+
+/// `path`'s JSON, or the default when there is no such file.
+fn read_if_exists<T: serde::de::DeserializeOwned + Default>(path: &Path) -> Result<T> {
+    if path.exists() {
+        read_json(path)
+    } else {
+        Ok(T::default())
+    }
 }
 
 /// Writes `report.json`, `report.md` and `figures/` under `out`.

@@ -1,7 +1,7 @@
 //! `report.md` of `mogt reproduce`: Tables I, II and III, each cell ours [95 % CI] beside the
 //! paper's value, the reductions against single-object picking, and the acceptance checks.
 
-use super::estimators::TRANSFER_SETS;
+use super::estimators::{TRANSFER_SETS, TransferComparison};
 use super::report::{Check, ReproduceReport, Table1Entry, Table3Row};
 use super::scale::Scale;
 use mogt_envs::grasp::estimator::EstimatorModel;
@@ -261,14 +261,24 @@ fn row<'a>(r: &'a ReproduceReport, a: &str, routine: &str, d: &str) -> Option<&'
         .find(|x| x.outcome.approach == a && x.outcome.routine == routine && x.outcome.domain == d)
 }
 
-/// The sim -> real transfer comparison, when the run has one.
+/// The sim -> real transfer comparisons (final labels, then counterfactual), when the run has
+/// them.
 fn transfer_table(s: &mut String, r: &ReproduceReport) {
-    if r.transfer.is_empty() {
+    for (set, label) in [
+        (&r.transfer, "final labels"),
+        (&r.transfer_counterfactual, "counterfactual labels"),
+    ] {
+        transfer_table_of(s, set, label);
+    }
+}
+
+fn transfer_table_of(s: &mut String, set: &TransferComparison, label: &str) {
+    if set.is_empty() {
         return;
     }
     let _ = writeln!(
         s,
-        "\n### Sim -> real transfer: the three model sets on the Real test split (final labels)\n"
+        "\n### Sim -> real transfer: the three model sets on the Real test split ({label})\n"
     );
     let _ = writeln!(
         s,
@@ -276,9 +286,8 @@ fn transfer_table(s: &mut String, r: &ReproduceReport) {
     );
     let _ = writeln!(s, "|---|---|---|---|---|");
     for m in EstimatorModel::ALL {
-        let cell = |set: &str| {
-            r.transfer
-                .get(set)
+        let cell = |name: &str| {
+            set.get(name)
                 .and_then(|x| x.get(m.name()))
                 .map_or("-".to_string(), |t| {
                     format!(
@@ -300,8 +309,24 @@ fn transfer_table(s: &mut String, r: &ReproduceReport) {
     }
 }
 
+/// The models (by name) whose fine-tuned precision beats both the sim-only and the Real-only
+/// sets' in `set`; none when a set is missing.
+fn fine_tuned_wins(set: &TransferComparison) -> Option<Vec<&'static str>> {
+    let [Some(sim), Some(real), Some(tuned)] = TRANSFER_SETS.map(|k| set.get(k)) else {
+        return None;
+    };
+    let p = |x: &std::collections::BTreeMap<String, mogt_estimators::metrics::Metrics>,
+             m: EstimatorModel| x.get(m.name()).map_or(f64::NAN, |t| t.precision);
+    Some(
+        EstimatorModel::ALL
+            .into_iter()
+            .filter(|&m| p(tuned, m) > p(sim, m) && p(tuned, m) > p(real, m))
+            .map(EstimatorModel::name)
+            .collect(),
+    )
+}
+
 /// The acceptance checks that this run's figures can decide.
-#[must_use]
 pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
     let mut out = Vec::new();
     let mut push = |name: String, passed: bool, detail: String| {
@@ -311,25 +336,20 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             detail,
         });
     };
-    if let [Some(sim), Some(real), Some(tuned)] = TRANSFER_SETS.map(|k| r.transfer.get(k)) {
-        let mut wins = Vec::new();
-        for m in EstimatorModel::ALL {
-            let p = |set: &std::collections::BTreeMap<String, _>| {
-                set.get(m.name())
-                    .map_or(f64::NAN, |t: &mogt_estimators::metrics::Metrics| {
-                        t.precision
-                    })
-            };
-            if p(tuned) > p(sim) && p(tuned) > p(real) {
-                wins.push(m.name());
-            }
+    for (set, label) in [
+        (&r.transfer, "final"),
+        (&r.transfer_counterfactual, "counterfactual"),
+    ] {
+        if let Some(wins) = fine_tuned_wins(set) {
+            push(
+                format!(
+                    "fine-tuned models beat sim-only and Real-only in precision for >= 4 of 5 \
+                     (Real test split, {label} labels)"
+                ),
+                wins.len() >= 4,
+                format!("{} of 5: {}", wins.len(), wins.join(", ")),
+            );
         }
-        push(
-            "fine-tuned models beat sim-only and Real-only in precision for >= 4 of 5 (Real test split)"
-                .into(),
-            wins.len() >= 4,
-            format!("{} of 5: {}", wins.len(), wins.join(", ")),
-        );
     }
     if let Some((name, passed, detail)) = super::vote_check::acceptance(&r.vote_check) {
         push(name, passed, detail);
@@ -502,6 +522,7 @@ mod tests {
             table1_by_domain: Default::default(),
             table2: Default::default(),
             transfer: Default::default(),
+            transfer_counterfactual: Default::default(),
             vote_labels: "counterfactual".into(),
             table3: vec![row("mdp", mdp_lifts, 6.0), row("naive", 7.0, 9.0)],
             reductions: Vec::new(),
