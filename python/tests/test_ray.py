@@ -129,6 +129,7 @@ def test_reproduce_units_as_ray_tasks_write_the_serial_run(cluster, tmp_path: Pa
         "models/",
         "models_counterfactual/",
         "models_real_only/",
+        "models_real_only_counterfactual/",
     )
     assert all(any(a in t for a in allowed) for t in timed), timed
     # A rerun finds every unit done.
