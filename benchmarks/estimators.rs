@@ -88,7 +88,7 @@ fn inference(c: &mut Criterion) {
 /// physics, every step scored by the five models: the vote's inference against the physics),
 /// and under the default voting rule (`voting`: its re-grasps' physics too).
 fn voting_trial(c: &mut Criterion) {
-    use mogt_envs::envs::{LiftRule, Lifter};
+    use mogt_envs::envs::{LiftRule, Lifter, VoteFrom};
     use mogt_envs::grasp::GraspTypes;
     use mogt_envs::grasp::voting::VoteTarget;
     use mogt_envs::world::{GraspWorld, SceneConfig};
@@ -99,22 +99,16 @@ fn voting_trial(c: &mut Criterion) {
     let syn = g.synergy(&scene.hand).expect("synergy");
     let pre = g.pre_grasp();
     let mut world = GraspWorld::new(scene, 0).expect("world");
-    let voting = LiftRule::Voting {
+    let rule = |max_regrasps, vote_from| LiftRule::Voting {
         models: dir.display().to_string(),
         target: VoteTarget::Exactly(2),
         consecutive: 3,
-        max_regrasps: 2,
+        max_regrasps,
         regrasp: Default::default(),
-        vote_from: Default::default(),
+        vote_from,
     };
-    let scored = LiftRule::Voting {
-        models: dir.display().to_string(),
-        target: VoteTarget::Exactly(2),
-        consecutive: 3,
-        max_regrasps: 0,
-        regrasp: Default::default(),
-        vote_from: mogt_envs::envs::VoteFrom::RoutineEnd,
-    };
+    let voting = rule(2, VoteFrom::Start);
+    let scored = rule(0, VoteFrom::RoutineEnd);
     let est = Box::new(Estimators::load(&dir).expect("models"));
     let est2 = Box::new(Estimators::load(&dir).expect("models"));
     let mut rules = [

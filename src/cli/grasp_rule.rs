@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use mogt_envs::envs::{LiftRule, Lifter, Regrasp, VoteFrom};
+use mogt_envs::envs::{LiftRule, Lifter};
 use mogt_envs::grasp::GraspTypes;
 use mogt_envs::grasp::voting::{TargetName, VoteTarget};
 use serde::Serialize;
@@ -151,8 +151,8 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
                 target,
                 consecutive: r.consecutive,
                 max_regrasps: r.max_regrasps,
-                regrasp: parse_regrasp(&r.regrasp)?,
-                vote_from: parse_vote_from(&r.vote_from)?,
+                regrasp: parse_named("regrasp", &r.regrasp)?,
+                vote_from: parse_named("vote-from", &r.vote_from)?,
             }
         }
         other => anyhow::bail!("--lift must be close, routine_end or voting, got `{other}`"),
@@ -210,20 +210,9 @@ pub fn report(args: &GraspArgs) -> anyhow::Result<RuleReport> {
     })
 }
 
-/// `--regrasp relocate|in_place`.
-fn parse_regrasp(s: &str) -> anyhow::Result<Regrasp> {
-    match s {
-        "relocate" => Ok(Regrasp::Relocate),
-        "in_place" | "in-place" => Ok(Regrasp::InPlace),
-        other => anyhow::bail!("--regrasp must be relocate or in_place, got `{other}`"),
-    }
-}
-
-/// `--vote-from start|routine_end`.
-fn parse_vote_from(s: &str) -> anyhow::Result<VoteFrom> {
-    match s {
-        "start" => Ok(VoteFrom::Start),
-        "routine_end" => Ok(VoteFrom::RoutineEnd),
-        other => anyhow::bail!("--vote-from must be start or routine_end, got `{other}`"),
-    }
+/// A `--flag` value as the lift rule's JSON names it (`relocate`, `routine_end`, ...): serde's
+/// own names, so the CLI and env configs accept the same words.
+fn parse_named<T: serde::de::DeserializeOwned>(flag: &str, value: &str) -> anyhow::Result<T> {
+    serde_json::from_value(serde_json::Value::String(value.to_string()))
+        .with_context(|| format!("--{flag} `{value}`"))
 }

@@ -29,9 +29,6 @@ pub struct Grasped {
     pub regrasps: u32,
     /// Whether the rule decided the lift (`false`: the routine ended, or re-grasps ran out).
     pub decided: bool,
-    /// Re-grasps that withdrew the hand and approached a new aim (of `regrasps`).
-    #[serde(default)]
-    pub relocations: u32,
 }
 
 /// One trial under a rule: [`Grasped`] and the lift's count.
@@ -123,11 +120,19 @@ impl Lifter {
             (LiftRule::Voting { .. }, Some(v)) => (0, Some(v.start_for(role))),
             _ => (0, None),
         };
+        let (at_end, relocate) = match self.rule {
+            LiftRule::Voting {
+                vote_from, regrasp, ..
+            } => (
+                vote_from == VoteFrom::RoutineEnd,
+                regrasp == Regrasp::Relocate,
+            ),
+            _ => (false, false),
+        };
         let mut g = Grasped {
             ticks: 0,
             regrasps: 0,
             decided: false,
-            relocations: 0,
         };
         loop {
             let mut syn = synergy.clone();
@@ -155,15 +160,11 @@ impl Lifter {
                         run >= *consecutive
                     })?
                 }
-                (LiftRule::Voting { vote_from, .. }, Some(voter), Some(vote)) => {
-                    let first = match vote_from {
-                        VoteFrom::Start => 0,
-                        VoteFrom::RoutineEnd => u32::MAX,
-                    };
+                (LiftRule::Voting { .. }, Some(voter), Some(vote)) => {
                     let mut failed = None;
-                    // Every step is voted on; a vote that holds lifts once `first` is passed.
-                    let r = drive_until(world, &mut syn, |step, s| match voter.tick(vote, s) {
-                        Ok(a) => a == VoteAction::Lift && step > first,
+                    // Every step is voted on; judged at the end, a vote never lifts early.
+                    let r = drive_until(world, &mut syn, |_, s| match voter.tick(vote, s) {
+                        Ok(a) => a == VoteAction::Lift && !at_end,
                         Err(e) => {
                             failed = Some(e);
                             true
@@ -178,14 +179,9 @@ impl Lifter {
             };
             g.ticks += t;
             // A vote judged at the routine's end decides if it holds on the last steps.
-            g.decided = early
-                || matches!(
-                    (&self.rule, vote.as_ref()),
-                    (LiftRule::Voting { vote_from: VoteFrom::RoutineEnd, .. }, Some(v)) if v.holds()
-                );
-            let early = g.decided;
+            g.decided = early || (at_end && vote.as_ref().is_some_and(|v| v.holds()));
             let regrasp = match vote.as_mut() {
-                Some(v) if !early => v.routine_ended() == VoteAction::Regrasp,
+                Some(v) if !g.decided => v.routine_ended() == VoteAction::Regrasp,
                 Some(_) => false,
                 None => {
                     matches!(self.rule, LiftRule::ContactCount { .. })
@@ -196,17 +192,11 @@ impl Lifter {
             if !regrasp {
                 return Ok(g);
             }
-            match self.rule {
-                LiftRule::Voting {
-                    regrasp: Regrasp::Relocate,
-                    ..
-                } => {
-                    let (t, _) = world.relocate()?;
-                    g.ticks += t;
-                    g.relocations += 1;
-                }
-                _ => g.ticks += world.reopen()?,
-            }
+            g.ticks += if relocate {
+                world.relocate()?.0
+            } else {
+                world.reopen()?
+            };
             g.regrasps += 1;
         }
     }
@@ -331,7 +321,7 @@ mod tests {
     #[test]
     fn a_relocating_regrasp_moves_the_hand_and_an_in_place_one_does_not() {
         let (t, _, _, _, _) = voting_trial(0.1);
-        assert_eq!((t.grasp.regrasps, t.grasp.relocations), (2, 2));
+        assert_eq!(t.grasp.regrasps, 2);
         let (mut w, pre, syn) = setup();
         let rule = |regrasp| LiftRule::Voting {
             models: "unused".into(),
@@ -355,12 +345,11 @@ mod tests {
             let first = w.last_plan().unwrap();
             let g = l.grasp(&mut w, &syn, None).unwrap();
             assert_eq!(g.regrasps, 1);
-            plans.push((first, w.last_plan().unwrap(), g.relocations));
+            plans.push((first, w.last_plan().unwrap()));
         }
-        let (a, b, n) = plans[0];
-        assert_eq!((a, n), (b, 0), "in place: same spot, no relocation");
-        let (a, b, n) = plans[1];
-        assert_eq!(n, 1);
+        let (a, b) = plans[0];
+        assert_eq!(a, b, "in place: same spot");
+        let (a, b) = plans[1];
         assert_ne!(a, b, "relocated to a new aim");
     }
 

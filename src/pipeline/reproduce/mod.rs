@@ -263,32 +263,42 @@ fn run_stages(cfg: &ReproduceConfig, out: &Path, stop: Option<FanOut>) -> Result
     if cfg.has(Domain::Real) {
         r.run(&plan.finetune, |d| {
             let data = plan.dataset.dir.join("real");
-            let base = models_dir(out, Domain::Sim);
-            let dir = d.join("models");
-            estimators::train(&data, &cfg.finetune, &dir, Some(&base), "finetune (real)")?;
-            let cf_base = plan.train.dir.join(COUNTERFACTUAL_MODELS);
-            let cf_dir = d.join(COUNTERFACTUAL_MODELS);
-            let label = "finetune (real, cf)";
-            estimators::train(&data, &cf(&cfg.finetune), &cf_dir, Some(&cf_base), label)?;
-            // The paper's comparison: the same small Real set trained from scratch.
-            let scratch = d.join(REAL_ONLY_MODELS);
-            estimators::train(&data, &cfg.finetune, &scratch, None, "train (real only)")?;
-            let sets = [
-                (estimators::TRANSFER_SETS[0], base.as_path()),
-                (estimators::TRANSFER_SETS[1], scratch.as_path()),
-                (estimators::TRANSFER_SETS[2], dir.as_path()),
+            // Per label kind: the sim models, the Real models fine-tuned from them, the paper's
+            // comparison (the same small Real set trained from scratch), and the three scored
+            // on the Real test split. Each training is seeded by its config alone.
+            let kinds = [
+                (
+                    LabelKind::Final,
+                    cfg.finetune.clone(),
+                    models_dir(out, Domain::Sim),
+                    ("models", REAL_ONLY_MODELS, ""),
+                ),
+                (
+                    LabelKind::Counterfactual,
+                    cf(&cfg.finetune),
+                    plan.train.dir.join(COUNTERFACTUAL_MODELS),
+                    (
+                        COUNTERFACTUAL_MODELS,
+                        REAL_ONLY_COUNTERFACTUAL_MODELS,
+                        ", cf",
+                    ),
+                ),
             ];
-            estimators::transfer(&data, &sets, d, LabelKind::Final)?;
-            // The same comparison on the labels the voting rule's models learn.
-            let scratch_cf = d.join(REAL_ONLY_COUNTERFACTUAL_MODELS);
-            let label = "train (real only, cf)";
-            estimators::train(&data, &cf(&cfg.finetune), &scratch_cf, None, label)?;
-            let sets = [
-                (estimators::TRANSFER_SETS[0], cf_base.as_path()),
-                (estimators::TRANSFER_SETS[1], scratch_cf.as_path()),
-                (estimators::TRANSFER_SETS[2], cf_dir.as_path()),
-            ];
-            estimators::transfer(&data, &sets, d, LabelKind::Counterfactual)
+            for (label, tcfg, base, (tuned, scratch, tag)) in kinds {
+                let tuned = d.join(tuned);
+                let bar = format!("finetune (real{tag})");
+                estimators::train(&data, &tcfg, &tuned, Some(&base), &bar)?;
+                let scratch = d.join(scratch);
+                let bar = format!("train (real only{tag})");
+                estimators::train(&data, &tcfg, &scratch, None, &bar)?;
+                let sets = [
+                    (estimators::TRANSFER_SETS[0], base.as_path()),
+                    (estimators::TRANSFER_SETS[1], scratch.as_path()),
+                    (estimators::TRANSFER_SETS[2], tuned.as_path()),
+                ];
+                estimators::transfer(&data, &sets, d, label)?;
+            }
+            Ok(())
         })?;
     }
 

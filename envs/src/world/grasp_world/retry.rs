@@ -53,10 +53,7 @@ impl GraspWorld {
     pub fn relocate(&mut self) -> Result<(u32, ApproachReport)> {
         self.require(Phase::InPile, "relocate")?;
         let ticks = self.reopen()?;
-        let up = Vector::new(0.0, 0.0, self.cfg.motion.lift_height);
-        let goal = self.trial.hand_pose.translation + up;
-        self.move_palm(goal, self.cfg.motion.lift_speed, 0.0, false);
-        self.trial.phase = Phase::Lifted;
+        self.raise(0.0, false);
         self.drop_back()?;
         self.remember_last_plan();
         let pg = self.trial.pregrasp;

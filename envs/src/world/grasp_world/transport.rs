@@ -55,16 +55,22 @@ impl GraspWorld {
         })
     }
 
+    /// Raises the hand `motion.lift_height` straight up at `motion.lift_speed`, holding up to
+    /// `hold` s at the top, into phase `Lifted`; returns the physics steps taken.
+    pub(super) fn raise(&mut self, hold: f32, squeeze: bool) -> u32 {
+        let up = Vector::new(0.0, 0.0, self.cfg.motion.lift_height);
+        let goal = self.trial.hand_pose.translation + up;
+        let steps = self.move_palm(goal, self.cfg.motion.lift_speed, hold, squeeze);
+        self.trial.phase = Phase::Lifted;
+        steps
+    }
+
     /// Lifts the hand `motion.lift_height` straight up, holds, and counts the objects held.
     pub fn lift(&mut self) -> Result<LiftReport> {
         self.require(Phase::InPile, "lift")?;
-        let goal =
-            self.trial.hand_pose.translation + Vector::new(0.0, 0.0, self.cfg.motion.lift_height);
         let m = &self.cfg.motion;
-        let (speed, hold) = (m.lift_speed, m.hold_time);
-        let squeeze = self.cfg.motion.squeeze_while_lifting;
-        let steps = self.move_palm(goal, speed, hold, squeeze);
-        self.trial.phase = Phase::Lifted;
+        let (hold, squeeze) = (m.hold_time, m.squeeze_while_lifting);
+        let steps = self.raise(hold, squeeze);
         self.update_sensors();
         let counts = self.counts();
         self.note_lift(counts.hand);
