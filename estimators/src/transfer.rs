@@ -9,11 +9,10 @@ use std::path::Path;
 use mogt_envs::grasp::estimator::{EstimatorModel, NUM_ESTIMATORS, QuantityEstimator};
 use mogt_envs::world::FEATURE_LEN;
 
-use crate::dataset::{Dataset, LabelKind, NOT_MEASURED, Split};
-use crate::error::{Result, invalid};
+use crate::dataset::{Dataset, LabelKind, Split};
+use crate::error::Result;
 use crate::infer::Estimators;
 use crate::metrics::{Metrics, evaluate};
-use crate::train::label_column;
 
 /// Rows scored per inference call.
 const CHUNK: usize = 4096;
@@ -41,15 +40,8 @@ pub fn evaluate_dir_on(
     split: Split,
     label: LabelKind,
 ) -> Result<BTreeMap<String, Metrics>> {
-    let column = label_column(data, label);
-    let mut rows = data.rows_of(split);
-    rows.retain(|&r| column[r] != NOT_MEASURED);
-    if rows.is_empty() {
-        return Err(invalid(
-            format!("{} split", split.name()),
-            format!("has no rows with a {} label to evaluate on", label.as_str()),
-        ));
-    }
+    let column = data.labels(label);
+    let rows = data.labelled_rows(split, label)?;
     let mut est = Estimators::load(models)?;
     let mut probs = vec![0.0f32; rows.len() * NUM_ESTIMATORS];
     let mut feats = Vec::with_capacity(CHUNK * FEATURE_LEN);

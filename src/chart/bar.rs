@@ -177,7 +177,7 @@ impl Chart for BarChart {
             });
             chart.draw_series(values).map_err(drawing)?;
         }
-        legend(&mut chart)
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
 }
 

@@ -94,6 +94,38 @@ impl LineChart {
             self.y_range.unwrap_or_else(|| padded(y0, y1)),
         )
     }
+
+    /// The plot corner whose box (the outer 45 % of each axis) covers the fewest points, so
+    /// the legend hides as little as it can (ties: upper right, upper left, lower left, lower
+    /// right). Precision-recall curves, for one, crowd the upper right.
+    fn legend_corner(&self, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+        let (w, h) = (0.45 * (x1 - x0), 0.45 * (y1 - y0));
+        let corners = [
+            (SeriesLabelPosition::UpperRight, true, true),
+            (SeriesLabelPosition::UpperLeft, false, true),
+            (SeriesLabelPosition::LowerLeft, false, false),
+            (SeriesLabelPosition::LowerRight, true, false),
+        ];
+        let covered = |right: bool, upper: bool| {
+            self.series
+                .iter()
+                .flat_map(|s| &s.points)
+                .filter(|&&(x, y)| {
+                    let in_x = if right { x >= x1 - w } else { x <= x0 + w };
+                    let in_y = if upper { y >= y1 - h } else { y <= y0 + h };
+                    in_x && in_y
+                })
+                .count()
+        };
+        let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
+        for (corner, right, upper) in corners {
+            let n = covered(right, upper);
+            if n < best.1 {
+                best = (corner, n);
+            }
+        }
+        best.0
+    }
 }
 
 impl Chart for LineChart {
@@ -157,7 +189,7 @@ impl Chart for LineChart {
             chart.draw_series([line]).map_err(drawing)?;
             chart.draw_series([text]).map_err(drawing)?;
         }
-        legend(&mut chart)
+        legend(&mut chart, self.legend_corner((x0, x1), (y0, y1)))
     }
 }
 
@@ -203,6 +235,35 @@ mod tests {
             p != [255, 255, 255] && p != [c0.0, c0.1, c0.2] && p[2] > p[0] && p[0] > 150
         });
         assert!(shade, "no light-blue band");
+    }
+
+    #[test]
+    fn the_legend_goes_to_the_emptiest_corner() {
+        let mut c = chart();
+        // A precision-recall curve: high precision across recall, falling at the end.
+        c.series[0].points = (0..=20)
+            .map(|i| {
+                (
+                    f64::from(i) / 20.0,
+                    1.0 - 0.5 * (f64::from(i) / 20.0).powi(4),
+                )
+            })
+            .collect();
+        c.series[0].band = None;
+        let corner = c.legend_corner((0.0, 1.0), (0.0, 1.0));
+        assert!(
+            matches!(corner, SeriesLabelPosition::LowerLeft),
+            "{corner:?}"
+        );
+        // A falling loss curve leaves the upper right empty: the default stays.
+        c.series[0].points = (0..=20)
+            .map(|i| (f64::from(i), 1.0 / (1.0 + f64::from(i))))
+            .collect();
+        let corner = c.legend_corner((0.0, 20.0), (0.0, 1.0));
+        assert!(
+            matches!(corner, SeriesLabelPosition::UpperRight),
+            "{corner:?}"
+        );
     }
 
     #[test]

@@ -239,13 +239,14 @@ where
     mesh.draw().map_err(drawing)
 }
 
-/// Draws the legend of the labelled series in the upper right corner.
+/// Draws the legend of the labelled series in `corner`.
 pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
+    corner: SeriesLabelPosition,
 ) -> DrawResult {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(corner)
         .label_font(font(14.0))
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK.mix(0.4))

@@ -12,8 +12,12 @@
 //! Stalls do not end the path itself: an end-grasp often has less proximal flexion than its
 //! pre-grasp, and opening towards it is not "progress" (closing) but is the synergy's motion.
 //! Measured choices (docs/selection.md, "Synergy replay"): lifting 1-3 ticks after arriving
-//! held far less than the SFR; the 10-tick hold brings it to the SFR's level; a squeeze margin
-//! and `closing_only` did not help.
+//! held far less than the SFR; the 10-tick hold brings it to the SFR's level; `closing_only`
+//! did not help. The 10-degree squeeze leaves what the hand holds as it was (within noise) but
+//! lets the hand *feel* it: the fingers reach the end-grasp whatever lies inside, and holding it
+//! they barely press what they caged, so the `two` estimator could not tell 2 from 1 or 3;
+//! pressing past it pushes the spheres onto the palm and finger pads (docs/estimators.md,
+//! "The squeeze").
 
 use crate::world::HandConfig;
 use serde::{Deserialize, Serialize};
@@ -37,7 +41,8 @@ pub struct SynergyConfig {
     /// Default 60.
     pub max_hold_steps: usize,
     /// How far past the goal every finger joint is commanded in the hold (closing), degrees; 0
-    /// holds the goal itself. Default 0 (margins of 10-30 measured slightly worse).
+    /// holds the goal itself. Default 10 (the fingers press what they hold onto the taxels, so
+    /// touch tells the count; the count held is unchanged within noise, docs/estimators.md).
     pub squeeze_deg: f64,
     /// Whether finger joints never aim below their pre-grasp value (goal = max(pre, end) per
     /// finger joint). Default false (measured far worse: the end-grasp's opened proximal links
@@ -52,7 +57,7 @@ impl Default for SynergyConfig {
             hold_steps: 10,
             stall_steps: 3,
             max_hold_steps: 60,
-            squeeze_deg: 0.0,
+            squeeze_deg: 10.0,
             closing_only: false,
         }
     }
@@ -66,6 +71,7 @@ impl SynergyConfig {
         Self {
             hold_steps: 0,
             max_hold_steps: 3,
+            squeeze_deg: 0.0,
             ..Self::default()
         }
     }
@@ -271,8 +277,18 @@ mod tests {
             ((cmds[0][5] - pre[5]).to_degrees() + 0.7).abs() < 1e-9,
             "opens too"
         );
-        for c in &cmds[9..] {
-            assert!(close(c, &end), "{c:?}");
+        assert!(close(&cmds[9], &end), "the path ends at the end-grasp");
+        // The hold presses the default 10 degrees past it on every finger joint.
+        let squeeze = *s.squeeze_target();
+        for j in PROXIMAL..DISTAL + 3 {
+            assert!(
+                ((squeeze[j] - end[j]).to_degrees() - 10.0).abs() < 1e-9,
+                "joint {j}"
+            );
+        }
+        assert_eq!(squeeze[0], end[0], "the spread is not squeezed");
+        for c in &cmds[10..] {
+            assert!(close(c, &squeeze), "{c:?}");
         }
     }
 

@@ -171,6 +171,36 @@ impl Dataset {
             .collect()
     }
 
+    /// The label column `label` names (`final` for `both`).
+    #[must_use]
+    pub fn labels(&self, label: LabelKind) -> &[u8] {
+        match label {
+            LabelKind::Counterfactual => &self.label_counterfactual,
+            LabelKind::Final | LabelKind::Both => &self.label_final,
+        }
+    }
+
+    /// Indices of the rows in `split` that have a `label` (counterfactual labels are measured
+    /// on some rows only).
+    ///
+    /// # Errors
+    /// No such row, naming the split.
+    pub fn labelled_rows(&self, split: Split, label: LabelKind) -> Result<Vec<usize>> {
+        let column = self.labels(label);
+        let mut rows = self.rows_of(split);
+        rows.retain(|&r| column[r] != NOT_MEASURED);
+        if rows.is_empty() {
+            return Err(invalid(
+                format!("{} split", split.name()),
+                format!(
+                    "has no rows with a {} label (too few trials in the dataset?)",
+                    label.as_str()
+                ),
+            ));
+        }
+        Ok(rows)
+    }
+
     /// Checks that every column has one entry per row, features are finite and labels and
     /// splits are in range.
     ///

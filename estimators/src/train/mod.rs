@@ -14,7 +14,7 @@ use burn::tensor::Device;
 use mogt_envs::grasp::estimator::EstimatorModel;
 use serde::{Deserialize, Serialize};
 
-use crate::dataset::{Dataset, DatasetManifest, LabelKind, NOT_MEASURED, Split};
+use crate::dataset::{Dataset, DatasetManifest, LabelKind, Split};
 use crate::error::{Result, format_err, invalid, io, write_atomic};
 use crate::metrics::{choose_threshold, evaluate, pr_curve};
 use crate::model::{ClassifierConfig, MODEL_INPUT};
@@ -78,18 +78,8 @@ struct SplitRows {
 
 impl SplitRows {
     fn new(d: &Dataset, split: Split, norm: &Normaliser, label: LabelKind) -> Result<Self> {
-        let column = label_column(d, label);
-        let mut rows = d.rows_of(split);
-        rows.retain(|&r| column[r] != NOT_MEASURED);
-        if rows.is_empty() {
-            return Err(invalid(
-                format!("{} split", split.name()),
-                format!(
-                    "has no rows with a {} label (too few trials in the dataset?)",
-                    label.as_str()
-                ),
-            ));
-        }
+        let column = d.labels(label);
+        let rows = d.labelled_rows(split, label)?;
         let mut x = Vec::new();
         norm.plan().extend(&d.features, &rows, &mut x);
         Ok(Self {
@@ -103,15 +93,6 @@ impl SplitRows {
             .iter()
             .map(|&c| m.is_positive(u32::from(c)))
             .collect()
-    }
-}
-
-/// The label column `label` names (`final` for `both`).
-#[must_use]
-pub fn label_column(d: &Dataset, label: LabelKind) -> &[u8] {
-    match label {
-        LabelKind::Counterfactual => &d.label_counterfactual,
-        LabelKind::Final | LabelKind::Both => &d.label_final,
     }
 }
 
