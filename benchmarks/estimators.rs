@@ -13,10 +13,14 @@ mod common;
 use std::hint::black_box;
 use std::path::PathBuf;
 
+use burn::tensor::activation::sigmoid;
+use burn::tensor::{Device, Tensor, TensorData};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mogt_envs::grasp::estimator::{NUM_ESTIMATORS, QuantityEstimator};
 use mogt_envs::world::{Domain, FEATURE_LEN};
-use mogt_estimators::{Dataset, DatasetConfig, Estimators, TrainConfig, train_models};
+use mogt_estimators::model::{Classifier, MODEL_INPUT};
+use mogt_estimators::models::load_model;
+use mogt_estimators::{Dataset, DatasetConfig, Estimators, ModelsFile, TrainConfig, train_models};
 use rand::{Rng as _, SeedableRng as _};
 
 use common::{group, pool};
@@ -60,7 +64,8 @@ fn models_dir(tmp: &std::path::Path) -> PathBuf {
 
 fn inference(c: &mut Criterion) {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let mut est = Estimators::load(&models_dir(tmp.path())).expect("models");
+    let dir = models_dir(tmp.path());
+    let mut est = Estimators::load(&dir).expect("models");
     // One core: the voting rule's per-tick call runs on one.
     let pool = pool(1);
     let mut g = group(c, "estimators", 30, 500, 2000);
@@ -79,8 +84,43 @@ fn inference(c: &mut Criterion) {
                 });
             });
         });
+        // The training graph (burn's Conv2d) on the same model rows: what the inference form
+        // (mogt_estimators::dense) replaces.
+        let conv = conv_models(&dir, &est.file);
+        let device = Device::flex();
+        let rows: Vec<f32> = {
+            let plan = est.file.normalisation.plan();
+            let mut r = Vec::new();
+            plan.extend(&feats, &(0..batch).collect::<Vec<_>>(), &mut r);
+            r
+        };
+        let conv_id = BenchmarkId::new("five_models_conv", batch);
+        g.bench_with_input(conv_id, &batch, |b, _| {
+            pool.install(|| b.iter(|| conv_forward(&conv, &rows, batch, &device)));
+        });
     }
     g.finish();
+}
+
+/// The five training-graph classifiers' probabilities for `batch` model rows.
+fn conv_forward(conv: &[Classifier], rows: &[f32], batch: usize, device: &Device) {
+    for m in conv {
+        let x =
+            Tensor::<2>::from_data(TensorData::new(rows.to_vec(), [batch, MODEL_INPUT]), device);
+        black_box(sigmoid(m.forward(x)).into_data());
+    }
+}
+
+/// The five models of `dir` as burn's training-graph classifiers.
+fn conv_models(dir: &std::path::Path, file: &ModelsFile) -> Vec<Classifier> {
+    let device = Device::flex();
+    mogt_envs::grasp::estimator::EstimatorModel::ALL
+        .iter()
+        .map(|&m| {
+            let e = file.entry(m).expect("entry");
+            load_model(&dir.join(&e.file), &file.arch, &device).expect("model")
+        })
+        .collect()
 }
 
 /// One grasp trial (30 spheres, built-in cppg2, the same pile seeds) under `routine_end`, under

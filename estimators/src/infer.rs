@@ -1,9 +1,10 @@
 //! Batched inference of the five models for many envs at once (the voting lift rule's per-tick
 //! call), behind `mogt_envs::grasp::estimator::QuantityEstimator`.
 //!
-//! Host-side buffers are reused between calls; burn itself allocates the input tensor's
-//! storage and each layer's activations per forward pass (its API takes the input by value).
-//! benchmarks/RESULTS.md has the measured cost.
+//! The models run in their inference form ([`crate::dense`]: the convolutions as dense
+//! matrices). Host-side buffers are reused between calls; burn itself allocates the input
+//! tensor's storage and each layer's activations per forward pass (its API takes the input by
+//! value). benchmarks/RESULTS.md has the measured cost.
 
 use std::path::Path;
 
@@ -15,15 +16,16 @@ use mogt_envs::grasp::estimator::{
 };
 use mogt_envs::world::FEATURE_LEN;
 
+use crate::dense::DenseClassifier;
 use crate::error::{Error, Result, invalid};
-use crate::model::{Classifier, MODEL_INPUT};
+use crate::model::MODEL_INPUT;
 use crate::models::{ModelsFile, load_model};
 use crate::normalise::RowPlan;
 
 /// The five trained models of a models directory, ready for inference.
 #[derive(Debug)]
 pub struct Estimators {
-    models: Vec<Classifier>,
+    models: Vec<DenseClassifier>,
     thresholds: [f32; NUM_ESTIMATORS],
     plan: RowPlan,
     device: Device,
@@ -44,7 +46,8 @@ impl Estimators {
         let mut thresholds = [0.5; NUM_ESTIMATORS];
         for m in EstimatorModel::ALL {
             let e = file.entry(m)?;
-            models.push(load_model(&dir.join(&e.file), &file.arch, &device)?);
+            let model = load_model(&dir.join(&e.file), &file.arch, &device)?;
+            models.push(DenseClassifier::new(&model, &device)?);
             thresholds[m.column()] = e.threshold;
         }
         Ok(Self {
@@ -115,7 +118,7 @@ fn load_boxed(dir: &Path) -> mogt_envs::Result<Box<dyn QuantityEstimator>> {
     }
 }
 
-fn copy_probs(model: &Classifier, x: Tensor<2>, out: &mut [f32], stride: usize, col: usize) {
+fn copy_probs(model: &DenseClassifier, x: Tensor<2>, out: &mut [f32], stride: usize, col: usize) {
     let p = sigmoid(model.forward(x)).into_data();
     if let Ok(s) = p.as_slice::<f32>() {
         for (i, &v) in s.iter().enumerate() {

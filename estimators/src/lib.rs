@@ -5,6 +5,7 @@
 //! (docs/estimators.md).
 
 pub mod dataset;
+pub mod dense;
 pub mod error;
 pub mod infer;
 pub mod metrics;

@@ -82,6 +82,19 @@ impl ClassifierConfig {
 }
 
 impl Classifier {
+    /// The layers in forward order: dense1, dense2, palm, finger, head, out (for the
+    /// inference form, [`crate::dense::DenseClassifier`]).
+    pub(crate) fn layers(&self) -> (&Linear, &Linear, &Conv2d, &Conv2d, &Linear, &Linear) {
+        (
+            &self.dense1,
+            &self.dense2,
+            &self.palm,
+            &self.finger,
+            &self.head,
+            &self.out,
+        )
+    }
+
     /// Logits `[batch, 1]` of model rows `[batch, MODEL_INPUT]`.
     #[must_use]
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {

@@ -11,6 +11,7 @@ use rand::seq::SliceRandom as _;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
+use crate::dense::DenseClassifier;
 use crate::error::{Result, invalid};
 use crate::model::{Classifier, ClassifierConfig, MODEL_INPUT};
 
@@ -87,9 +88,13 @@ fn bce(z: f32, y: bool) -> f64 {
     z.max(0.0) - if y { z } else { 0.0 } + (-z.abs()).exp().ln_1p()
 }
 
-/// Logits of every row of `x` with `model` on the plain device.
-#[must_use]
-pub fn logits(model: &Classifier, x: &[f32], device: &Device) -> Vec<f32> {
+/// Logits of every row of `x` with `model` on the plain device, through its inference form
+/// (the numbers the voting rule will see: [`crate::dense`]).
+///
+/// # Errors
+/// A model whose layers are not the classifier's.
+pub fn logits(model: &Classifier, x: &[f32], device: &Device) -> Result<Vec<f32>> {
+    let model = DenseClassifier::new(model, device)?;
     let n = x.len() / MODEL_INPUT;
     let mut out = Vec::with_capacity(n);
     for chunk in x.chunks(EVAL_BATCH * MODEL_INPUT) {
@@ -100,7 +105,7 @@ pub fn logits(model: &Classifier, x: &[f32], device: &Device) -> Vec<f32> {
             out.extend_from_slice(s);
         }
     }
-    out
+    Ok(out)
 }
 
 fn mean_loss(z: &[f32], y: &[bool]) -> f64 {
@@ -181,7 +186,7 @@ pub fn fit(
             rows_seen += b;
         }
         let current = model.valid();
-        let val_loss = mean_loss(&logits(&current, val.x, &plain), val.y);
+        let val_loss = mean_loss(&logits(&current, val.x, &plain)?, val.y);
         curve.train_loss.push(sum / n as f64);
         curve.val_loss.push(val_loss);
         on_epoch(epoch, &curve);
