@@ -209,6 +209,9 @@ impl ReproduceConfig {
                 dataset.top_pregrasps = 200;
                 transitions.trials = 100;
                 transitions.episodes = 500;
+                // Intervals of +-3 points instead of +-4.5: at 400 trials the paper run's
+                // voting gains of 6-8 points (sim) overlapped by a fraction of a point.
+                transitions.vote_check_trials = 1000;
             }
             Scale::Quick => {
                 // The paper's 20-degree spread steps on the small grid's finger angles: the
