@@ -104,10 +104,10 @@ fn inference(c: &mut Criterion) {
 
 /// The five training-graph classifiers' probabilities for `batch` model rows.
 fn conv_forward(conv: &[Classifier], rows: &[f32], batch: usize, device: &Device) {
+    // One input tensor shared by the five, as inference built it before the dense form.
+    let x = Tensor::<2>::from_data(TensorData::new(rows.to_vec(), [batch, MODEL_INPUT]), device);
     for m in conv {
-        let x =
-            Tensor::<2>::from_data(TensorData::new(rows.to_vec(), [batch, MODEL_INPUT]), device);
-        black_box(sigmoid(m.forward(x)).into_data());
+        black_box(sigmoid(m.forward(x.clone())).into_data());
     }
 }
 

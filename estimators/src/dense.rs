@@ -94,22 +94,15 @@ fn conv_layer(c: &Conv2d, (h, w): (usize, usize), what: &str, device: &Device) -
     let cells = h * w;
     let cols = channels * cells;
     let mut m = vec![0.0f32; cells * cols];
+    let grid = |ny: usize, nx: usize| (0..ny).flat_map(move |y| (0..nx).map(move |x| (y, x)));
     for ch in 0..channels {
-        for oy in 0..h {
-            for ox in 0..w {
-                let col = ch * cells + oy * w + ox;
-                for dy in 0..3 {
-                    for dx in 0..3 {
-                        // Same padding: input (oy + dy - 1, ox + dx - 1), zero outside the grid.
-                        let (Some(iy), Some(ix)) =
-                            ((oy + dy).checked_sub(1), (ox + dx).checked_sub(1))
-                        else {
-                            continue;
-                        };
-                        if iy < h && ix < w {
-                            m[(iy * w + ix) * cols + col] = k[ch * 9 + dy * 3 + dx];
-                        }
-                    }
+        for (cell, (oy, ox)) in grid(h, w).enumerate() {
+            for (tap, (dy, dx)) in grid(3, 3).enumerate() {
+                // Same padding: tap (dy, dx) reads input (oy + dy - 1, ox + dx - 1), zero
+                // outside the grid; (iy, ix) below are those plus one.
+                let (iy, ix) = (oy + dy, ox + dx);
+                if (1..=h).contains(&iy) && (1..=w).contains(&ix) {
+                    m[((iy - 1) * w + ix - 1) * cols + ch * cells + cell] = k[ch * 9 + tap];
                 }
             }
         }

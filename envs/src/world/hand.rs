@@ -159,6 +159,18 @@ impl HandConfig {
             distal: p.map(|v| v / 3.0),
         }
     }
+
+    /// The pre-grasp (id 0) this configuration starts from: its spread and the proximal
+    /// angles of F1 (standing for F1 and F2) and F3; the inverse of [`Self::from_pregrasp`].
+    #[must_use]
+    pub fn pregrasp(&self) -> PreGrasp {
+        PreGrasp {
+            id: 0,
+            spread: f64::from(self.spread),
+            f12: f64::from(self.proximal[0]),
+            f3: f64::from(self.proximal[2]),
+        }
+    }
 }
 
 /// Which link of the hand.

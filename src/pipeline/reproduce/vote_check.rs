@@ -1,5 +1,5 @@
-//! The voting rule against `routine_end` on the CPPG grasps (issue acceptance: with voting,
-//! CPPG-k holds exactly k in a larger share of lifts): each CPPG-k runs `trials` times under
+//! The voting rule against `routine_end` on the CPPG grasps (the report's check that with
+//! voting CPPG-k holds exactly k in a larger share of lifts, docs/reproduce.md): each CPPG-k runs `trials` times under
 //! both rules on the same settled piles, without carrying, and the shares of lifts holding
 //! exactly k are compared with their Wilson 95 % intervals, beside the mean re-grasps and
 //! ticks per lift (docs/estimators.md, "Voting lift rule").

@@ -10,7 +10,6 @@ use rapier3d::prelude::*;
 
 use super::{ApproachReport, GraspWorld, Phase, gauss};
 use crate::error::Result;
-use crate::grasp::PreGrasp;
 use crate::world::scene;
 
 impl GraspWorld {
@@ -56,14 +55,7 @@ impl GraspWorld {
         self.raise(0.0, false);
         self.drop_back()?;
         self.remember_last_plan();
-        let pg = self.trial.pregrasp;
-        let pregrasp = PreGrasp {
-            id: 0,
-            spread: f64::from(pg.spread),
-            f12: f64::from(pg.proximal[0]),
-            f3: f64::from(pg.proximal[2]),
-        };
-        let approach = self.approach(&pregrasp, None)?;
+        let approach = self.approach(&self.trial.pregrasp.pregrasp(), None)?;
         Ok((ticks, approach))
     }
 
