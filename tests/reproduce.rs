@@ -127,6 +127,58 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
         );
     }
 
+    // `mogt train --compare` scores the compared models against the `--label` column: on the
+    // counterfactual label its figures for the sim models are their own test metrics.
+    let cf_models = out.join("train").join("models_counterfactual");
+    let scored = dir.path().join("scored");
+    run_ok(&[
+        "train",
+        s(&out.join("dataset").join("sim")),
+        "--out",
+        s(&scored),
+        "--label",
+        "counterfactual",
+        "--epochs",
+        "1",
+        "--learning-rate",
+        "3e-4",
+        "--compare",
+        s(&cf_models),
+    ]);
+    let md = std::fs::read_to_string(scored.join("transfer.md")).expect("transfer.md");
+    let own: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(cf_models.join("models.json")).expect("models.json"),
+    )
+    .expect("json");
+    for m in ["non_zero", "one", "two", "three", "at_least_two"] {
+        let t = &own["models"][m]["test"];
+        let cell = format!(
+            "{:.1} % [",
+            100.0 * t["precision"].as_f64().expect("precision")
+        );
+        let line = md
+            .lines()
+            .find(|l| l.starts_with(&format!("| {m} |")))
+            .expect("row");
+        assert!(line.contains(&cell), "{m}: {cell} not in {line}");
+    }
+    let scored_json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(scored.join("models.json")).expect("models.json"),
+    )
+    .expect("json");
+    assert_eq!(scored_json["config"]["fit"]["learning_rate"], 3e-4);
+    assert!(
+        !run(&[
+            "train",
+            s(&out.join("dataset").join("sim")),
+            "--out",
+            s(&dir.path().join("bad")),
+            "--learning-rate=0"
+        ])
+        .status
+        .success()
+    );
+
     let _turn = TRAINING
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);

@@ -195,6 +195,27 @@ fn bad_inputs_give_clear_errors() {
     .unwrap_err()
     .to_string();
     assert!(err.contains("empty"), "{err}");
+    for lr in [0.0, -1e-3, f64::NAN] {
+        let bad = TrainConfig {
+            fit: FitConfig {
+                learning_rate: lr,
+                ..quick.fit
+            },
+            ..quick.clone()
+        };
+        let err = train_models(
+            &d,
+            &m,
+            Path::new("data"),
+            &bad,
+            &tmp.path().join("bad-lr"),
+            None,
+            &mut Quiet(0),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("learning_rate"), "{lr}: {err}");
+    }
     let err = train_models(
         &d,
         &m,

@@ -28,11 +28,15 @@ pub struct TrainArgs {
     /// Maximum epochs per model (early stopping may end sooner) [default: 12].
     #[arg(long)]
     pub epochs: Option<usize>,
+    /// Adam learning rate [default: 1e-3, the paper's]; fine-tuning often wants less, so the
+    /// Real set adjusts the sim weights instead of replacing them.
+    #[arg(long)]
+    pub learning_rate: Option<f64>,
     /// The root seed.
     #[command(flatten)]
     pub root: SeedArg,
     /// Also score these models directories on this dataset's test split (each at its own
-    /// thresholds) and write `transfer.md` comparing them with the models trained here; the
+    /// thresholds, against the `--label` column) and write `transfer.md` comparing them with the models trained here; the
     /// --finetune base is always included (the sim -> real report).
     #[arg(long)]
     pub compare: Vec<PathBuf>,
@@ -63,18 +67,18 @@ impl TrainProgress for Bar {
 /// Scores the base, the compared and the new models on the test split into `transfer.md`.
 fn write_transfer(args: &TrainArgs, data: &Dataset) -> anyhow::Result<()> {
     use mogt_estimators::Split;
-    use mogt_estimators::transfer::{evaluate_dir, transfer_table};
+    use mogt_estimators::transfer::{evaluate_dir_on, transfer_table};
     let mut sets = Vec::new();
     if let Some(base) = &args.finetune {
         sets.push((
             format!("base `{}`", base.display()),
-            evaluate_dir(base, data, Split::Test)?,
+            evaluate_dir_on(base, data, Split::Test, args.label)?,
         ));
     }
     for dir in &args.compare {
         sets.push((
             format!("`{}`", dir.display()),
-            evaluate_dir(dir, data, Split::Test)?,
+            evaluate_dir_on(dir, data, Split::Test, args.label)?,
         ));
     }
     let here = if args.finetune.is_some() {
@@ -84,7 +88,7 @@ fn write_transfer(args: &TrainArgs, data: &Dataset) -> anyhow::Result<()> {
     };
     sets.push((
         format!("{here} `{}`", args.out.display()),
-        evaluate_dir(&args.out, data, Split::Test)?,
+        evaluate_dir_on(&args.out, data, Split::Test, args.label)?,
     ));
     let refs: Vec<(&str, _)> = sets.iter().map(|(n, m)| (n.as_str(), m)).collect();
     let title = format!("Models on the test split of `{}`", args.data.display());
@@ -105,6 +109,9 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
     };
     if let Some(e) = args.epochs {
         cfg.fit.epochs = e;
+    }
+    if let Some(lr) = args.learning_rate {
+        cfg.fit.learning_rate = lr;
     }
     let (data, manifest) = Dataset::load(&args.data)?;
     let bar = indicatif::ProgressBar::new(cfg.fit.epochs as u64);

@@ -14,6 +14,10 @@
 //!   cluster; for CPPG(k) the cluster with the most trials that held exactly k ("the most
 //!   neighbours"), for BEPG and MCPG the one with the most objects held in total; its centroid
 //!   is the end-grasp and the synergy is the joint path to it.
+//! - `bepg_by: synergy` (what `mogt reproduce` uses): BEPG's own centroids and every CPPG
+//!   candidate get a most-objects end-grasp and its synergy as above, run on the same
+//!   evaluation piles, and the highest mean count under the synergy wins, so no selected type
+//!   holds more on average than BEPG under the routine the robot executes.
 
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +58,23 @@ pub struct SelectConfig {
     pub hull_points: usize,
     /// Target `n` written to the MDP model file. Default 10 (the paper's).
     pub model_n: u32,
+    /// How BEPG is chosen. Default `sfr` (the paper's).
+    pub bepg_by: BepgBy,
+}
+
+/// How the BEPG selection picks its winner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BepgBy {
+    /// The highest AGP of its own centroids' SFR trials (paper section III-B), ties broken by
+    /// more SFR trials.
+    #[default]
+    Sfr,
+    /// The highest mean count under the synergy each candidate would get (a most-objects
+    /// end-grasp from its own SFR trials, run on the same evaluation piles), over its own
+    /// centroids and every CPPG candidate: the routine the robot executes, and no selected
+    /// type out-holds BEPG under it. Ties go to the higher SFR AGP, then the first candidate.
+    Synergy,
 }
 
 impl Default for SelectConfig {
@@ -67,6 +88,7 @@ impl Default for SelectConfig {
             seed: 1,
             hull_points: 4,
             model_n: 10,
+            bepg_by: BepgBy::Sfr,
         }
     }
 }
@@ -130,6 +152,21 @@ pub struct Candidate {
     /// plus the extra tie-break rounds (same trial stream, continued), which decide the choice.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tie_break: Option<GraspOutcome>,
+    /// With `bepg_by: synergy`: the outcome of the synergy this centroid would get, on the
+    /// same evaluation piles; its criterion value decides the choice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub synergy: Option<GraspOutcome>,
+    /// For a candidate pooled from another selection (BEPG under `bepg_by: synergy`): where
+    /// it was evaluated, `<selection>:<candidate index>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<String>,
+}
+
+/// A pre-grasp re-evaluated by some selection, with its SFR trials.
+struct Evaluated {
+    from: String,
+    pre_grasp: PreGrasp,
+    trials: Vec<SfrTrial>,
 }
 
 /// How one pre-grasp was selected.
@@ -293,9 +330,10 @@ impl<R: TrialRunner> Ctx<'_, R> {
     /// the winner's evaluation trials.
     fn choose(
         &self,
-        name: &str,
+        (name, role, target): (&str, GraspRole, Option<u32>),
         criterion: &str,
         score: &dyn Fn(&GraspOutcome) -> f64,
+        (pool, seen, by_synergy): (&[Evaluated], &mut Vec<Evaluated>, bool),
     ) -> Result<(PreGraspChoice, PreGrasp, Vec<SfrTrial>)> {
         let spreads = self.data.set.spreads_deg();
         let means = group_means(&self.ppg, &self.spread_of, spreads.len(), score);
@@ -342,17 +380,47 @@ impl<R: TrialRunner> Ctx<'_, R> {
                 score: score(&o),
                 outcome: o,
                 tie_break: None,
+                synergy: None,
+                from: None,
             });
             evals.push((p, trials));
         }
-        let chosen = break_ties(
-            self.runner,
-            self.cfg.eval_trials,
-            self.eval_seed,
-            &mut candidates,
-            &evals,
-            score,
-        )?;
+        for (i, (p, trials)) in evals.iter().enumerate() {
+            seen.push(Evaluated {
+                from: format!("{name}:{i}"),
+                pre_grasp: *p,
+                trials: trials.clone(),
+            });
+        }
+        let chosen = if by_synergy {
+            for e in pool {
+                let o = outcome_of(&e.trials);
+                candidates.push(Candidate {
+                    pre_grasp: deg(&e.pre_grasp),
+                    cluster_size: 0,
+                    score: score(&o),
+                    outcome: o,
+                    tie_break: None,
+                    synergy: None,
+                    from: Some(e.from.clone()),
+                });
+                evals.push((e.pre_grasp, e.trials.clone()));
+            }
+            for (c, (p, trials)) in candidates.iter_mut().zip(&evals) {
+                let (g, _) = self.grasp_type((name, role, target), p, trials, 0.0)?;
+                c.synergy = Some(g.synergy_outcome);
+            }
+            best_by_synergy(&candidates, score)
+        } else {
+            break_ties(
+                self.runner,
+                self.cfg.eval_trials,
+                self.eval_seed,
+                &mut candidates,
+                &evals,
+                score,
+            )?
+        };
         let (p, trials) = evals.swap_remove(chosen);
         let choice = PreGraspChoice {
             name: name.to_string(),
@@ -366,6 +434,53 @@ impl<R: TrialRunner> Ctx<'_, R> {
         };
         Ok((choice, p, trials))
     }
+
+    /// The grasp type of pre-grasp `p` from its evaluation `trials`: the end-grasp cluster
+    /// (most trials holding `target`, or most objects), the synergy to it and that synergy's
+    /// outcome on the evaluation piles (as stored: rounded pre-grasp and end-grasp).
+    fn grasp_type(
+        &self,
+        (name, role, target): (&str, GraspRole, Option<u32>),
+        p: &PreGrasp,
+        trials: &[SfrTrial],
+        volume: f64,
+    ) -> Result<(GraspType, EndGraspChoice)> {
+        let end = choose_end_grasp(name, trials, target, self.cfg)?;
+        let mut g = GraspType {
+            name: name.to_string(),
+            role,
+            pre_grasp: deg(p),
+            end_grasp_deg: end.clusters[end.chosen].centroid_deg,
+            synergy: SynergyConfig::default(),
+            sfr_outcome: outcome_of(trials),
+            synergy_outcome: GraspOutcome::default(),
+            volume_m3: volume,
+        };
+        let syn = g.synergy(&self.data.manifest.config.scene.hand)?;
+        if let Some(t) = evaluate_synergy(
+            self.runner,
+            &g.pre_grasp(),
+            &syn,
+            self.cfg.eval_trials,
+            self.eval_seed,
+        )? {
+            g.synergy_outcome = outcome_of(&t);
+        }
+        Ok((g, end))
+    }
+}
+
+/// The candidate whose synergy scores best; ties go to the higher SFR score, then the first.
+fn best_by_synergy(candidates: &[Candidate], score: &dyn Fn(&GraspOutcome) -> f64) -> usize {
+    let key = |c: &Candidate| (c.synergy.as_ref().map_or(f64::MIN, score), c.score);
+    let mut best = 0;
+    for (i, c) in candidates.iter().enumerate().skip(1) {
+        let (a, b) = (key(c), key(&candidates[best]));
+        if a.0 > b.0 || (a.0 == b.0 && a.1 > b.1) {
+            best = i;
+        }
+    }
+    best
 }
 
 /// The index of the best candidate. With 100 trials scores are multiples of 0.01, so the
@@ -515,47 +630,43 @@ pub fn select<R: TrialRunner>(
         eval_seed,
     };
     let mut grasps = Vec::new();
+    let mut seen = Vec::new();
     let mut cppg = Vec::new();
     let mut end_grasps = Vec::new();
     let mut push =
         |name: &str, role, p: &PreGrasp, trials: &[SfrTrial], target, volume| -> Result<()> {
-            let end = choose_end_grasp(name, trials, target, cfg)?;
-            let mut g = GraspType {
-                name: name.to_string(),
-                role,
-                pre_grasp: deg(p),
-                end_grasp_deg: end.clusters[end.chosen].centroid_deg,
-                synergy: SynergyConfig::default(),
-                sfr_outcome: outcome_of(trials),
-                synergy_outcome: GraspOutcome::default(),
-                volume_m3: volume,
-            };
-            // The synergy as stored (rounded pre-grasp and end-grasp), on the evaluation piles.
-            let syn = g.synergy(&data.manifest.config.scene.hand)?;
-            if let Some(t) =
-                evaluate_synergy(runner, &g.pre_grasp(), &syn, cfg.eval_trials, eval_seed)?
-            {
-                g.synergy_outcome = outcome_of(&t);
-            }
+            let (g, end) = ctx.grasp_type((name, role, target), p, trials, volume)?;
             grasps.push(g);
             end_grasps.push(end);
             Ok(())
         };
     for &k in &cfg.targets {
         let name = format!("cppg{k}");
-        let (choice, p, trials) =
-            ctx.choose(&name, &format!("p({k})"), &|o| prob(o, k as usize))?;
-        push(
-            &name,
-            GraspRole::Cppg { target: k },
-            &p,
-            &trials,
-            Some(k),
-            0.0,
+        let role = GraspRole::Cppg { target: k };
+        let (choice, p, trials) = ctx.choose(
+            (&name, role, Some(k)),
+            &format!("p({k})"),
+            &|o| prob(o, k as usize),
+            (&[], &mut seen, false),
         )?;
+        push(&name, role, &p, &trials, Some(k), 0.0)?;
         cppg.push(choice);
     }
-    let (bepg, p, trials) = ctx.choose("bepg", "agp", &agp)?;
+    // By the synergy, BEPG weighs every CPPG candidate too (with a most-objects end-grasp):
+    // "the pre-grasp that, on average, yields the highest quantity" among all the pre-grasps
+    // the selection evaluated.
+    let by_synergy = cfg.bepg_by == BepgBy::Synergy;
+    let pool = if by_synergy {
+        std::mem::take(&mut seen)
+    } else {
+        Vec::new()
+    };
+    let (bepg, p, trials) = ctx.choose(
+        ("bepg", GraspRole::Bepg, None),
+        "agp",
+        &agp,
+        (&pool, &mut seen, by_synergy),
+    )?;
     push("bepg", GraspRole::Bepg, &p, &trials, None, 0.0)?;
     let vols = volumes(data, &data.manifest.config.scene.hand, cfg.hull_points)?;
     let best = crate::stats::argmax(&vols).ok_or_else(|| invalid("sweep", "empty grid"))?;

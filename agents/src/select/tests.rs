@@ -82,6 +82,8 @@ fn a_tie_for_the_best_is_broken_by_more_trials() {
                 score: if i == 2 { 0.1 } else { score(&o) },
                 outcome: o,
                 tie_break: None,
+                synergy: None,
+                from: None,
             }
         })
         .collect();
@@ -177,4 +179,110 @@ fn bad_config_is_rejected() {
         .validate()
         .is_err()
     );
+}
+
+/// SFR as [`peaked`]; its synergy holds 4 where SFR's expected count is below 1.5 and 1 near
+/// SFR's peak, so the two routines rank the pre-grasps the other way round.
+struct SynergyElsewhere;
+
+impl TrialRunner for SynergyElsewhere {
+    type Worker = ();
+    fn worker(&self) -> Result<()> {
+        Ok(())
+    }
+    fn run(
+        &self,
+        _: &mut (),
+        p: &PreGrasp,
+        s: TrialSeeds,
+        _: &mut dyn FnMut(&mogt_envs::world::SensorFrame),
+    ) -> Result<SfrTrial> {
+        Ok(peaked_trial(p, s))
+    }
+    fn trace_scale(&self) -> crate::sweep::TraceScale {
+        crate::sweep::TraceScale {
+            taxel_full_scale: 10.0,
+            strain_full_scale: 1.0,
+        }
+    }
+    fn run_synergy(
+        &self,
+        _: &mut (),
+        p: &PreGrasp,
+        _: &mogt_envs::grasp::Synergy,
+        pile: u64,
+    ) -> Result<Option<SfrTrial>> {
+        let (sd, a, b) = p.degrees();
+        let d2 = ((sd - 60.0) / 60.0).powi(2)
+            + ((a - 40.0) / 12.0).powi(2)
+            + ((b - 20.0) / 20.0).powi(2);
+        let held = if 3.2 * (-d2).exp() < 1.5 { 4 } else { 1 };
+        let seeds = TrialSeeds::derive(pile, p.key(), 0);
+        Ok(Some(SfrTrial {
+            held,
+            ..peaked_trial(p, seeds)
+        }))
+    }
+}
+
+#[test]
+fn bepg_by_the_synergy_pools_every_candidate_and_out_holds_the_selected_types() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = SweepConfig {
+        grid: PreGraspGrid {
+            spread: AngleRange::new(0.0, 120.0, 60.0),
+            f12: AngleRange::new(30.0, 60.0, 5.0),
+            f3: AngleRange::new(0.0, 60.0, 10.0),
+        },
+        trials: 6,
+        traces: false,
+        ..SweepConfig::default()
+    };
+    run_sweep(
+        tmp.path(),
+        &config,
+        Shard::WHOLE,
+        &SynergyElsewhere,
+        &RunOptions::default(),
+    )
+    .unwrap();
+    let data = SweepData::load(tmp.path()).unwrap();
+    let sfr = SelectConfig {
+        eval_trials: 20,
+        ..SelectConfig::default()
+    };
+    let by_synergy = SelectConfig {
+        bepg_by: BepgBy::Synergy,
+        ..sfr.clone()
+    };
+    let (t_sfr, r_sfr) = select(&data, &SynergyElsewhere, &sfr).unwrap();
+    let (t_syn, r_syn) = select(&data, &SynergyElsewhere, &by_synergy).unwrap();
+    // By SFR nothing runs the candidates' synergies and nothing is pooled.
+    assert!(
+        r_sfr
+            .bepg
+            .candidates
+            .iter()
+            .all(|c| c.synergy.is_none() && c.from.is_none())
+    );
+    // By the synergy every BEPG candidate has one, the CPPGs' candidates are among them, and
+    // the winner is a best synergy; the CPPGs are chosen as before.
+    let b = &r_syn.bepg;
+    assert!(b.candidates.iter().all(|c| c.synergy.is_some()));
+    let pooled = b.candidates.iter().filter(|c| c.from.is_some()).count();
+    let cppg_candidates: usize = r_syn.cppg.iter().map(|c| c.candidates.len()).sum();
+    assert_eq!(pooled, cppg_candidates);
+    let mean = |c: &Candidate| c.synergy.as_ref().unwrap().mean;
+    let best = b.candidates.iter().map(mean).fold(f64::MIN, f64::max);
+    assert_eq!(mean(&b.candidates[b.chosen]), best);
+    let bepg = t_syn.get("bepg").unwrap();
+    assert!(b.candidates[b.chosen].from.is_some(), "{bepg:?}");
+    assert!((bepg.synergy_outcome.mean - 4.0).abs() < 1e-12);
+    for g in &t_syn.grasps {
+        assert!(g.synergy_outcome.mean <= bepg.synergy_outcome.mean);
+    }
+    // By SFR, BEPG sits at SFR's peak, where this synergy holds 1.
+    assert!(t_sfr.get("bepg").unwrap().sfr_outcome.mean > 2.0);
+    assert!((t_sfr.get("bepg").unwrap().synergy_outcome.mean - 1.0).abs() < 1e-12);
+    assert_eq!(r_sfr.cppg, r_syn.cppg);
 }

@@ -142,6 +142,9 @@ pub fn fit(
     if cfg.batch == 0 || cfg.epochs == 0 {
         return Err(invalid("epochs/batch", "must be >= 1"));
     }
+    if !(cfg.learning_rate.is_finite() && cfg.learning_rate > 0.0) {
+        return Err(invalid("learning_rate", "must be a finite number > 0"));
+    }
     let plain = Device::flex();
     let device = plain.clone().autodiff();
     // burn's seed is process-wide: hold the lock from seeding until the weights are drawn, so

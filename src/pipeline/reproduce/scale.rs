@@ -188,9 +188,12 @@ impl ReproduceConfig {
             seed,
             ..SweepConfig::default()
         };
+        // BEPG by its synergy, the routine Algorithm 1 executes: by SFR the quick run's BEPG
+        // held 2.54 spheres under its synergy, the paper run's 3.4 (docs/reproduce.md).
         let mut select = SelectConfig {
             eval_trials: 20,
             seed: seed.wrapping_add(1),
+            bepg_by: mogt_agents::select::BepgBy::Synergy,
             ..SelectConfig::default()
         };
         let mut train = TrainConfig {
@@ -214,6 +217,9 @@ impl ReproduceConfig {
                 transitions.vote_check_trials = 1000;
             }
             Scale::Quick => {
+                // As the paper scale: with the synergy-ranked CPPG-3 (P(3) about 0.5 at the
+                // routine's end) the 7-point voting gain overlapped at 400 trials.
+                transitions.vote_check_trials = 1000;
                 // The paper's 20-degree spread steps on the small grid's finger angles: the
                 // small grid's 60-degree steps miss the 80-degree spread of the best CPPG-1
                 // (P(1) under its synergy 0.48 at spread 0 vs 0.68 at 80; docs/reproduce.md).

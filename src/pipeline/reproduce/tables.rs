@@ -356,15 +356,22 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
     }
     let bepg = types.grasps.iter().find(|g| g.role == GraspRole::Bepg);
     if let Some(b) = bepg {
+        // Under its synergy: the routine both Table III routines run from each pre-grasp.
         let best = types
             .grasps
             .iter()
-            .all(|g| g.sfr_outcome.mean <= b.sfr_outcome.mean + 1e-12);
+            .all(|g| g.synergy_outcome.mean <= b.synergy_outcome.mean + 1e-12);
+        let others: Vec<String> = types
+            .grasps
+            .iter()
+            .filter(|g| g.role != GraspRole::Bepg)
+            .map(|g| format!("{} {:.2}", g.name, g.synergy_outcome.mean))
+            .collect();
         push(
-            "BEPG is the selected grasp with the highest mean count (selection's SFR trials)"
+            "BEPG is the selected grasp with the highest mean count (selection's synergy trials)"
                 .into(),
             best,
-            format!("BEPG {:.2}", b.sfr_outcome.mean),
+            format!("BEPG {:.2}; {}", b.synergy_outcome.mean, others.join(", ")),
         );
     }
     for (key, outcomes) in &r.transitions {
