@@ -2,7 +2,7 @@
 //! paper's value, the reductions against single-object picking, and the acceptance checks.
 
 use super::estimators::{TRANSFER_SETS, TransferComparison};
-use super::report::{Check, ReproduceReport, Table1Entry, Table3Row};
+use super::report::{Check, ReproduceReport, Table1Entry, Table2Entry, Table3Row};
 use super::scale::Scale;
 use mogt_envs::grasp::estimator::EstimatorModel;
 use mogt_envs::grasp::{GraspRole, GraspTypes};
@@ -351,6 +351,19 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             );
         }
     }
+    for (key, label) in [("sim", "final"), ("sim_counterfactual", "counterfactual")] {
+        if let Some(models) = r.table2.get(key) {
+            let (passed, detail) = table2_floor(models);
+            push(
+                format!(
+                    "each sim estimator's test precision >= the paper's simulation column with \
+                     recall >= 0.5 ({label} labels)"
+                ),
+                passed,
+                detail,
+            );
+        }
+    }
     if let Some((name, passed, detail)) = super::vote_check::acceptance(&r.vote_check) {
         push(name, passed, detail);
     }
@@ -467,6 +480,28 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
 }
 
 /// Whether row `a` needs at most `b`'s mean lifts and transfers, and the figures compared.
+/// Table II's floor on one label kind: every model at or above the paper's precision with a
+/// test recall of at least 0.5 (three decimals shown: the table rounds 0.498 to 0.50).
+fn table2_floor(models: &std::collections::BTreeMap<String, Table2Entry>) -> (bool, String) {
+    let short: Vec<String> = models
+        .iter()
+        .filter(|(_, e)| e.precision < e.paper_precision || e.recall < 0.5)
+        .map(|(m, e)| {
+            format!(
+                "{m} {:.1} % at recall {:.3} (paper {:.2} %)",
+                100.0 * e.precision,
+                e.recall,
+                100.0 * e.paper_precision
+            )
+        })
+        .collect();
+    if short.is_empty() {
+        (true, format!("all {} models", models.len()))
+    } else {
+        (false, format!("short: {}", short.join(", ")))
+    }
+}
+
 fn at_or_below(a: &Table3Row, b: &Table3Row) -> (bool, String) {
     (
         a.outcome.lifts.mean <= b.outcome.lifts.mean
@@ -543,6 +578,31 @@ mod tests {
 
     fn check<'a>(c: &'a [Check], prefix: &str) -> &'a Check {
         c.iter().find(|c| c.name.starts_with(prefix)).unwrap()
+    }
+
+    #[test]
+    fn the_table2_floor_needs_the_paper_precision_and_half_the_positives() {
+        let e = |precision: f64, recall: f64| Table2Entry {
+            precision,
+            recall,
+            rmse: None,
+            precision_ci: [0.0, 1.0],
+            samples: 100,
+            paper_precision: 0.6718,
+            paper_rmse: None,
+        };
+        let mut m = std::collections::BTreeMap::new();
+        m.insert("two".to_string(), e(0.70, 0.54));
+        assert!(table2_floor(&m).0);
+        // 0.498 rounds to 0.50 in the table but is short of the floor.
+        m.insert("three".to_string(), e(0.70, 0.498));
+        let (passed, detail) = table2_floor(&m);
+        assert!(
+            !passed && detail.contains("three") && detail.contains("0.498"),
+            "{detail}"
+        );
+        m.insert("three".to_string(), e(0.67, 0.9));
+        assert!(!table2_floor(&m).0, "precision under the paper's");
     }
 
     #[test]
