@@ -7,21 +7,15 @@
 //! (`source`: objects in the pile at the start, default 30; 4^10 tables take ~25 s).
 
 use anyhow::{Context, Result, bail};
-use mogt::pipeline::reproduce::solve::SolvedCell;
+use mogt::pipeline::reproduce::solve::{SolvedCell, expand_table};
 use mogt_mdp::{
-    MdpView, OvershootReward, PileAction, PileMdp, PileModelSpec, PileTable, Semantics, StateKind,
+    MdpView, OvershootReward, PileAction, PileMdp, PileModelSpec, PileTable, Semantics,
     policy_stats,
 };
 
 /// (expected lifts, expected transfers) of `table` from the start state.
 fn evaluate(pile: &PileMdp, table: &[usize]) -> Result<(f64, f64)> {
-    let full: Vec<usize> = (0..pile.num_states())
-        .map(|s| match pile.kind(s) {
-            StateKind::Transient => table[pile.decode(s).0 as usize],
-            _ => 0,
-        })
-        .collect();
-    let stats = policy_stats(pile, &full)?;
+    let stats = policy_stats(pile, &expand_table(pile, table))?;
     let s0 = pile.start();
     Ok((stats.expected_lifts[s0], stats.expected_transfers[s0]))
 }

@@ -42,6 +42,31 @@ fn sure_or_coin() -> FnRunner<impl TrialFn> {
     })
 }
 
+/// A 3 x 7 x 7 sweep of `runner`, 6 trials per pre-grasp, without traces.
+fn small_sweep<R: TrialRunner>(runner: &R) -> (tempfile::TempDir, SweepData) {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = SweepConfig {
+        grid: PreGraspGrid {
+            spread: AngleRange::new(0.0, 120.0, 60.0),
+            f12: AngleRange::new(30.0, 60.0, 5.0),
+            f3: AngleRange::new(0.0, 60.0, 10.0),
+        },
+        trials: 6,
+        traces: false,
+        ..SweepConfig::default()
+    };
+    run_sweep(
+        tmp.path(),
+        &config,
+        Shard::WHOLE,
+        runner,
+        &RunOptions::default(),
+    )
+    .unwrap();
+    let data = SweepData::load(tmp.path()).unwrap();
+    (tmp, data)
+}
+
 #[test]
 fn more_trials_continue_the_same_stream() {
     let p = PreGrasp::from_degrees(60.0, 40.0, 20.0);
@@ -111,26 +136,7 @@ fn a_tie_for_the_best_is_broken_by_more_trials() {
 
 #[test]
 fn selection_finds_the_peak_and_writes_a_solvable_model() {
-    let tmp = tempfile::tempdir().unwrap();
-    let config = SweepConfig {
-        grid: PreGraspGrid {
-            spread: AngleRange::new(0.0, 120.0, 60.0),
-            f12: AngleRange::new(30.0, 60.0, 5.0),
-            f3: AngleRange::new(0.0, 60.0, 10.0),
-        },
-        trials: 6,
-        traces: false,
-        ..SweepConfig::default()
-    };
-    run_sweep(
-        tmp.path(),
-        &config,
-        Shard::WHOLE,
-        &peaked(),
-        &RunOptions::default(),
-    )
-    .unwrap();
-    let data = SweepData::load(tmp.path()).unwrap();
+    let (_tmp, data) = small_sweep(&peaked());
     let cfg = SelectConfig {
         eval_trials: 40,
         ..SelectConfig::default()
@@ -227,26 +233,7 @@ impl TrialRunner for SynergyElsewhere {
 
 #[test]
 fn bepg_by_the_synergy_pools_every_candidate_and_out_holds_the_selected_types() {
-    let tmp = tempfile::tempdir().unwrap();
-    let config = SweepConfig {
-        grid: PreGraspGrid {
-            spread: AngleRange::new(0.0, 120.0, 60.0),
-            f12: AngleRange::new(30.0, 60.0, 5.0),
-            f3: AngleRange::new(0.0, 60.0, 10.0),
-        },
-        trials: 6,
-        traces: false,
-        ..SweepConfig::default()
-    };
-    run_sweep(
-        tmp.path(),
-        &config,
-        Shard::WHOLE,
-        &SynergyElsewhere,
-        &RunOptions::default(),
-    )
-    .unwrap();
-    let data = SweepData::load(tmp.path()).unwrap();
+    let (_tmp, data) = small_sweep(&SynergyElsewhere);
     let sfr = SelectConfig {
         eval_trials: 20,
         ..SelectConfig::default()

@@ -80,15 +80,21 @@ impl SolvedCell {
     }
 }
 
-/// The exact expectations of `table` (an action per `transferred` = 0 .. n-1) on `pile`.
-fn tabled(pile: &PileMdp, approach: &str, table: Vec<usize>) -> Result<SolvedPolicy> {
-    // Every state (t, left) acts by the table's t; only (t, source - t) is reachable.
-    let full: Vec<usize> = (0..pile.num_states())
+/// The policy over every state of `pile` that acts by `table` (an action per `transferred`
+/// = 0 .. n-1) in each state (t, left); only (t, source - t) is reachable.
+#[must_use]
+pub fn expand_table(pile: &PileMdp, table: &[usize]) -> Vec<usize> {
+    (0..pile.num_states())
         .map(|s| match pile.kind(s) {
             StateKind::Transient => table[pile.decode(s).0 as usize],
             _ => 0,
         })
-        .collect();
+        .collect()
+}
+
+/// The exact expectations of `table` (an action per `transferred` = 0 .. n-1) on `pile`.
+fn tabled(pile: &PileMdp, approach: &str, table: Vec<usize>) -> Result<SolvedPolicy> {
+    let full = expand_table(pile, &table);
     let stats = policy_stats(pile, &full)?;
     let values = policy_values(pile, &full)?;
     let s0 = pile.start();
