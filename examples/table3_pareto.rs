@@ -15,7 +15,7 @@ use mogt_mdp::{
 
 /// (expected lifts, expected transfers) of `table` from the start state.
 fn evaluate(pile: &PileMdp, table: &[usize]) -> Result<(f64, f64)> {
-    let stats = policy_stats(pile, &expand_table(pile, table))?;
+    let stats = policy_stats(pile, &expand_table(pile, table)?)?;
     let s0 = pile.start();
     Ok((stats.expected_lifts[s0], stats.expected_transfers[s0]))
 }

@@ -36,8 +36,9 @@ pub struct TrainArgs {
     #[command(flatten)]
     pub root: SeedArg,
     /// Also score these models directories on this dataset's test split (each at its own
-    /// thresholds, against the `--label` column) and write `transfer.md` comparing them with the models trained here; the
-    /// --finetune base is always included (the sim -> real report).
+    /// thresholds, against the `--label` column) and write `transfer.md` comparing them with
+    /// the models trained here; the --finetune base is always included (the sim -> real
+    /// report).
     #[arg(long)]
     pub compare: Vec<PathBuf>,
 }

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, invalid};
 use crate::evaluate::{evaluate, evaluate_from, evaluate_synergy};
 use crate::hull::hull_volume;
-use crate::kmeans::{ElbowCurves, choose_k};
+use crate::kmeans::choose_k;
 use crate::stats::{agp, group_means, outcome, ppg_by_pregrasp, prob};
 use crate::sweep::{SweepData, TrialRunner};
 use mogt_envs::grasp::grasp_types::{PreGraspDeg, SCHEMA_VERSION};
@@ -137,159 +137,11 @@ impl SelectConfig {
     }
 }
 
-/// One re-evaluated candidate pre-grasp.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Candidate {
-    /// The pre-grasp.
-    pub pre_grasp: PreGraspDeg,
-    /// Size of its k-means cluster.
-    pub cluster_size: usize,
-    /// Outcome of its `eval_trials` SFR trials.
-    pub outcome: GraspOutcome,
-    /// The criterion value (P(k) or AGP) of that outcome.
-    pub score: f64,
-    /// Only for candidates tied for the best score: the outcome of their first `eval_trials`
-    /// plus the extra tie-break rounds (same trial stream, continued), which decide the choice.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tie_break: Option<GraspOutcome>,
-    /// With `bepg_by: synergy`: the outcome of the synergy this centroid would get, on the
-    /// same evaluation piles; its criterion value decides the choice.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub synergy: Option<GraspOutcome>,
-    /// For a candidate pooled from another selection (BEPG under `bepg_by: synergy`): where
-    /// it was evaluated, `<selection>:<candidate index>`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub from: Option<String>,
-}
-
 /// A pre-grasp re-evaluated by some selection, with its SFR trials.
 struct Evaluated {
     from: String,
     pre_grasp: PreGrasp,
     trials: Vec<SfrTrial>,
-}
-
-/// How one pre-grasp was selected.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PreGraspChoice {
-    /// Grasp type name (`cppg1`, `bepg`, ...).
-    pub name: String,
-    /// Criterion: `p(k)` or `agp`.
-    pub criterion: String,
-    /// Mean criterion per spread of the grid.
-    pub spread_means: Vec<f64>,
-    /// The chosen spread, degrees.
-    pub spread_deg: f64,
-    /// Pre-grasps kept by the filter.
-    pub filtered: usize,
-    /// Inertia and distortion curves of the k-means over them.
-    pub curves: ElbowCurves,
-    /// The re-evaluated centroids.
-    pub candidates: Vec<Candidate>,
-    /// Index of the winner in `candidates`.
-    pub chosen: usize,
-}
-
-/// One end-grasp cluster.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EndGraspCluster {
-    /// Centroid, degrees (7 joints).
-    pub centroid_deg: [f64; 7],
-    /// Trials in the cluster.
-    pub size: usize,
-    /// SRG (eq. 5) of the cluster.
-    pub srg: GraspOutcome,
-}
-
-/// How one end-grasp was selected.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EndGraspChoice {
-    /// Grasp type name.
-    pub name: String,
-    /// Inertia and distortion curves.
-    pub curves: ElbowCurves,
-    /// The clusters.
-    pub clusters: Vec<EndGraspCluster>,
-    /// Index of the chosen cluster.
-    pub chosen: usize,
-}
-
-/// The MCPG search.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct McpgChoice {
-    /// The pre-grasp with the largest in-grasp volume.
-    pub pre_grasp: PreGraspDeg,
-    /// Its volume, m^3.
-    pub volume_m3: f64,
-    /// Smallest and median volume over the grid, m^3 (for context).
-    pub volume_min_median_m3: [f64; 2],
-    /// Outcome of its evaluation trials.
-    pub outcome: GraspOutcome,
-}
-
-/// Everything `mogt select` decided, with the numbers behind it (written as `selection.json`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SelectionReport {
-    /// The selection config.
-    pub config: SelectConfig,
-    /// Spread values of the grid, degrees.
-    pub spreads_deg: Vec<f64>,
-    /// Mean AGP per spread.
-    pub spread_mean_agp: Vec<f64>,
-    /// CPPG selections, one per target.
-    pub cppg: Vec<PreGraspChoice>,
-    /// The BEPG selection.
-    pub bepg: PreGraspChoice,
-    /// The MCPG search.
-    pub mcpg: McpgChoice,
-    /// End-grasp selections, one per grasp type.
-    pub end_grasps: Vec<EndGraspChoice>,
-    /// Each CPPG(k) against every pre-grasp evaluated anywhere in the selection (all targets'
-    /// centroids, BEPG's, MCPG): its P(k) and the best P(k) seen.
-    pub cppg_cross_check: Vec<CrossCheck>,
-}
-
-/// A CPPG's P(k) next to the best P(k) of every evaluated pre-grasp.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CrossCheck {
-    /// The target k.
-    pub target: u32,
-    /// The CPPG's P(k).
-    pub cppg_p: f64,
-    /// The best P(k) over all evaluated pre-grasps.
-    pub best_p: f64,
-    /// Where the best was measured (`<selection>:<candidate index>` or `mcpg`).
-    pub best_at: String,
-}
-
-fn cross_check(
-    cppg: &[PreGraspChoice],
-    bepg: &PreGraspChoice,
-    mcpg: &McpgChoice,
-    targets: &[u32],
-) -> Vec<CrossCheck> {
-    targets
-        .iter()
-        .zip(cppg)
-        .map(|(&k, c)| {
-            let mut best = (prob(&mcpg.outcome, k as usize), "mcpg".to_string());
-            for sel in cppg.iter().chain(std::iter::once(bepg)) {
-                for (i, cand) in sel.candidates.iter().enumerate() {
-                    let p = prob(&cand.outcome, k as usize);
-                    if p > best.0 {
-                        best = (p, format!("{}:{i}", sel.name));
-                    }
-                }
-            }
-            let cppg_p = prob(&c.candidates[c.chosen].outcome, k as usize);
-            CrossCheck {
-                target: k,
-                cppg_p,
-                best_p: best.0,
-                best_at: best.1,
-            }
-        })
-        .collect()
 }
 
 fn deg(p: &PreGrasp) -> PreGraspDeg {
@@ -327,13 +179,15 @@ struct Ctx<'a, R: TrialRunner> {
 
 impl<R: TrialRunner> Ctx<'_, R> {
     /// The pre-grasp selection with criterion `score` (CPPG and BEPG); returns the choice and
-    /// the winner's evaluation trials.
+    /// the winner's evaluation trials. With a `pool`, the winner is the best synergy over the
+    /// own centroids and the pooled candidates (`bepg_by: synergy`), else the best SFR score;
+    /// `seen` collects the own centroids for a later pool.
     fn choose(
         &self,
         (name, role, target): (&str, GraspRole, Option<u32>),
         criterion: &str,
         score: &dyn Fn(&GraspOutcome) -> f64,
-        (pool, seen, by_synergy): (&[Evaluated], &mut Vec<Evaluated>, bool),
+        (pool, seen): (Option<&[Evaluated]>, Option<&mut Vec<Evaluated>>),
     ) -> Result<(PreGraspChoice, PreGrasp, Vec<SfrTrial>)> {
         let spreads = self.data.set.spreads_deg();
         let means = group_means(&self.ppg, &self.spread_of, spreads.len(), score);
@@ -385,14 +239,16 @@ impl<R: TrialRunner> Ctx<'_, R> {
             });
             evals.push((p, trials));
         }
-        for (i, (p, trials)) in evals.iter().enumerate() {
-            seen.push(Evaluated {
-                from: format!("{name}:{i}"),
-                pre_grasp: *p,
-                trials: trials.clone(),
-            });
+        if let Some(seen) = seen {
+            for (i, (p, trials)) in evals.iter().enumerate() {
+                seen.push(Evaluated {
+                    from: format!("{name}:{i}"),
+                    pre_grasp: *p,
+                    trials: trials.clone(),
+                });
+            }
         }
-        let chosen = if by_synergy {
+        let chosen = if let Some(pool) = pool {
             for e in pool {
                 let o = outcome_of(&e.trials);
                 candidates.push(Candidate {
@@ -629,6 +485,10 @@ pub fn select<R: TrialRunner>(
         spread_of,
         eval_seed,
     };
+    // By the synergy, BEPG weighs every CPPG candidate too (with a most-objects end-grasp):
+    // "the pre-grasp that, on average, yields the highest quantity" among all the pre-grasps
+    // the selection evaluated.
+    let by_synergy = cfg.bepg_by == BepgBy::Synergy;
     let mut grasps = Vec::new();
     let mut seen = Vec::new();
     let mut cppg = Vec::new();
@@ -647,25 +507,16 @@ pub fn select<R: TrialRunner>(
             (&name, role, Some(k)),
             &format!("p({k})"),
             &|o| prob(o, k as usize),
-            (&[], &mut seen, false),
+            (None, by_synergy.then_some(&mut seen)),
         )?;
         push(&name, role, &p, &trials, Some(k), 0.0)?;
         cppg.push(choice);
     }
-    // By the synergy, BEPG weighs every CPPG candidate too (with a most-objects end-grasp):
-    // "the pre-grasp that, on average, yields the highest quantity" among all the pre-grasps
-    // the selection evaluated.
-    let by_synergy = cfg.bepg_by == BepgBy::Synergy;
-    let pool = if by_synergy {
-        std::mem::take(&mut seen)
-    } else {
-        Vec::new()
-    };
     let (bepg, p, trials) = ctx.choose(
         ("bepg", GraspRole::Bepg, None),
         "agp",
         &agp,
-        (&pool, &mut seen, by_synergy),
+        (by_synergy.then_some(seen.as_slice()), None),
     )?;
     push("bepg", GraspRole::Bepg, &p, &trials, None, 0.0)?;
     let vols = volumes(data, &data.manifest.config.scene.hand, cfg.hull_points)?;
@@ -704,7 +555,13 @@ pub fn select<R: TrialRunner>(
 }
 
 mod maps;
+mod report;
 pub use maps::{AgpMap, agp_maps, model_json};
+use report::cross_check;
+pub use report::{
+    Candidate, CrossCheck, EndGraspChoice, EndGraspCluster, McpgChoice, PreGraspChoice,
+    SelectionReport,
+};
 
 #[cfg(test)]
 mod tests;

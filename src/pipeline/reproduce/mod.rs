@@ -7,6 +7,7 @@
 //! runs them as Ray tasks), and [`reproduce`] then finishes the run as if it had run them.
 
 pub mod cache;
+pub mod checks;
 pub mod estimators;
 pub mod evaluate;
 pub mod figures;
@@ -18,6 +19,8 @@ pub mod report;
 pub mod scale;
 pub mod solve;
 pub mod tables;
+#[cfg(test)]
+mod test_fixtures;
 pub mod transitions;
 pub mod units;
 pub mod vote_check;

@@ -353,7 +353,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         vote_check,
         checks: Vec::new(),
     };
-    report.checks = super::tables::checks(&report, &types);
+    report.checks = super::checks::checks(&report, &types);
     Ok(report)
 }
 

@@ -217,8 +217,8 @@ impl ReproduceConfig {
                 transitions.vote_check_trials = 1000;
             }
             Scale::Quick => {
-                // As the paper scale: with the synergy-ranked CPPG-3 (P(3) about 0.5 at the
-                // routine's end) the 7-point voting gain overlapped at 400 trials.
+                // As the paper scale: CPPG-3's voting gain (29 -> 36 % exactly 3 on this
+                // scale's selection) needs about 1,000 trials for its intervals to part.
                 transitions.vote_check_trials = 1000;
                 // The paper's 20-degree spread steps on the small grid's finger angles: the
                 // small grid's 60-degree steps miss the 80-degree spread of the best CPPG-1

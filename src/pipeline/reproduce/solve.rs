@@ -82,19 +82,31 @@ impl SolvedCell {
 
 /// The policy over every state of `pile` that acts by `table` (an action per `transferred`
 /// = 0 .. n-1) in each state (t, left); only (t, source - t) is reachable.
-#[must_use]
-pub fn expand_table(pile: &PileMdp, table: &[usize]) -> Vec<usize> {
-    (0..pile.num_states())
+///
+/// # Errors
+/// A table that does not hold n actions, or an action `pile` does not have.
+pub fn expand_table(pile: &PileMdp, table: &[usize]) -> Result<Vec<usize>> {
+    if table.len() != pile.n() as usize || table.iter().any(|&a| a >= pile.num_actions()) {
+        return Err(Error::Invalid {
+            field: "table".into(),
+            reason: format!(
+                "needs {} actions below {}, got {table:?}",
+                pile.n(),
+                pile.num_actions()
+            ),
+        });
+    }
+    Ok((0..pile.num_states())
         .map(|s| match pile.kind(s) {
             StateKind::Transient => table[pile.decode(s).0 as usize],
             _ => 0,
         })
-        .collect()
+        .collect())
 }
 
 /// The exact expectations of `table` (an action per `transferred` = 0 .. n-1) on `pile`.
 fn tabled(pile: &PileMdp, approach: &str, table: Vec<usize>) -> Result<SolvedPolicy> {
-    let full = expand_table(pile, &table);
+    let full = expand_table(pile, &table)?;
     let stats = policy_stats(pile, &full)?;
     let values = policy_values(pile, &full)?;
     let s0 = pile.start();
@@ -325,6 +337,36 @@ pub fn solve_cell(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn expand_table_needs_one_known_action_per_transferred_count() {
+        let pile = PileMdp::new(PileModelSpec {
+            n: 2,
+            source: 4,
+            actions: vec![PileAction {
+                name: "a".into(),
+                probs: vec![0.5, 0.5],
+                by_source: Vec::new(),
+                drop_probability: 0.0,
+                cost: 0.0,
+            }],
+            drops_return: true,
+            semantics: Default::default(),
+            overshoot_reward: Default::default(),
+            discount: 0.95,
+            goal_reward: 100_000.0,
+            overshoot_penalty: -1000.0,
+            exhausted_penalty: -1000.0,
+        })
+        .unwrap();
+        assert_eq!(
+            expand_table(&pile, &[0, 0]).unwrap().len(),
+            pile.num_states()
+        );
+        assert!(expand_table(&pile, &[0]).is_err(), "too short");
+        let err = expand_table(&pile, &[0, 1]).unwrap_err().to_string();
+        assert!(err.contains("table"), "{err}");
+    }
 
     #[test]
     fn an_infinite_expectation_round_trips_through_json_as_null() {
