@@ -2,6 +2,7 @@
 //! `checks`, the report's last section).
 
 use super::estimators::{TRANSFER_SETS, TransferComparison};
+use super::paired::{self, CellKey};
 use super::report::{Check, ReproduceReport, Table2Entry, Table3Row};
 use mogt_envs::grasp::estimator::EstimatorModel;
 use mogt_envs::grasp::{GraspRole, GraspTypes};
@@ -111,7 +112,7 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
     for d in &r.domains {
         for routine in super::ROUTINES {
             if let (Some(m), Some(n)) = (row(r, "mdp", routine, d), row(r, "naive", routine, d)) {
-                let (ok, detail) = at_or_below(m, n);
+                let (ok, detail) = at_or_below(r, m, n);
                 push(
                     format!("MDP-MOGT lifts and transfers <= naive ({routine}, {d})"),
                     ok,
@@ -121,15 +122,35 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
         }
         for a in ["mdp", "naive"] {
             if let (Some(m), Some(s)) = (row(r, a, "models", d), row(r, a, "sfr", d)) {
-                let (ok, detail) = at_or_below(m, s);
-                push(
-                    format!("{a}: estimator routine's lifts and transfers <= SFR's ({d})"),
-                    ok,
-                    detail,
-                );
+                let (ok, detail) = at_or_below(r, m, s);
+                // The issue asks this of MDP-MOGT, as the paper compares its two routines; the
+                // naive rule's tables differ per routine (they follow each routine's pmfs), so
+                // its row is shown for information.
+                let name = if a == "mdp" {
+                    format!("MDP-MOGT: estimator routine's lifts and transfers <= SFR's ({d})")
+                } else {
+                    format!(
+                        "naive (beyond the acceptance, which asks it of MDP-MOGT): estimator \
+                         routine's lifts and transfers <= SFR's ({d})"
+                    )
+                };
+                push(name, ok, detail);
             }
         }
     }
+    let [from_episodes, pmfs] = r.episode_pmfs;
+    let pmf_source = if from_episodes > 0 {
+        format!(
+            "{from_episodes} of the model's {pmfs} pmfs come from lifts inside episodes of \
+             random grasp types, whose piles are not the ones this policy leaves behind (each \
+             type's lifts, and a CPPG's re-grasps, disturb the pile differently), the rest \
+             from fresh piles"
+        )
+    } else {
+        "the model's pmfs come from isolated trials on fresh piles, not from the pile an \
+         episode leaves behind"
+            .to_string()
+    };
     for x in r.table3.iter().filter(|x| x.outcome.episodes > 0) {
         let inside = |e: &Estimate, v: f64| e.ci_low <= v && v <= e.ci_high;
         let ok = inside(&x.outcome.lifts, x.model_expected_lifts)
@@ -143,12 +164,12 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
             format!(
                 "gap lifts {:+.2}, transfers {:+.2} (physics - model); in physics {:.2} objects \
                  per episode fell out in the carry (the model has each type's measured drop \
-                 share) and the bin was shaken {:.2} times; the model's pmfs come from isolated \
-                 trials on fresh piles, not from the pile an episode leaves behind",
+                 share) and the bin was shaken {:.2} times (the model has no shakes); {}",
                 x.outcome.lifts.mean - x.model_expected_lifts,
                 x.outcome.transfers.mean - x.model_expected_transfers,
                 x.dropped_per_episode.unwrap_or(0.0),
-                x.shakes_per_episode.unwrap_or(0.0)
+                x.shakes_per_episode.unwrap_or(0.0),
+                pmf_source
             ),
         );
         if x.outcome.approach != "single_measured" {
@@ -183,7 +204,6 @@ pub fn checks(r: &ReproduceReport, types: &GraspTypes) -> Vec<Check> {
     out
 }
 
-/// Whether row `a` needs at most `b`'s mean lifts and transfers, and the figures compared.
 /// Table II's floor on one label kind: every model at or above the paper's precision with a
 /// test recall of at least 0.5 (three decimals shown: the table rounds 0.498 to 0.50).
 fn table2_floor(models: &std::collections::BTreeMap<String, Table2Entry>) -> (bool, String) {
@@ -206,13 +226,20 @@ fn table2_floor(models: &std::collections::BTreeMap<String, Table2Entry>) -> (bo
     }
 }
 
-fn at_or_below(a: &Table3Row, b: &Table3Row) -> (bool, String) {
+/// Whether row `a` needs at most `b`'s mean lifts and transfers, and the figures compared
+/// (with their paired difference on the same piles, where the report has it).
+fn at_or_below(r: &ReproduceReport, a: &Table3Row, b: &Table3Row) -> (bool, String) {
+    let key =
+        |x: &Table3Row| CellKey::new(&x.outcome.approach, &x.outcome.routine, &x.outcome.domain);
+    let paired = paired::find(&r.paired, &key(a), &key(b)).map_or(String::new(), |p| {
+        format!("; paired on the same piles {}", p.summary())
+    });
     (
         a.outcome.lifts.mean <= b.outcome.lifts.mean
             && a.outcome.transfers.mean <= b.outcome.transfers.mean,
         format!(
-            "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}; the model expects lifts {:.2} vs \
-             {:.2}, transfers {:.2} vs {:.2}",
+            "lifts {:.2} vs {:.2}, transfers {:.2} vs {:.2}{paired}; the model expects lifts \
+             {:.2} vs {:.2}, transfers {:.2} vs {:.2}",
             a.outcome.lifts.mean,
             b.outcome.lifts.mean,
             a.outcome.transfers.mean,

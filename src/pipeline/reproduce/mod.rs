@@ -13,6 +13,7 @@ pub mod evaluate;
 pub mod figures;
 pub mod grasps;
 pub mod in_episode;
+pub mod paired;
 pub mod paper;
 pub mod progress;
 pub mod report;

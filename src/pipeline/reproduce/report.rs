@@ -155,6 +155,9 @@ pub struct ReproduceReport {
     /// CPPG-k under `routine_end` and under the voting rule, per domain.
     #[serde(default)]
     pub vote_check: BTreeMap<String, Vec<super::vote_check::VoteCheck>>,
+    /// Paired per-episode differences of the Table III cells compared (same piles).
+    #[serde(default)]
+    pub paired: Vec<super::paired::PairedDifference>,
     /// Acceptance checks.
     pub checks: Vec<Check>,
 }
@@ -233,6 +236,7 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
     let mut model_piles = Vec::new();
     let mut episode_pmfs = [0u32; 2];
     let mut vote_check = BTreeMap::new();
+    let mut records = BTreeMap::new();
     for &dom in &cfg.domains {
         let d = domain_name(dom);
         let t: DomainTransitions = read_json(&out.join("transitions").join(format!("{d}.json")))?;
@@ -308,6 +312,10 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
                     dropped_per_episode: Some(c.summary.mean_dropped),
                     shakes_per_episode: Some(c.summary.mean_shakes),
                 });
+                records.insert(
+                    super::paired::CellKey::new(&p.approach, routine, d),
+                    c.records,
+                );
                 if p.approach == "mdp" {
                     reductions.push(Reduction {
                         routine: routine.into(),
@@ -351,8 +359,10 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         model_piles,
         episode_pmfs,
         vote_check,
+        paired: Vec::new(),
         checks: Vec::new(),
     };
+    report.paired = super::paired::comparisons(&report.domains, &records);
     report.checks = super::checks::checks(&report, &types);
     Ok(report)
 }

@@ -210,18 +210,13 @@ pub fn markdown(r: &ReproduceReport) -> String {
     );
     let _ = writeln!(
         s,
-        "The model: MOGT over (transferred, objects left), each lift's pmf the one measured on \
-         the nearest of the fresh piles of {} objects (docs/reproduce.md).\n",
-        piles.join(", ")
-    );
-    let _ = writeln!(
-        s,
         "| approach | routine | domain | episodes | lifts ours [95 % CI] (model) | lifts paper | transfers ours [95 % CI] (model) | transfers paper | success [95 % CI] (model) | robot time / episode, s |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
     for row in &r.table3 {
         table3_row(&mut s, row);
     }
+    super::paired::markdown(&mut s, &r.paired);
     let _ = writeln!(
         s,
         "\n### MDP-MOGT against single-object picking (ideal: n lifts, n transfers)\n"

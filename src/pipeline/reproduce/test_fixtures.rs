@@ -52,6 +52,7 @@ pub fn report(mdp_lifts: f64) -> ReproduceReport {
         model_piles: vec![30, 25, 20],
         episode_pmfs: [46, 48],
         vote_check: Default::default(),
+        paired: Vec::new(),
         checks: Vec::new(),
     }
 }
