@@ -98,7 +98,30 @@ impl LineChart {
     /// The plot corner whose box (the outer 45 % of each axis) covers the fewest points, so
     /// the legend hides as little as it can (ties: upper right, upper left, lower left, lower
     /// right). Precision-recall curves, for one, crowd the upper right.
-    fn legend_corner(&self, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    fn legend_corner(&self, xr: (f64, f64), yr: (f64, f64)) -> SeriesLabelPosition {
+        self.legend_corner_covering(xr, yr).0
+    }
+
+    /// The y range to draw and the legend's corner: where every corner covers data and the
+    /// range is fitted, the top grows by 60 % so the legend sits above the lines, not on them.
+    fn legend_place(
+        &self,
+        xr: (f64, f64),
+        (y0, y1): (f64, f64),
+    ) -> ((f64, f64), SeriesLabelPosition) {
+        let (corner, covered) = self.legend_corner_covering(xr, (y0, y1));
+        if covered == 0 || self.y_range.is_some() {
+            return ((y0, y1), corner);
+        }
+        let grown = (y0, y1 + 0.6 * (y1 - y0));
+        (grown, self.legend_corner(xr, grown))
+    }
+
+    fn legend_corner_covering(
+        &self,
+        (x0, x1): (f64, f64),
+        (y0, y1): (f64, f64),
+    ) -> (SeriesLabelPosition, usize) {
         let (w, h) = (0.45 * (x1 - x0), 0.45 * (y1 - y0));
         let corners = [
             (SeriesLabelPosition::UpperRight, true, true),
@@ -124,7 +147,7 @@ impl LineChart {
                 best = (corner, n);
             }
         }
-        best.0
+        best
     }
 }
 
@@ -134,7 +157,8 @@ impl Chart for LineChart {
     }
 
     fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
-        let ((x0, x1), (y0, y1)) = self.ranges();
+        let ((x0, x1), fitted) = self.ranges();
+        let ((y0, y1), corner) = self.legend_place((x0, x1), fitted);
         let mut chart = frame(area)
             .caption(&self.labels.title, font(22.0))
             .build_cartesian_2d(x0..x1, y0..y1)
@@ -189,7 +213,7 @@ impl Chart for LineChart {
             chart.draw_series([line]).map_err(drawing)?;
             chart.draw_series([text]).map_err(drawing)?;
         }
-        legend(&mut chart, self.legend_corner((x0, x1), (y0, y1)))
+        legend(&mut chart, corner)
     }
 }
 
@@ -264,6 +288,28 @@ mod tests {
             matches!(corner, SeriesLabelPosition::UpperRight),
             "{corner:?}"
         );
+    }
+
+    #[test]
+    fn a_legend_with_no_free_corner_gets_headroom_above_the_lines() {
+        let mut c = chart();
+        // Lines in every corner (learning curves that cross): no corner is free.
+        c.series[0].points = vec![(0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (1.0, 1.0)];
+        c.series[0].band = None;
+        let ((y0, y1), corner) = c.legend_place((0.0, 1.0), (0.0, 1.0));
+        assert_eq!(y0, 0.0);
+        assert!((y1 - 1.6).abs() < 1e-12, "{y1}");
+        assert!(
+            matches!(corner, SeriesLabelPosition::UpperRight),
+            "{corner:?}"
+        );
+        // A fixed range is the caller's: it is kept as given.
+        c.y_range = Some((0.0, 1.0));
+        assert_eq!(c.legend_place((0.0, 1.0), (0.0, 1.0)).0, (0.0, 1.0));
+        // A free corner needs no headroom.
+        c.y_range = None;
+        c.series[0].points = vec![(0.0, 0.0), (1.0, 0.1)];
+        assert_eq!(c.legend_place((0.0, 1.0), (0.0, 1.0)).0, (0.0, 1.0));
     }
 
     #[test]

@@ -107,7 +107,10 @@ pub fn table3_chart(r: &ReproduceReport, domain: &str) -> BarChart {
 pub fn learning_curves(file: &ModelsFile, domain: &str) -> LineChart {
     LineChart {
         labels: Labels::new(
-            format!("Estimator learning curves ({domain}): validation loss"),
+            format!(
+                "Estimator learning curves ({domain}, {} labels): validation loss",
+                file.label.as_str()
+            ),
             "epoch",
             "validation BCE",
         ),
@@ -148,9 +151,16 @@ pub fn write_all(r: &ReproduceReport, dir: &Path, out: &Path) -> Result<()> {
         } else {
             mogt_envs::world::Domain::Sim
         };
-        let file =
-            ModelsFile::load(&super::models_dir(out, dom)).map_err(super::estimators::est)?;
+        let models = super::models_dir(out, dom);
+        let file = ModelsFile::load(&models).map_err(super::estimators::est)?;
         learning_curves(&file, d).write(&dir.join(format!("learning_curves_{d}")))?;
+        // The voting rule's models (counterfactual labels), where the run trained them.
+        let cf = models.with_file_name(super::COUNTERFACTUAL_MODELS);
+        if cf.join("models.json").exists() {
+            let file = ModelsFile::load(&cf).map_err(super::estimators::est)?;
+            learning_curves(&file, d)
+                .write(&dir.join(format!("learning_curves_{d}_counterfactual")))?;
+        }
     }
     Ok(())
 }
