@@ -2,22 +2,22 @@
 //! call), behind `mogt_envs::grasp::estimator::QuantityEstimator`.
 //!
 //! The models run in their inference form ([`crate::dense`]: the convolutions as dense
-//! matrices). Host-side buffers are reused between calls; burn itself allocates the input
-//! tensor's storage and each layer's activations per forward pass (its API takes the input by
-//! value). benchmarks/RESULTS.md has the measured cost.
+//! matrices, the products on the host, [`crate::kernel`]). Every buffer is reused between
+//! calls: after the first call of a batch size, a call allocates nothing.
+//! benchmarks/RESULTS.md has the measured cost.
 
 use std::path::Path;
 
-use burn::tensor::activation::sigmoid;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Device;
 use mogt_envs::grasp::estimator::{
     EstimatorModel, NUM_ESTIMATORS, QuantityEstimator, check_batch, check_features,
     set_estimator_loader,
 };
 use mogt_envs::world::FEATURE_LEN;
 
-use crate::dense::DenseClassifier;
+use crate::dense::{DenseClassifier, Scratch};
 use crate::error::{Error, Result, invalid};
+use crate::kernel::sigmoid;
 use crate::model::MODEL_INPUT;
 use crate::models::{ModelsFile, load_model};
 use crate::normalise::RowPlan;
@@ -28,8 +28,9 @@ pub struct Estimators {
     models: Vec<DenseClassifier>,
     thresholds: [f32; NUM_ESTIMATORS],
     plan: RowPlan,
-    device: Device,
     rows: Vec<f32>,
+    logits: Vec<f32>,
+    scratch: Scratch,
     /// The loaded `models.json`.
     pub file: ModelsFile,
 }
@@ -47,15 +48,16 @@ impl Estimators {
         for m in EstimatorModel::ALL {
             let e = file.entry(m)?;
             let model = load_model(&dir.join(&e.file), &file.arch, &device)?;
-            models.push(DenseClassifier::new(&model, &device)?);
+            models.push(DenseClassifier::new(&model)?);
             thresholds[m.column()] = e.threshold;
         }
         Ok(Self {
             models,
             thresholds,
             plan: file.normalisation.plan(),
-            device,
             rows: Vec::new(),
+            logits: Vec::new(),
+            scratch: Scratch::default(),
             file,
         })
     }
@@ -77,8 +79,7 @@ impl Estimators {
                 format!("length {}, expected {n}", out.len()),
             ));
         }
-        let x = self.input(n);
-        copy_probs(&self.models[model.column()], x, out, 1, 0);
+        self.score(model.column(), n, out, 1, 0)?;
         Ok(())
     }
 
@@ -95,11 +96,25 @@ impl Estimators {
         Ok(n)
     }
 
-    fn input(&self, n: usize) -> Tensor<2> {
-        Tensor::from_data(
-            TensorData::new(self.rows[..n * MODEL_INPUT].to_vec(), [n, MODEL_INPUT]),
-            &self.device,
-        )
+    /// Probabilities of model `col` for the `n` prepared rows into `out[i * stride + at]`.
+    fn score(
+        &mut self,
+        col: usize,
+        n: usize,
+        out: &mut [f32],
+        stride: usize,
+        at: usize,
+    ) -> Result<()> {
+        self.logits.resize(n, 0.0);
+        self.models[col].logits(
+            &self.rows[..n * MODEL_INPUT],
+            &mut self.logits,
+            &mut self.scratch,
+        )?;
+        for (i, &z) in self.logits.iter().enumerate() {
+            out[i * stride + at] = sigmoid(z);
+        }
+        Ok(())
     }
 }
 
@@ -118,22 +133,13 @@ fn load_boxed(dir: &Path) -> mogt_envs::Result<Box<dyn QuantityEstimator>> {
     }
 }
 
-fn copy_probs(model: &DenseClassifier, x: Tensor<2>, out: &mut [f32], stride: usize, col: usize) {
-    let p = sigmoid(model.forward(x)).into_data();
-    if let Ok(s) = p.as_slice::<f32>() {
-        for (i, &v) in s.iter().enumerate() {
-            out[i * stride + col] = v;
-        }
-    }
-}
-
 impl QuantityEstimator for Estimators {
     fn predict_batch(&mut self, features: &[f32], out: &mut [f32]) -> mogt_envs::Result<()> {
         check_batch(features, out)?;
         let n = self.prepare(features)?;
-        let x = self.input(n);
-        for (col, model) in self.models.iter().enumerate() {
-            copy_probs(model, x.clone(), out, NUM_ESTIMATORS, col);
+        for col in 0..self.models.len() {
+            self.score(col, n, out, NUM_ESTIMATORS, col)
+                .map_err(|e| mogt_envs::Error::config("estimators", e.to_string()))?;
         }
         Ok(())
     }

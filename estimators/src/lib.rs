@@ -8,6 +8,7 @@ pub mod dataset;
 pub mod dense;
 pub mod error;
 pub mod infer;
+pub mod kernel;
 pub mod metrics;
 pub mod model;
 pub mod models;

@@ -11,7 +11,7 @@ use rand::seq::SliceRandom as _;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
-use crate::dense::DenseClassifier;
+use crate::dense::{DenseClassifier, Scratch};
 use crate::error::{Result, invalid};
 use crate::model::{Classifier, ClassifierConfig, MODEL_INPUT};
 
@@ -93,17 +93,15 @@ fn bce(z: f32, y: bool) -> f64 {
 ///
 /// # Errors
 /// A model whose layers are not the classifier's.
-pub fn logits(model: &Classifier, x: &[f32], device: &Device) -> Result<Vec<f32>> {
-    let model = DenseClassifier::new(model, device)?;
-    let n = x.len() / MODEL_INPUT;
-    let mut out = Vec::with_capacity(n);
-    for chunk in x.chunks(EVAL_BATCH * MODEL_INPUT) {
-        let b = chunk.len() / MODEL_INPUT;
-        let z = model.forward(tensor(chunk.to_vec(), b, MODEL_INPUT, device));
-        let data = z.into_data();
-        if let Ok(s) = data.as_slice::<f32>() {
-            out.extend_from_slice(s);
-        }
+pub fn logits(model: &Classifier, x: &[f32]) -> Result<Vec<f32>> {
+    let model = DenseClassifier::new(model)?;
+    let mut out = vec![0.0f32; x.len() / MODEL_INPUT];
+    let mut scratch = Scratch::default();
+    for (chunk, o) in x
+        .chunks(EVAL_BATCH * MODEL_INPUT)
+        .zip(out.chunks_mut(EVAL_BATCH))
+    {
+        model.logits(chunk, o, &mut scratch)?;
     }
     Ok(out)
 }
@@ -189,7 +187,7 @@ pub fn fit(
             rows_seen += b;
         }
         let current = model.valid();
-        let val_loss = mean_loss(&logits(&current, val.x, &plain)?, val.y);
+        let val_loss = mean_loss(&logits(&current, val.x)?, val.y);
         curve.train_loss.push(sum / n as f64);
         curve.val_loss.push(val_loss);
         on_epoch(epoch, &curve);

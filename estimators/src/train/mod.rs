@@ -183,10 +183,9 @@ pub fn train_models(
             &mut |e, c| progress.epoch(e, c),
         )?;
         let secs = t0.elapsed().as_secs_f64();
-        let sig =
-            |z: Vec<f32>| -> Vec<f32> { z.iter().map(|&z| 1.0 / (1.0 + (-z).exp())).collect() };
-        let pv = sig(logits(&fitted.model, &val.x, &plain)?);
-        let pt = sig(logits(&fitted.model, &test.x, &plain)?);
+        let sig = |z: Vec<f32>| -> Vec<f32> { z.into_iter().map(crate::kernel::sigmoid).collect() };
+        let pv = sig(logits(&fitted.model, &val.x)?);
+        let pt = sig(logits(&fitted.model, &test.x)?);
         let threshold = choose_threshold(&pv, &yv, cfg.min_recall);
         let k = m.exact_count();
         let entry = ModelEntry {
