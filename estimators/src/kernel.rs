@@ -101,80 +101,51 @@ impl WithSimd for Affine<'_> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: Simd>(self, simd: S) {
-        let lanes = std::mem::size_of::<S::f32s>() / std::mem::size_of::<f32>();
+    fn with_simd<S: Simd>(mut self, simd: S) {
         // Rows outside, columns inside: the block's eight input rows stay in the first-level
         // cache while every column strip passes (columns outside measured no faster).
-        // `cols` is a whole number of 16-column blocks, so of every vector width.
         let mut r = 0;
         while r + ROWS <= self.rows {
-            for jb in (0..self.layer.cols).step_by(lanes) {
-                block::<S, ROWS>(
-                    simd,
-                    self.layer,
-                    self.x,
-                    &mut *self.y,
-                    self.s,
-                    r,
-                    jb,
-                    self.relu,
-                );
-            }
+            self.block::<S, ROWS>(simd, r);
             r += ROWS;
         }
         while r < self.rows {
-            for jb in (0..self.layer.cols).step_by(lanes) {
-                block::<S, 1>(
-                    simd,
-                    self.layer,
-                    self.x,
-                    &mut *self.y,
-                    self.s,
-                    r,
-                    jb,
-                    self.relu,
-                );
-            }
+            self.block::<S, 1>(simd, r);
             r += 1;
         }
     }
 }
 
-/// Rows `r..r + R` of one layer, the vector of `S`'s lanes (16, 8 or 1 columns) from column
-/// `jb`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn block<S: Simd, const R: usize>(
-    simd: S,
-    layer: &HostLayer,
-    x: &[f32],
-    y: &mut [f32],
-    s: Strides,
-    r: usize,
-    jb: usize,
-    relu: bool,
-) {
-    let lanes = std::mem::size_of::<S::f32s>() / std::mem::size_of::<f32>();
-    let (n, cols) = (layer.inputs, layer.cols);
-    let xs: [&[f32]; R] = std::array::from_fn(|i| {
-        let at = (r + i) * s.x_stride + s.x_off;
-        &x[at..at + n]
-    });
-    let mut acc = [simd.partial_load_f32s(&layer.bias[jb..jb + lanes]); R];
-    for k in 0..n {
-        let at = k * cols + jb;
-        let w = simd.partial_load_f32s(&layer.weight[at..at + lanes]);
-        for (a, xr) in acc.iter_mut().zip(&xs) {
-            *a = simd.mul_add_f32s(simd.splat_f32s(xr[k]), w, *a);
-        }
-    }
-    for (i, &a) in acc.iter().enumerate() {
-        let at = (r + i) * s.y_stride + s.y_off + jb;
-        let out = &mut y[at..at + lanes];
-        simd.partial_store_f32s(out, a);
-        if relu {
-            for o in out {
-                *o = o.max(0.0);
+impl Affine<'_> {
+    /// Rows `r..r + R`, one vector of `S`'s lanes (16, 8 or 1 columns) at a time.
+    #[inline(always)]
+    fn block<S: Simd, const R: usize>(&mut self, simd: S, r: usize) {
+        let lanes = std::mem::size_of::<S::f32s>() / std::mem::size_of::<f32>();
+        let (layer, s) = (self.layer, self.s);
+        let (n, cols) = (layer.inputs, layer.cols);
+        let xs: [&[f32]; R] = std::array::from_fn(|i| {
+            let at = (r + i) * s.x_stride + s.x_off;
+            &self.x[at..at + n]
+        });
+        // `cols` is a whole number of 16-column blocks, so of every vector width.
+        for jb in (0..cols).step_by(lanes) {
+            let mut acc = [simd.partial_load_f32s(&layer.bias[jb..jb + lanes]); R];
+            for k in 0..n {
+                let at = k * cols + jb;
+                let w = simd.partial_load_f32s(&layer.weight[at..at + lanes]);
+                for (a, xr) in acc.iter_mut().zip(&xs) {
+                    *a = simd.mul_add_f32s(simd.splat_f32s(xr[k]), w, *a);
+                }
+            }
+            for (i, &a) in acc.iter().enumerate() {
+                let at = (r + i) * s.y_stride + s.y_off + jb;
+                let out = &mut self.y[at..at + lanes];
+                simd.partial_store_f32s(out, a);
+                if self.relu {
+                    for o in out {
+                        *o = o.max(0.0);
+                    }
+                }
             }
         }
     }
