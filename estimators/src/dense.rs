@@ -19,7 +19,7 @@ use mogt_envs::world::{FINGER_GRID, PALM_GRID};
 use pulp::Arch;
 
 use crate::error::{Result, invalid};
-use crate::kernel::{HostLayer, LANES, Strides, affine};
+use crate::kernel::{HostLayer, Strides, affine};
 use crate::model::{Classifier, DENSE_IN, FINGER_CELLS, MODEL_INPUT, PALM_CELLS};
 
 /// A [`Classifier`] in inference form (logits of model rows, as [`Classifier::forward`]).
@@ -279,7 +279,6 @@ impl DenseClassifier {
         for (l, o) in logits.iter_mut().zip(scratch.out.chunks_exact(oc)) {
             *l = o[0];
         }
-        debug_assert_eq!(oc % LANES, 0);
         Ok(())
     }
 }

@@ -151,13 +151,9 @@ pub fn write_all(r: &ReproduceReport, dir: &Path, out: &Path) -> Result<()> {
         } else {
             mogt_envs::world::Domain::Sim
         };
-        let models = super::models_dir(out, dom);
-        let file = ModelsFile::load(&models).map_err(super::estimators::est)?;
+        let (file, counterfactual) = super::domain_models(out, dom)?;
         learning_curves(&file, d).write(&dir.join(format!("learning_curves_{d}")))?;
-        // The voting rule's models (counterfactual labels), where the run trained them.
-        let cf = models.with_file_name(super::COUNTERFACTUAL_MODELS);
-        if cf.join("models.json").exists() {
-            let file = ModelsFile::load(&cf).map_err(super::estimators::est)?;
+        if let Some(file) = counterfactual {
             learning_curves(&file, d)
                 .write(&dir.join(format!("learning_curves_{d}_counterfactual")))?;
         }

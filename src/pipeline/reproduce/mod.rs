@@ -36,7 +36,7 @@ use cache::{read_json, write_json};
 use mogt_envs::envs::LiftRule;
 use mogt_envs::grasp::{GraspRole, GraspTypes};
 use mogt_envs::world::{AimMode, Domain};
-use mogt_estimators::{LabelKind, TrainConfig};
+use mogt_estimators::{LabelKind, ModelsFile, TrainConfig};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -174,6 +174,20 @@ fn models_dir(out: &Path, domain: Domain) -> PathBuf {
         Domain::Sim => out.join("train").join("models"),
         Domain::Real => out.join("finetune").join("models"),
     }
+}
+
+/// The domain's trained models as the report reads them: the final-label set, and the
+/// counterfactual-label set (the voting rule's) where the run trained one.
+fn domain_models(out: &Path, domain: Domain) -> Result<(ModelsFile, Option<ModelsFile>)> {
+    let models = models_dir(out, domain);
+    let load = |dir: &Path| ModelsFile::load(dir).map_err(estimators::est);
+    let cf = models.with_file_name(COUNTERFACTUAL_MODELS);
+    let counterfactual = if cf.join("models.json").exists() {
+        Some(load(&cf)?)
+    } else {
+        None
+    };
+    Ok((load(&models)?, counterfactual))
 }
 
 /// Runs (or resumes) every stage of `cfg` into `out` and writes the report.

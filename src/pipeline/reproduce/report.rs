@@ -248,12 +248,9 @@ pub fn build(cfg: &ReproduceConfig, out: &Path) -> Result<ReproduceReport> {
         }
         table1_by_domain.insert(d.to_string(), table1_of(&t));
         vote_check.insert(d.to_string(), t.vote_check.clone());
-        let models = super::models_dir(out, dom);
-        let file = ModelsFile::load(&models).map_err(super::estimators::est)?;
+        let (file, counterfactual) = super::domain_models(out, dom)?;
         table2.insert(d.to_string(), table2_of(&file, d == "real"));
-        let cf = models.with_file_name(super::COUNTERFACTUAL_MODELS);
-        if cf.join("models.json").exists() {
-            let file = ModelsFile::load(&cf).map_err(super::estimators::est)?;
+        if let Some(file) = counterfactual {
             table2.insert(format!("{d}_counterfactual"), table2_of(&file, d == "real"));
         }
         for routine in ROUTINES {
