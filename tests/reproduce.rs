@@ -20,10 +20,6 @@ fn cli_lists_the_contract_flags_and_rejects_bad_values() {
     assert!(!run(&["reproduce", "--domain", "moon"]).status.success());
 }
 
-/// burn's training draws from process-wide state: two trainings at the same time in one process
-/// are not reproducible (docs/estimators.md), so the in-process runs take turns.
-static TRAINING: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 fn statuses(o: &mogt::pipeline::reproduce::ReproduceOutcome) -> Vec<(String, StageStatus)> {
     o.stages.iter().map(|(n, s, _)| (n.clone(), *s)).collect()
 }
@@ -179,9 +175,6 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
         .success()
     );
 
-    let _turn = TRAINING
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
     // Unchanged config: nothing recomputed, the same report.
     let cfg = ReproduceConfig::of(Scale::Test, 3, vec![Domain::Sim]);
     let again = reproduce(&cfg, &out).expect("rerun");
@@ -225,9 +218,6 @@ fn test_scale_writes_the_schema_and_caches_stages_by_config() {
 
 #[test]
 fn the_report_is_the_same_on_one_and_two_threads() {
-    let _turn = TRAINING
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let dir = tempfile::tempdir().expect("tmp");
     let cfg = ReproduceConfig::of(Scale::Test, 11, vec![Domain::Sim, Domain::Real]);
     let run = |threads: usize| {
@@ -245,9 +235,6 @@ fn the_report_is_the_same_on_one_and_two_threads() {
 #[test]
 fn units_run_apart_and_out_of_order_give_the_serial_report() {
     use mogt::pipeline::reproduce::{FanOut, WorkUnit, prepare, run_unit};
-    let _turn = TRAINING
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let dir = tempfile::tempdir().expect("tmp");
     let cfg = ReproduceConfig::of(Scale::Test, 5, vec![Domain::Sim, Domain::Real]);
     let serial = reproduce(&cfg, &dir.path().join("serial")).expect("serial");

@@ -4,7 +4,6 @@
 mod common;
 
 use std::path::Path;
-use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use mogt_envs::grasp::estimator::{EstimatorModel, NUM_ESTIMATORS, QuantityEstimator};
 use mogt_envs::world::FEATURE_LEN;
@@ -19,12 +18,8 @@ impl TrainProgress for Quiet {
     fn model(&mut self, _: EstimatorModel, resumed: bool) {
         self.0 += usize::from(resumed);
     }
-    fn epoch(&mut self, _: usize, _: &Curve) {}
+    fn epoch(&mut self, _: EstimatorModel, _: usize, _: &Curve) {}
 }
-
-/// The tests of this file train models; two trainings at once in one process are not
-/// bit-reproducible (burn's random state is process-wide, docs/estimators.md), so they take turns.
-static ONE_TRAINING_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 fn config() -> TrainConfig {
     TrainConfig {
@@ -39,11 +34,8 @@ fn config() -> TrainConfig {
     }
 }
 
-/// What each test here starts from: its turn to train, a temp dir and a dataset saved in it.
-fn setup() -> (MutexGuard<'static, ()>, TempDir, Dataset, DatasetManifest) {
-    let turn = ONE_TRAINING_AT_A_TIME
-        .lock()
-        .unwrap_or_else(PoisonError::into_inner);
+/// What each test here starts from: a temp dir and a dataset saved in it.
+fn setup() -> (TempDir, Dataset, DatasetManifest) {
     let tmp = tempfile::tempdir().expect("tempdir");
     let sweep = tmp.path().join("sweep");
     common::write_sweep(&sweep, 8);
@@ -52,12 +44,12 @@ fn setup() -> (MutexGuard<'static, ()>, TempDir, Dataset, DatasetManifest) {
     let m = d
         .save(&tmp.path().join("data"), &cfg, "sweep", domain)
         .expect("save");
-    (turn, tmp, d, m)
+    (tmp, d, m)
 }
 
 #[test]
 fn separable_set_round_trip_and_determinism() {
-    let (_turn, tmp, d, m) = setup();
+    let (tmp, d, m) = setup();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     let fa = train_models(
         &d,
@@ -127,9 +119,9 @@ fn separable_set_round_trip_and_determinism() {
     let one = ea
         .predict_one(feats[..FEATURE_LEN].try_into().unwrap())
         .unwrap();
-    // A single row runs through other matmul kernels than a batch: equal up to rounding.
+    // A row alone scores the same bits as inside the batch.
     for (a, b) in one.iter().zip(&pa[..NUM_ESTIMATORS]) {
-        assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        assert_eq!(a.to_bits(), b.to_bits(), "{a} vs {b}");
     }
     // Fine-tuning starts from the base models and records it.
     let c = tmp.path().join("c");
@@ -153,9 +145,44 @@ fn separable_set_round_trip_and_determinism() {
     assert!(ft.finetuned_from.is_some());
 }
 
+/// The model files of `dir`, in [`EstimatorModel::ALL`] order.
+fn model_bytes(dir: &Path) -> Vec<Vec<u8>> {
+    EstimatorModel::ALL
+        .iter()
+        .map(|m| std::fs::read(dir.join(format!("{}.bpk", m.name()))).expect("model file"))
+        .collect()
+}
+
+#[test]
+fn trainings_running_at_once_give_the_files_of_trainings_alone() {
+    // burn's random state is process-wide and its weights are drawn lazily: two trainings at
+    // once (each training its five models in parallel) must still draw only their own.
+    let (tmp, d, m) = setup();
+    let cfg = |seed| TrainConfig {
+        seed,
+        ..TrainConfig::with_epochs(2)
+    };
+    let run = |seed: u64, dir: &str| {
+        let out = tmp.path().join(dir);
+        train_models(&d, &m, Path::new("data"), &cfg(seed), &out, None, &mut ()).unwrap();
+        model_bytes(&out)
+    };
+    let alone = [run(1, "alone1"), run(2, "alone2")];
+    let together = std::thread::scope(|s| {
+        let a = s.spawn(|| run(1, "together1"));
+        let b = s.spawn(|| run(2, "together2"));
+        [a.join().unwrap(), b.join().unwrap()]
+    });
+    assert_eq!(alone, together);
+    assert_ne!(
+        alone[0], alone[1],
+        "the seeds must matter for the test to mean anything"
+    );
+}
+
 #[test]
 fn bad_inputs_give_clear_errors() {
-    let (_turn, tmp, d, m) = setup();
+    let (tmp, d, m) = setup();
     let dir = tmp.path().join("models");
     let quick = TrainConfig::with_epochs(1);
     train_models(&d, &m, Path::new("data"), &quick, &dir, None, &mut Quiet(0)).unwrap();

@@ -6,10 +6,10 @@ use std::time::Instant;
 
 use super::common_args::SeedArg;
 use clap::Args;
-use mogt_envs::grasp::estimator::EstimatorModel;
 use mogt_estimators::dataset::LabelKind;
-use mogt_estimators::train::{Curve, TrainProgress};
 use mogt_estimators::{Dataset, TrainConfig, table, train_models};
+
+use crate::pipeline::train_progress::ModelsBar;
 
 /// Arguments of `mogt train`.
 #[derive(Debug, Args)]
@@ -41,28 +41,6 @@ pub struct TrainArgs {
     /// report).
     #[arg(long)]
     pub compare: Vec<PathBuf>,
-}
-
-struct Bar {
-    bar: indicatif::ProgressBar,
-}
-
-impl TrainProgress for Bar {
-    fn model(&mut self, model: EstimatorModel, resumed: bool) {
-        self.bar.set_position(0);
-        self.bar.set_message(format!(
-            "{}{}",
-            model.name(),
-            if resumed { " (resumed)" } else { "" }
-        ));
-    }
-    fn epoch(&mut self, epoch: usize, curve: &Curve) {
-        self.bar.set_position(epoch as u64 + 1);
-        if let Some(v) = curve.val_loss.last() {
-            self.bar
-                .set_message(format!("{} val loss {v:.4}", self.bar.message()));
-        }
-    }
 }
 
 /// Scores the base, the compared and the new models on the test split into `transfer.md`.
@@ -115,9 +93,9 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         cfg.fit.learning_rate = lr;
     }
     let (data, manifest) = Dataset::load(&args.data)?;
-    let bar = indicatif::ProgressBar::new(cfg.fit.epochs as u64);
+    let bar = indicatif::ProgressBar::new(0);
     bar.set_style(indicatif::ProgressStyle::with_template(
-        "[{elapsed_precise}] {wide_bar} epoch {pos}/{len} {msg}",
+        "[{elapsed_precise}] {wide_bar} epochs {pos}/{len} (five models) {msg}",
     )?);
     let start = Instant::now();
     let result = train_models(
@@ -127,7 +105,7 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         &cfg,
         &args.out,
         args.finetune.as_deref(),
-        &mut Bar { bar: bar.clone() },
+        &mut ModelsBar::new(bar.clone(), cfg.fit.epochs as u64),
     );
     bar.finish_and_clear();
     let file = result?;

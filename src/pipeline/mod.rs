@@ -9,6 +9,7 @@ mod mdp_stage;
 pub mod reproduce;
 pub mod select_plots;
 pub mod train_plots;
+pub mod train_progress;
 
 pub use config::{DEFAULT_CONFIG, GraspStage, MdpStage, PAPER_MODEL, RunConfig, paper_model_spec};
 pub use grasp_stage::{Progress, SelectInput, run_grasp_stage, select_and_write, table1};

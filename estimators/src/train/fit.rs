@@ -1,7 +1,7 @@
 //! Training one classifier: Adam, binary cross-entropy on logits, seeded shuffles, early
 //! stopping on validation loss keeping the best epoch's weights.
 
-use burn::module::{Module, ModuleMapper, Param, ParamId};
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::store::ModuleRecord;
 use burn::tensor::activation::log_sigmoid;
@@ -145,14 +145,17 @@ pub fn fit(
     }
     let plain = Device::flex();
     let device = plain.clone().autodiff();
-    // burn's seed is process-wide: hold the lock from seeding until the weights are drawn, so
-    // concurrent trainings (threads, tests) cannot interleave their draws.
+    // burn's seed is process-wide and its parameters are drawn lazily, on their first use:
+    // seed, then draw every weight (in forward order, as the first forward pass would), all
+    // under one lock, so concurrent trainings (threads, tests) cannot interleave their draws.
     let mut model = {
         let _guard = INIT_LOCK
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         device.seed(seed);
-        arch.init(&device)
+        let model = arch.init(&device);
+        model.visit(&mut Materialise);
+        model
     };
     if let Some(record) = start {
         model = model
@@ -204,6 +207,16 @@ pub fn fit(
         curve,
         rows_seen,
     })
+}
+
+/// Draws every lazily initialised parameter now (burn initialises a parameter on its first
+/// `val()`).
+struct Materialise;
+
+impl ModuleVisitor for Materialise {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        drop(param.val());
+    }
 }
 
 /// Gives the parameters ids 0, 1, 2, ... in visiting order. burn draws parameter ids at random

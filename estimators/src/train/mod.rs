@@ -1,6 +1,6 @@
 //! `mogt train`: the five classifiers on a dataset, with SMOTE on the training split,
-//! thresholds on validation and metrics on test; one model at a time, each written as soon as
-//! it is done, so an interrupted run resumes at the next model.
+//! thresholds on validation and metrics on test; the five in parallel (one per core), each
+//! written as soon as it is done, so an interrupted run resumes with the unfinished ones.
 
 mod fit;
 
@@ -8,10 +8,12 @@ pub use fit::{Curve, FitConfig, Fitted, Rows, fit, logits, renumber};
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Mutex;
 use std::time::Instant;
 
 use burn::tensor::Device;
 use mogt_envs::grasp::estimator::EstimatorModel;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::dataset::{Dataset, DatasetManifest, LabelKind, Split};
@@ -107,14 +109,16 @@ struct Done {
 pub trait TrainProgress {
     /// Model `model` starts (`resumed`: taken from a previous run).
     fn model(&mut self, model: EstimatorModel, resumed: bool);
-    /// An epoch of the current model finished.
-    fn epoch(&mut self, epoch: usize, curve: &Curve);
+    /// An epoch of `model` finished (models train in parallel: calls of several interleave).
+    fn epoch(&mut self, model: EstimatorModel, epoch: usize, curve: &Curve);
+    /// `model` is finished and written (or was resumed).
+    fn done(&mut self, _model: EstimatorModel) {}
 }
 
 /// No progress reports, for callers that only want the models.
 impl TrainProgress for () {
     fn model(&mut self, _: EstimatorModel, _: bool) {}
-    fn epoch(&mut self, _: usize, _: &Curve) {}
+    fn epoch(&mut self, _: EstimatorModel, _: usize, _: &Curve) {}
 }
 
 /// Trains (or resumes) the five models on `data` into `out`, and writes `models.json`.
@@ -129,7 +133,7 @@ pub fn train_models(
     cfg: &TrainConfig,
     out: &Path,
     finetune: Option<&Path>,
-    progress: &mut dyn TrainProgress,
+    progress: &mut (dyn TrainProgress + Send),
 ) -> Result<ModelsFile> {
     if cfg.label == LabelKind::Both {
         return Err(invalid("label", "train on `final` or `counterfactual`"));
@@ -154,60 +158,36 @@ pub fn train_models(
         .map_err(|e| invalid("config", e.to_string()))?;
     let plain = Device::flex();
     let mut models = BTreeMap::new();
+    let mut todo = Vec::new();
     for m in EstimatorModel::ALL {
-        let file = format!("{}.bpk", m.name());
         let done_path = out.join(format!("{}.json", m.name()));
-        if let Some(entry) = resumable(&done_path, &out.join(&file), &fingerprint) {
-            progress.model(m, true);
-            models.insert(m.name().to_string(), entry);
-            continue;
+        match resumable(&done_path, &out.join(model_file(m)), &fingerprint) {
+            Some(entry) => {
+                progress.model(m, true);
+                progress.done(m);
+                models.insert(m.name().to_string(), entry);
+            }
+            None => todo.push(m),
         }
-        progress.model(m, false);
-        let seed = cfg.seed.wrapping_add(m.column() as u64);
-        let mut x = train.x.clone();
-        let mut y = train.labels(m);
-        let added = oversample(&mut x, &mut y, MODEL_INPUT, &cfg.smote, seed);
-        let start = match finetune {
-            Some(dir) => Some(read_record(&dir.join(&file))?),
-            None => None,
-        };
-        let (yv, yt) = (val.labels(m), test.labels(m));
-        let t0 = Instant::now();
-        let fitted = fit(
-            &arch,
-            start,
-            Rows { x: &x, y: &y },
-            Rows { x: &val.x, y: &yv },
-            &cfg.fit,
-            seed,
-            &mut |e, c| progress.epoch(e, c),
-        )?;
-        let secs = t0.elapsed().as_secs_f64();
-        let sig = |z: Vec<f32>| -> Vec<f32> { z.into_iter().map(crate::kernel::sigmoid).collect() };
-        let pv = sig(logits(&fitted.model, &val.x)?);
-        let pt = sig(logits(&fitted.model, &test.x)?);
-        let threshold = choose_threshold(&pv, &yv, cfg.min_recall);
-        let k = m.exact_count();
-        let entry = ModelEntry {
-            file: file.clone(),
-            threshold,
-            test: evaluate(&pt, &yt, &test.counts, k, threshold),
-            validation: evaluate(&pv, &yv, &val.counts, k, threshold),
-            best_epoch: fitted.best_epoch,
-            curve: fitted.curve,
-            train_samples: y.len(),
-            smote_added: added,
-            train_seconds: secs,
-            samples_per_second: fitted.rows_seen as f64 / secs.max(1e-9),
-            pr_curve: pr_curve(&pt, &yt, 50),
-        };
-        save_model(fitted.model, &out.join(&file))?;
-        let done = serde_json::to_string(&Done {
-            fingerprint: fingerprint.clone(),
-            entry: entry.clone(),
-        })
-        .map_err(|e| format_err(&done_path, e.to_string()))?;
-        write_atomic(&done_path, done.as_bytes())?;
+    }
+    // The models are independent and each is seeded by its own column, so they train in
+    // parallel (one per core) and give the same files as one after the other.
+    let job = ModelJob {
+        train: &train,
+        val: &val,
+        test: &test,
+        cfg,
+        arch: &arch,
+        finetune,
+        out,
+        fingerprint: &fingerprint,
+        progress: Mutex::new(progress),
+    };
+    let trained = todo
+        .par_iter()
+        .map(|&m| job.run(m).map(|e| (m, e)))
+        .collect::<Result<Vec<_>>>()?;
+    for (m, entry) in trained {
         models.insert(m.name().to_string(), entry);
     }
     let file = ModelsFile {
@@ -232,6 +212,91 @@ pub fn train_models(
         load_model(&out.join(&file.entry(m)?.file), &arch, &plain)?;
     }
     Ok(file)
+}
+
+/// A model's weights file in a models directory.
+fn model_file(m: EstimatorModel) -> String {
+    format!("{}.bpk", m.name())
+}
+
+/// What every model of one [`train_models`] call shares.
+struct ModelJob<'a, 'p> {
+    train: &'a SplitRows,
+    val: &'a SplitRows,
+    test: &'a SplitRows,
+    cfg: &'a TrainConfig,
+    arch: &'a ClassifierConfig,
+    finetune: Option<&'a Path>,
+    out: &'a Path,
+    fingerprint: &'a str,
+    progress: Mutex<&'p mut (dyn TrainProgress + Send)>,
+}
+
+impl ModelJob<'_, '_> {
+    fn report(&self, f: impl FnOnce(&mut dyn TrainProgress)) {
+        let mut p = self
+            .progress
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        f(&mut **p);
+    }
+
+    /// Trains, scores and writes model `m` (its weights, then its resumable entry).
+    fn run(&self, m: EstimatorModel) -> Result<ModelEntry> {
+        let (cfg, out) = (self.cfg, self.out);
+        self.report(|p| p.model(m, false));
+        let file = model_file(m);
+        let seed = cfg.seed.wrapping_add(m.column() as u64);
+        let mut x = self.train.x.clone();
+        let mut y = self.train.labels(m);
+        let added = oversample(&mut x, &mut y, MODEL_INPUT, &cfg.smote, seed);
+        let start = match self.finetune {
+            Some(dir) => Some(read_record(&dir.join(&file))?),
+            None => None,
+        };
+        let (val, test) = (self.val, self.test);
+        let (yv, yt) = (val.labels(m), test.labels(m));
+        let t0 = Instant::now();
+        let fitted = fit(
+            self.arch,
+            start,
+            Rows { x: &x, y: &y },
+            Rows { x: &val.x, y: &yv },
+            &cfg.fit,
+            seed,
+            &mut |e, c| self.report(|p| p.epoch(m, e, c)),
+        )?;
+        let secs = t0.elapsed().as_secs_f64();
+        drop(x);
+        let sig = |z: Vec<f32>| -> Vec<f32> { z.into_iter().map(crate::kernel::sigmoid).collect() };
+        let pv = sig(logits(&fitted.model, &val.x)?);
+        let pt = sig(logits(&fitted.model, &test.x)?);
+        let threshold = choose_threshold(&pv, &yv, cfg.min_recall);
+        let k = m.exact_count();
+        let entry = ModelEntry {
+            file: file.clone(),
+            threshold,
+            test: evaluate(&pt, &yt, &test.counts, k, threshold),
+            validation: evaluate(&pv, &yv, &val.counts, k, threshold),
+            best_epoch: fitted.best_epoch,
+            curve: fitted.curve,
+            train_samples: y.len(),
+            smote_added: added,
+            train_seconds: secs,
+            samples_per_second: fitted.rows_seen as f64 / secs.max(1e-9),
+            pr_curve: pr_curve(&pt, &yt, 50),
+        };
+        save_model(fitted.model, &out.join(&file))?;
+        let done_path = out.join(format!("{}.json", m.name()));
+        let done = serde_json::to_string(&Done {
+            fingerprint: self.fingerprint.to_string(),
+            entry: entry.clone(),
+        })
+        .map_err(|e| format_err(&done_path, e.to_string()))?;
+        write_atomic(&done_path, done.as_bytes())?;
+        self.report(|p| p.done(m));
+        Ok(entry)
+    }
 }
 
 /// The finished entry of a previous run with the same inputs, if its model file is there.

@@ -7,12 +7,11 @@ use super::grasps::{sweep, top_pregrasps};
 use super::progress::bar;
 use super::scale::ReproduceConfig;
 use crate::error::{Error, Result};
+use crate::pipeline::train_progress::ModelsBar;
 use mogt_agents::sweep::{SweepConfig, SweepData};
-use mogt_envs::grasp::estimator::EstimatorModel;
 use mogt_envs::grasp::{AngleRange, GraspRole, GraspTypes, PreGraspGrid};
 use mogt_envs::world::Domain;
 use mogt_estimators::dataset::{DatasetConfig, LabelKind, from_sweep};
-use mogt_estimators::train::{Curve, TrainProgress};
 use mogt_estimators::{Dataset, ModelsFile, TrainConfig, train_models};
 use std::path::Path;
 
@@ -103,22 +102,6 @@ fn build_dataset(sweep_dir: &Path, dcfg: &DatasetConfig, domain: Domain, out: &P
     Ok(())
 }
 
-struct Bar(indicatif::ProgressBar);
-
-impl TrainProgress for Bar {
-    fn model(&mut self, model: EstimatorModel, resumed: bool) {
-        self.0.set_position(0);
-        self.0.set_message(format!(
-            "{}{}",
-            model.name(),
-            if resumed { " (resumed)" } else { "" }
-        ));
-    }
-    fn epoch(&mut self, epoch: usize, _curve: &Curve) {
-        self.0.set_position(epoch as u64 + 1);
-    }
-}
-
 /// Trains (or resumes, model by model) the five models on the dataset in `data_dir` into
 /// `out` (from `base`'s weights when fine-tuning), with their learning-curve charts.
 ///
@@ -140,7 +123,7 @@ pub fn train(
         tcfg,
         out,
         base,
-        &mut Bar(pb.clone()),
+        &mut ModelsBar::new(pb.clone(), tcfg.fit.epochs as u64),
     )
     .map_err(est)?;
     pb.finish_and_clear();
