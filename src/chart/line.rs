@@ -19,6 +19,9 @@ pub struct LineSeries {
     pub band: Option<Vec<(f64, f64)>>,
     /// Whether each point gets a dot (useful for few points).
     pub dots: bool,
+    /// One point drawn as a large outlined dot in the series' colour (an operating point on a
+    /// curve), with no legend entry of its own.
+    pub highlight: Option<(f64, f64)>,
 }
 
 impl LineSeries {
@@ -202,6 +205,15 @@ impl Chart for LineChart {
                 let dots = pts.iter().map(|&p| Circle::new(p, 4, c.filled()));
                 chart.draw_series(dots).map_err(drawing)?;
             }
+            if let Some(p) = series
+                .highlight
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+            {
+                let ring = Circle::new(p, 8, BLACK.stroke_width(2));
+                chart
+                    .draw_series([Circle::new(p, 7, c.filled()), ring])
+                    .map_err(drawing)?;
+            }
         }
         for m in self.markers.iter().filter(|m| m.x.is_finite()) {
             let line = PathElement::new([(m.x, y0), (m.x, y1)], MARKER.stroke_width(2));
@@ -231,6 +243,7 @@ mod tests {
                 points: vec![(1.0, 1.0), (2.0, 0.3), (3.0, 0.2), (4.0, f64::NAN)],
                 band: Some(vec![(0.9, 1.1), (0.2, 0.4), (0.1, 0.3), (0.0, 0.0)]),
                 dots: true,
+                highlight: None,
             }],
             markers: vec![Marker {
                 x: 2.0,
@@ -238,6 +251,27 @@ mod tests {
             }],
             y_range: None,
         }
+    }
+
+    #[test]
+    fn a_highlighted_point_is_ringed_without_a_legend_entry_of_its_own() {
+        let count = |c: &LineChart, want: [u8; 3]| {
+            let (w, h) = c.size();
+            let rgb = c.to_rgb().unwrap();
+            (0..w * h)
+                .filter(|&i| pixel(&rgb, w, i % w, i / w) == want)
+                .count()
+        };
+        let mut plain = chart();
+        plain.markers.clear();
+        let mut ringed = plain.clone();
+        ringed.series[0].highlight = Some((2.0, 0.3));
+        let black = [BLACK.0, BLACK.1, BLACK.2];
+        // The ring adds black pixels; the dot inside it adds the series' colour.
+        assert!(count(&ringed, black) > count(&plain, black) + 20);
+        let c0 = colour(0);
+        let c0 = [c0.0, c0.1, c0.2];
+        assert!(count(&ringed, c0) > count(&plain, c0) + 20);
     }
 
     #[test]

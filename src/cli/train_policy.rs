@@ -66,6 +66,7 @@ pub(crate) fn write_curves(dir: &Path, title: &str, curve: &Curve) -> anyhow::Re
             .collect(),
         band: None,
         dots: false,
+        highlight: None,
     };
     for (stem, label, ys) in [
         ("curve_return", "mean episode return", &curve.ret),

@@ -43,6 +43,7 @@ pub fn elbow_chart(title: &str, curves: &ElbowCurves) -> LineChart {
                 .collect(),
             band: None,
             dots: true,
+            highlight: None,
         }
     };
     LineChart {

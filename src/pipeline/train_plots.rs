@@ -15,6 +15,7 @@ fn series(name: &str, points: Vec<(f64, f64)>, dots: bool) -> LineSeries {
         points,
         band: None,
         dots,
+        highlight: None,
     }
 }
 
@@ -61,17 +62,20 @@ pub fn pr_curves(file: &ModelsFile) -> LineChart {
             .filter(|(_, p, r)| *r > 0.0 && p.is_finite())
             .map(|&(_, p, r)| (r, p))
             .collect();
-        out.push(series(m.name(), pts, false));
-        out.push(series(
-            &format!("{} at threshold {:.2}", m.name(), e.threshold),
-            vec![(e.test.recall, e.test.precision)],
-            true,
-        ));
+        // One legend entry per model; its chosen threshold is the ringed dot on its curve.
+        out.push(LineSeries {
+            highlight: Some((e.test.recall, e.test.precision)),
+            ..series(
+                &format!("{}, threshold {:.2}", m.name(), e.threshold),
+                pts,
+                false,
+            )
+        });
     }
     LineChart {
         labels: Labels::new(
             format!(
-                "Precision-recall, {:?} test split ({:?} labels)",
+                "Precision-recall, {:?} test split ({:?} labels); rings: chosen thresholds",
                 file.domain, file.label
             ),
             "recall",

@@ -128,6 +128,7 @@ pub fn learning_curves(file: &ModelsFile, domain: &str) -> LineChart {
                     .collect(),
                 band: None,
                 dots: true,
+                highlight: None,
             })
             .collect(),
         markers: Vec::new(),
