@@ -18,9 +18,12 @@ use burn::tensor::{Device, Tensor, TensorData};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mogt_envs::grasp::estimator::{NUM_ESTIMATORS, QuantityEstimator};
 use mogt_envs::world::{Domain, FEATURE_LEN};
+use mogt_estimators::dataset::LabelKind;
 use mogt_estimators::model::{Classifier, MODEL_INPUT};
 use mogt_estimators::models::load_model;
-use mogt_estimators::{Dataset, DatasetConfig, Estimators, ModelsFile, TrainConfig, train_models};
+use mogt_estimators::{
+    Dataset, DatasetConfig, Estimators, ModelsFile, Split, TrainConfig, train_models,
+};
 use rand::{Rng as _, SeedableRng as _};
 
 use common::{group, pool};
@@ -62,6 +65,35 @@ fn models_dir(tmp: &std::path::Path) -> PathBuf {
     out
 }
 
+/// What the voting rule scores: `batch` synergy-trial rows (counterfactual-labelled ticks) spread
+/// over the test split of the models' own dataset when it is on disk; else a dense synthetic
+/// pattern (every taxel non-zero, unlike a real grasp).
+fn bench_rows(file: &ModelsFile, batch: usize) -> Vec<f32> {
+    let real = Dataset::load(std::path::Path::new(&file.dataset))
+        .ok()
+        .and_then(|(d, _)| {
+            let rows = d
+                .labelled_rows(Split::Test, LabelKind::Counterfactual)
+                .ok()?;
+            let step = (rows.len() / batch).max(1);
+            let picked: Vec<usize> = rows.iter().step_by(step).take(batch).copied().collect();
+            (picked.len() == batch).then(|| {
+                picked
+                    .iter()
+                    .flat_map(|&r| d.row(r).iter().copied())
+                    .collect()
+            })
+        });
+    if real.is_some() {
+        eprintln!("estimators bench: rows of {}", file.dataset);
+    }
+    real.unwrap_or_else(|| {
+        (0..batch * FEATURE_LEN)
+            .map(|i| (i % 7) as f32 * 0.1)
+            .collect()
+    })
+}
+
 fn inference(c: &mut Criterion) {
     let tmp = tempfile::tempdir().expect("tempdir");
     let dir = models_dir(tmp.path());
@@ -70,9 +102,7 @@ fn inference(c: &mut Criterion) {
     let pool = pool(1);
     let mut g = group(c, "estimators", 30, 500, 2000);
     for batch in [1usize, 64] {
-        let feats: Vec<f32> = (0..batch * FEATURE_LEN)
-            .map(|i| (i % 7) as f32 * 0.1)
-            .collect();
+        let feats = bench_rows(&est.file, batch);
         let mut out = vec![0.0f32; batch * NUM_ESTIMATORS];
         g.throughput(Throughput::Elements(batch as u64));
         g.bench_with_input(BenchmarkId::new("five_models", batch), &batch, |b, _| {

@@ -318,6 +318,24 @@ mod tests {
             .logits(&x[4 * MODEL_INPUT..5 * MODEL_INPUT], &mut one, &mut scratch)
             .unwrap();
         assert_eq!(one[0].to_bits(), b[4].to_bits());
+        // Rows like a grasp's: untouched pads read 0, so a row alone skips those inputs (and
+        // the zeros ReLU leaves downstream) while the 8-row block multiplies them: still the
+        // same bits, row by row.
+        let mut sparse = x.clone();
+        for (r, row) in sparse.chunks_mut(MODEL_INPUT).enumerate() {
+            let untouched = if r % 3 == 0 {
+                DENSE_IN
+            } else {
+                DENSE_IN + PALM_CELLS
+            };
+            row[untouched..].fill(0.0);
+        }
+        let mut batch = vec![0.0; rows];
+        dense.logits(&sparse, &mut batch, &mut scratch).unwrap();
+        for (r, row) in sparse.chunks(MODEL_INPUT).enumerate() {
+            dense.logits(row, &mut one, &mut scratch).unwrap();
+            assert_eq!(one[0].to_bits(), batch[r].to_bits(), "row {r}");
+        }
         // Rows of the wrong length are an error, not a panic.
         assert!(
             dense

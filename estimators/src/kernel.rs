@@ -18,6 +18,8 @@ pub const LANES: usize = 16;
 /// Rows per block in the batched loop: eight independent accumulators hide the multiply-add
 /// latency.
 const ROWS: usize = 8;
+/// Most inputs a layer may have for zero inputs to be skipped (the list lives on the stack).
+const MAX_LIVE: usize = 1024;
 
 /// A dense layer with its outputs padded to whole blocks of [`LANES`] columns (zero weights
 /// and bias, so padded outputs are 0 after ReLU and contribute nothing downstream).
@@ -120,20 +122,52 @@ impl Affine<'_> {
     /// Rows `r..r + R`, one vector of `S`'s lanes (16, 8 or 1 columns) at a time.
     #[inline(always)]
     fn block<S: Simd, const R: usize>(&mut self, simd: S, r: usize) {
-        let lanes = std::mem::size_of::<S::f32s>() / std::mem::size_of::<f32>();
         let (layer, s) = (self.layer, self.s);
-        let (n, cols) = (layer.inputs, layer.cols);
+        let n = layer.inputs;
         let xs: [&[f32]; R] = std::array::from_fn(|i| {
             let at = (r + i) * s.x_stride + s.x_off;
             &self.x[at..at + n]
         });
+        // One row: an input that is 0 adds exactly nothing (0 * w + acc = acc for finite w), so
+        // it is skipped. After ReLU many of the head's inputs are 0 where the pads touch
+        // nothing: on real synergy rows one row takes 22 us instead of 29 for the five models.
+        // In blocks of eight rows an input is rarely 0 in all eight, and the list's indirection
+        // cost more than it saved (334 vs 278 us at batch 64), so blocks multiply everything.
+        // The sum over the other inputs keeps their order.
+        if R == 1 && n <= MAX_LIVE {
+            let mut live = [0u16; MAX_LIVE];
+            let mut len = 0;
+            for k in 0..n {
+                if xs.iter().any(|x| x[k] != 0.0) {
+                    live[len] = k as u16;
+                    len += 1;
+                }
+            }
+            self.columns(simd, r, &xs, live[..len].iter().map(|&k| usize::from(k)));
+        } else {
+            self.columns(simd, r, &xs, 0..n);
+        }
+    }
+
+    /// Every column block of rows `r..r + R` over the inputs `ks` (in input order).
+    #[inline(always)]
+    fn columns<S: Simd, const R: usize>(
+        &mut self,
+        simd: S,
+        r: usize,
+        xs: &[&[f32]; R],
+        ks: impl Iterator<Item = usize> + Clone,
+    ) {
+        let lanes = std::mem::size_of::<S::f32s>() / std::mem::size_of::<f32>();
+        let (layer, s) = (self.layer, self.s);
+        let cols = layer.cols;
         // `cols` is a whole number of 16-column blocks, so of every vector width.
         for jb in (0..cols).step_by(lanes) {
             let mut acc = [simd.partial_load_f32s(&layer.bias[jb..jb + lanes]); R];
-            for k in 0..n {
+            for k in ks.clone() {
                 let at = k * cols + jb;
                 let w = simd.partial_load_f32s(&layer.weight[at..at + lanes]);
-                for (a, xr) in acc.iter_mut().zip(&xs) {
+                for (a, xr) in acc.iter_mut().zip(xs) {
                     *a = simd.mul_add_f32s(simd.splat_f32s(xr[k]), w, *a);
                 }
             }
@@ -143,7 +177,9 @@ impl Affine<'_> {
                 simd.partial_store_f32s(out, a);
                 if self.relu {
                     for o in out {
-                        *o = o.max(0.0);
+                        // +0 for every non-positive value, so a skipped input and a multiplied
+                        // one give the same bits downstream.
+                        *o = if *o > 0.0 { *o } else { 0.0 };
                     }
                 }
             }
