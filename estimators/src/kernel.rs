@@ -7,7 +7,8 @@
 //! for one row, allocating nothing (benchmarks/RESULTS.md, "Host inference kernel").
 //!
 //! Every output is its bias plus the products over the inputs *in input order*, each a fused
-//! multiply-add, whatever the row block or vector width: a row's logits are the same bit for
+//! multiply-add, whatever the row block or vector width (a row scored alone leaves out its
+//! inputs that are exactly 0, which add exactly nothing): a row's logits are the same bit for
 //! bit alone or in any batch, at any thread count, and under every instruction set pulp
 //! dispatches to (the scalar path fuses too).
 
