@@ -10,7 +10,9 @@ use mogt_policies::rollout::Transitions;
 use mogt_policies::train::Learner as _;
 use mogt_policies::{Algo, EnvFacts, LearnedPolicy, MODEL_ENV, PolicyDir, TrainOptions, train};
 
-/// burn's CPU kernels share process-wide state: trainings take turns (docs/estimators.md).
+/// Trainings take turns: a precaution from when concurrent burn trainings in one process were
+/// not reproducible (lazily drawn weights, fixed for the estimators: docs/estimators.md); these
+/// learners draw their weights from their own streams (docs/policies.md).
 static TURN: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 fn turn() -> std::sync::MutexGuard<'static, ()> {
