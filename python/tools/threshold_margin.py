@@ -3,7 +3,7 @@
 For each of the five counterfactual-label models: the rule `mogt train` uses (the highest
 validation precision whose recall is >= 0.5) beside one that asks the validation recall's
 one-sided 95 % bound (trial bootstrap, 500 draws) to be >= 0.5, each scored on the test split
-(benchmarks/RESULTS.md, "What is left of issue 11").
+(benchmarks/RESULTS.md, "Estimators: the remaining Table II and transfer gaps").
 
 Usage: python threshold_margin.py DATA_DIR PROBS.npy
 (PROBS.npy: `cargo run --release -p mogt-estimators --example predict -- DATA MODELS PROBS.npy`.)

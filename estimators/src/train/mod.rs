@@ -160,7 +160,7 @@ pub fn train_models(
     let mut models = BTreeMap::new();
     let mut todo = Vec::new();
     for m in EstimatorModel::ALL {
-        let done_path = out.join(format!("{}.json", m.name()));
+        let done_path = out.join(done_file(m));
         match resumable(&done_path, &out.join(model_file(m)), &fingerprint) {
             Some(entry) => {
                 progress.model(m, true);
@@ -217,6 +217,11 @@ pub fn train_models(
 /// A model's weights file in a models directory.
 fn model_file(m: EstimatorModel) -> String {
     format!("{}.bpk", m.name())
+}
+
+/// A finished model's resumption record ([`Done`]) in a models directory.
+fn done_file(m: EstimatorModel) -> String {
+    format!("{}.json", m.name())
 }
 
 /// What every model of one [`train_models`] call shares.
@@ -287,7 +292,7 @@ impl ModelJob<'_, '_> {
             pr_curve: pr_curve(&pt, &yt, 50),
         };
         save_model(fitted.model, &out.join(&file))?;
-        let done_path = out.join(format!("{}.json", m.name()));
+        let done_path = out.join(done_file(m));
         let done = serde_json::to_string(&Done {
             fingerprint: self.fingerprint.to_string(),
             entry: entry.clone(),
